@@ -1,0 +1,98 @@
+//! Errors of reading a document: where (line and column) and what was expected and found.
+
+use std::fmt;
+
+/// A document could not be read: the place and what was wrong there.
+///
+/// Lines and columns count from 1; a column counts characters, not bytes.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub struct ParseError {
+    /// The line, from 1.
+    pub line: usize,
+    /// The column, from 1, in characters.
+    pub column: usize,
+    /// What was wrong: what was expected and what was found.
+    pub message: String,
+}
+
+impl ParseError {
+    /// An error at a line and column.
+    pub fn new(line: usize, column: usize, message: impl Into<String>) -> Self {
+        ParseError { line, column, message: message.into() }
+    }
+
+    /// An error at a byte offset of `text`.
+    pub fn at_offset(text: &str, offset: usize, message: impl Into<String>) -> Self {
+        let (line, column) = line_col(text, offset);
+        ParseError::new(line, column, message)
+    }
+
+    /// The error of a TOML parser (syntax or a serde mismatch), placed where toml says.
+    pub fn from_toml(text: &str, err: &toml::de::Error) -> Self {
+        let offset = err.span().map_or(0, |s| s.start);
+        ParseError::at_offset(text, offset, err.message().trim_end())
+    }
+
+    /// The error of the JSON parser, placed where serde_json says.
+    pub fn from_json(err: &serde_json::Error) -> Self {
+        // serde_json's message ends with " at line L column C"; we carry those apart.
+        let msg = err.to_string();
+        let msg = match msg.rfind(" at line ") {
+            Some(i) => msg[..i].to_string(),
+            None => msg,
+        };
+        ParseError::new(err.line().max(1), err.column().max(1), msg)
+    }
+}
+
+impl fmt::Display for ParseError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}: {}", self.line, self.column, self.message)
+    }
+}
+
+/// The line and column (both from 1; the column in characters) of a byte offset into `text`.
+/// An offset past the end is placed at the end.
+pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let mut offset = offset.min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let column = text[line_start..offset].chars().count() + 1;
+    (line, column)
+}
+
+/// Describes a piece of found text for a message: `"abc"`, or `end of file`.
+pub fn found(text: Option<&str>) -> String {
+    match text {
+        Some(t) => format!("`{t}`"),
+        None => "end of file".to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_and_column_count_characters_from_one() {
+        let t = "ab\ncdé\nf";
+        assert_eq!(line_col(t, 0), (1, 1));
+        assert_eq!(line_col(t, 1), (1, 2));
+        assert_eq!(line_col(t, 3), (2, 1));
+        // 'é' is two bytes; the 'f' after the next newline is on line 3, column 1.
+        assert_eq!(line_col(t, t.find('f').unwrap()), (3, 1));
+        assert_eq!(line_col(t, 1000), (3, 2));
+    }
+
+    #[test]
+    fn toml_errors_keep_their_place() {
+        let text = "a = 1\nb = \n";
+        let err = toml::from_str::<toml::Table>(text).unwrap_err();
+        let e = ParseError::from_toml(text, &err);
+        assert_eq!(e.line, 2);
+    }
+}

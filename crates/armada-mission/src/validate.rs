@@ -1,0 +1,727 @@
+//! Validation: checks a mission against the catalogue and the rules of FSAs, and returns every
+//! problem at once, each naming the robot, state, transition or parameter at fault.
+
+use crate::catalogue::{Catalogue, ParamSpec, ParamType, Primitive, PrimitiveKind, catalogue};
+use crate::fsa::{Fsa, FsaOwner, Mission, Params};
+use crate::suggest::did_you_mean;
+use crate::value::{Value, fmt_number};
+use serde::Serialize;
+use std::collections::{BTreeMap, BTreeSet, VecDeque};
+use std::fmt;
+
+/// How bad a problem is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Severity {
+    /// The document cannot be used as it is.
+    Error,
+    /// The document can be used, but something in it is probably not what was meant.
+    Warning,
+}
+
+/// One part of a place in a document.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "part", rename_all = "snake_case")]
+pub enum PlacePart {
+    /// A robot, by id.
+    Robot {
+        /// The robot's id.
+        id: String,
+    },
+    /// A named sub-FSA.
+    SubFsa {
+        /// Its name.
+        name: String,
+    },
+    /// A state of an FSA.
+    State {
+        /// The state's id.
+        id: String,
+        /// Its behaviour.
+        behavior: String,
+    },
+    /// A transition of an FSA, by position (from 1) in the FSA's list.
+    Transition {
+        /// Its position in the FSA's transition list, from 1.
+        number: usize,
+        /// The state it leaves.
+        from: String,
+        /// Its trigger.
+        trigger: String,
+        /// The state it enters.
+        to: String,
+    },
+    /// A parameter of a state, transition or actuator.
+    Param {
+        /// The parameter's name.
+        name: String,
+    },
+    /// A global parameter.
+    Global {
+        /// Its name.
+        name: String,
+    },
+    /// A task of a request.
+    Task {
+        /// The task's id.
+        id: u32,
+        /// Its name.
+        name: String,
+    },
+    /// A robot-constraints block of a request.
+    RobotConstraints {
+        /// The robot's number.
+        id: u32,
+        /// The block's name.
+        name: String,
+    },
+    /// A feature or constraint of a request.
+    Feature {
+        /// Its name.
+        name: String,
+    },
+    /// A named field of a document.
+    Field {
+        /// Its name.
+        name: String,
+    },
+}
+
+impl fmt::Display for PlacePart {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            PlacePart::Robot { id } => write!(f, "robot \"{id}\""),
+            PlacePart::SubFsa { name } => write!(f, "sub-FSA \"{name}\""),
+            PlacePart::State { id, behavior } => write!(f, "state \"{id}\" ({behavior})"),
+            PlacePart::Transition { number, from, trigger, to } => {
+                write!(f, "transition {number} (\"{from}\" -{trigger}-> \"{to}\")")
+            }
+            PlacePart::Param { name } => write!(f, "parameter \"{name}\""),
+            PlacePart::Global { name } => write!(f, "global \"{name}\""),
+            PlacePart::Task { id, name } => write!(f, "task {id} \"{name}\""),
+            PlacePart::RobotConstraints { id, name } => write!(f, "robot-constraints {id} \"{name}\""),
+            PlacePart::Feature { name } => write!(f, "feature \"{name}\""),
+            PlacePart::Field { name } => write!(f, "field \"{name}\""),
+        }
+    }
+}
+
+/// Where in a document a problem is: a path from the outside in.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+#[serde(transparent)]
+pub struct Place(pub Vec<PlacePart>);
+
+impl Place {
+    /// This place, one level further in.
+    pub fn with(&self, part: PlacePart) -> Place {
+        let mut p = self.clone();
+        p.0.push(part);
+        p
+    }
+}
+
+impl fmt::Display for Place {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, part) in self.0.iter().enumerate() {
+            if i > 0 {
+                write!(f, ", ")?;
+            }
+            write!(f, "{part}")?;
+        }
+        Ok(())
+    }
+}
+
+/// One problem found in a document.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Diagnostic {
+    /// Error or warning.
+    pub severity: Severity,
+    /// Where it is.
+    pub place: Place,
+    /// What is wrong: what was expected and what was found.
+    pub message: String,
+}
+
+impl fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let sev = match self.severity {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+        };
+        if self.place.0.is_empty() {
+            write!(f, "{sev}: {}", self.message)
+        } else {
+            write!(f, "{sev}: {}: {}", self.place, self.message)
+        }
+    }
+}
+
+/// Whether any of the diagnostics is an error.
+pub fn has_errors(diagnostics: &[Diagnostic]) -> bool {
+    diagnostics.iter().any(|d| d.severity == Severity::Error)
+}
+
+/// Collects diagnostics.
+#[derive(Default)]
+pub(crate) struct Report {
+    pub(crate) diagnostics: Vec<Diagnostic>,
+}
+
+impl Report {
+    pub(crate) fn error(&mut self, place: &Place, message: impl Into<String>) {
+        self.push(Severity::Error, place, message);
+    }
+
+    pub(crate) fn warning(&mut self, place: &Place, message: impl Into<String>) {
+        self.push(Severity::Warning, place, message);
+    }
+
+    fn push(&mut self, severity: Severity, place: &Place, message: impl Into<String>) {
+        self.diagnostics.push(Diagnostic { severity, place: place.clone(), message: message.into() });
+    }
+}
+
+/// Describes a found value for a message: `text "high"`, `12`, `a list [1, 2, 3]`.
+fn found(v: &Value) -> String {
+    match v {
+        Value::Text(s) => format!("text {s:?}"),
+        Value::List(_) => format!("a list {v}"),
+        Value::Bool(b) => format!("{b}"),
+        other => other.to_string(),
+    }
+}
+
+fn is_identifier(s: &str) -> bool {
+    let mut chars = s.chars();
+    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+fn points_ok(v: &Value) -> bool {
+    matches!(v, Value::List(items) if items.iter().all(|p| p.as_point().is_some()))
+}
+
+/// Checks one value against its parameter's type: `Err` says what was expected and found.
+pub fn check_value(spec: &ParamSpec, value: &Value) -> Result<(), String> {
+    let expected = || spec.ty.expectation(spec.unit.as_deref());
+    let mismatch = || Err(format!("expected {}, found {}", expected(), found(value)));
+    if !value.is_finite() {
+        return Err(format!("expected {}, found a number that is not finite", expected()));
+    }
+    match &spec.ty {
+        ParamType::Number { min, max } => match value.as_f64() {
+            Some(x) if x >= *min && x <= *max => Ok(()),
+            Some(x) => Err(format!("expected {}, found {}", expected(), fmt_number(x))),
+            None => mismatch(),
+        },
+        ParamType::Integer { min, max } => match value {
+            Value::Int(i) if i >= min && i <= max => Ok(()),
+            Value::Float(f) if f.fract() == 0.0 && *f >= *min as f64 && *f <= *max as f64 => Ok(()),
+            _ => mismatch(),
+        },
+        ParamType::Bool => match value {
+            Value::Bool(_) => Ok(()),
+            _ => mismatch(),
+        },
+        ParamType::Text => match value {
+            Value::Text(_) => Ok(()),
+            _ => mismatch(),
+        },
+        ParamType::Choice { options } => match value {
+            Value::Text(s) if options.iter().any(|o| o == s) => Ok(()),
+            Value::Text(s) => Err(format!(
+                "expected {}, found {s:?}{}",
+                expected(),
+                did_you_mean(s, options.iter().map(String::as_str))
+            )),
+            _ => mismatch(),
+        },
+        ParamType::Objects => {
+            let ok = match value {
+                Value::Text(s) => s.split('|').all(|c| is_identifier(c.trim())),
+                Value::List(items) => {
+                    !items.is_empty()
+                        && items.iter().all(|i| matches!(i, Value::Text(s) if is_identifier(s)))
+                }
+                _ => false,
+            };
+            if ok { Ok(()) } else { mismatch() }
+        }
+        ParamType::Point => {
+            if value.as_point().is_some() {
+                Ok(())
+            } else {
+                mismatch()
+            }
+        }
+        ParamType::Points => {
+            if points_ok(value) {
+                Ok(())
+            } else {
+                mismatch()
+            }
+        }
+        ParamType::Polygons => match value {
+            Value::List(polys)
+                if polys.iter().all(|p| {
+                    points_ok(p) && matches!(p, Value::List(pts) if pts.len() >= 3)
+                }) =>
+            {
+                Ok(())
+            }
+            _ => mismatch(),
+        },
+        ParamType::Constraints => match value {
+            Value::Text(s) if s.is_empty() => Ok(()),
+            Value::Text(s) => {
+                for item in s.split(',') {
+                    let parts: Vec<&str> = item.split(':').collect();
+                    let ok = parts.len() == 3
+                        && is_identifier(parts[0])
+                        && matches!(parts[1], "0" | "1" | "2" | "3" | "4" | "5")
+                        && !parts[2].is_empty();
+                    if !ok {
+                        return Err(format!("expected {}, found the item {item:?}", expected()));
+                    }
+                }
+                Ok(())
+            }
+            _ => mismatch(),
+        },
+    }
+}
+
+/// Checks a parameter map against a primitive's parameters.
+fn check_params(report: &mut Report, place: &Place, prim: &Primitive, params: &Params) {
+    for (name, value) in params {
+        let at = place.with(PlacePart::Param { name: name.clone() });
+        match prim.param(name) {
+            Some(spec) => {
+                if let Err(e) = check_value(spec, value) {
+                    report.error(&at, e);
+                }
+            }
+            None => {
+                let kind = match prim.kind {
+                    PrimitiveKind::Behavior => "behaviour",
+                    PrimitiveKind::Trigger => "trigger",
+                };
+                let takes = if prim.params.is_empty() {
+                    "it takes none".to_string()
+                } else {
+                    let names: Vec<&str> = prim.params.iter().map(|p| p.name.as_str()).collect();
+                    format!("it takes {}", names.join(", "))
+                };
+                report.error(
+                    &at,
+                    format!(
+                        "the {kind} {} has no parameter \"{name}\"{}; {takes}",
+                        prim.name,
+                        did_you_mean(name, prim.params.iter().map(|p| p.name.as_str()))
+                    ),
+                );
+            }
+        }
+    }
+    for spec in prim.params.iter().filter(|p| p.required() && !params.contains_key(&p.name)) {
+        report.error(
+            place,
+            format!(
+                "missing parameter \"{}\": {} needs {}",
+                spec.name,
+                prim.name,
+                spec.ty.expectation(spec.unit.as_deref())
+            ),
+        );
+    }
+}
+
+/// Checks a set of named values (globals or actuator settings) against their specs.
+fn check_settings(
+    report: &mut Report,
+    place: &Place,
+    specs: &[ParamSpec],
+    values: &Params,
+    what: &str,
+    part: fn(String) -> PlacePart,
+) {
+    for (name, value) in values {
+        let at = place.with(part(name.clone()));
+        match specs.iter().find(|s| &s.name == name) {
+            Some(spec) => {
+                if let Err(e) = check_value(spec, value) {
+                    report.error(&at, e);
+                }
+            }
+            None => report.error(
+                &at,
+                format!(
+                    "unknown {what}{}; known are {}",
+                    did_you_mean(name, specs.iter().map(|s| s.name.as_str())),
+                    specs.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", ")
+                ),
+            ),
+        }
+    }
+}
+
+/// Checks one FSA: its states and transitions, and that every state is reachable and can end.
+fn check_fsa(report: &mut Report, cat: &Catalogue, mission: &Mission, place: &Place, fsa: &Fsa) {
+    if fsa.states.is_empty() {
+        report.error(place, "the FSA has no states");
+        return;
+    }
+    let mut seen: BTreeSet<&str> = BTreeSet::new();
+    for s in &fsa.states {
+        if s.id.trim().is_empty() {
+            report.error(place, "a state has an empty id");
+        } else if !seen.insert(&s.id) {
+            report.error(place, format!("the state id \"{}\" is used by two states", s.id));
+        }
+    }
+    if fsa.state(&fsa.start).is_none() {
+        report.error(
+            place,
+            format!(
+                "the start state \"{}\" does not exist{}",
+                fsa.start,
+                did_you_mean(&fsa.start, fsa.states.iter().map(|s| s.id.as_str()))
+            ),
+        );
+    }
+    for s in &fsa.states {
+        let at = place.with(PlacePart::State { id: s.id.clone(), behavior: s.behavior.clone() });
+        match cat.behavior(&s.behavior) {
+            None => report.error(
+                &at,
+                format!(
+                    "unknown behaviour \"{}\"{}",
+                    s.behavior,
+                    did_you_mean(&s.behavior, cat.names(PrimitiveKind::Behavior))
+                ),
+            ),
+            Some(prim) => {
+                check_params(report, &at, prim, &s.params);
+                if let Some(sub) = &s.run {
+                    if !prim.assemblage {
+                        let assemblages: Vec<&str> = cat
+                            .behaviors
+                            .iter()
+                            .filter(|b| b.assemblage)
+                            .map(|b| b.name.as_str())
+                            .collect();
+                        report.error(
+                            &at,
+                            format!(
+                                "runs sub-FSA \"{sub}\", but only an assemblage behaviour ({}) can run one",
+                                assemblages.join(", ")
+                            ),
+                        );
+                    }
+                    if !mission.sub_fsas.contains_key(sub) {
+                        report.error(
+                            &at,
+                            format!(
+                                "runs sub-FSA \"{sub}\", which the mission does not define{}",
+                                did_you_mean(sub, mission.sub_fsas.keys().map(String::as_str))
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+    }
+    for (i, t) in fsa.transitions.iter().enumerate() {
+        let at = place.with(PlacePart::Transition {
+            number: i + 1,
+            from: t.from.clone(),
+            trigger: t.trigger.clone(),
+            to: t.to.clone(),
+        });
+        let ids = || fsa.states.iter().map(|s| s.id.as_str());
+        if fsa.state(&t.from).is_none() {
+            report.error(
+                &at,
+                format!("leaves the state \"{}\", which does not exist{}", t.from, did_you_mean(&t.from, ids())),
+            );
+        }
+        if fsa.state(&t.to).is_none() {
+            report.error(
+                &at,
+                format!("goes to the state \"{}\", which does not exist{}", t.to, did_you_mean(&t.to, ids())),
+            );
+        }
+        match cat.trigger(&t.trigger) {
+            None => report.error(
+                &at,
+                format!(
+                    "unknown trigger \"{}\"{}",
+                    t.trigger,
+                    did_you_mean(&t.trigger, cat.names(PrimitiveKind::Trigger))
+                ),
+            ),
+            Some(prim) => check_params(report, &at, prim, &t.params),
+        }
+    }
+    // Reachability from the start state, in list order so the report is deterministic.
+    if fsa.state(&fsa.start).is_some() {
+        let mut reached: BTreeSet<&str> = BTreeSet::new();
+        let mut queue = VecDeque::from([fsa.start.as_str()]);
+        reached.insert(&fsa.start);
+        while let Some(id) = queue.pop_front() {
+            for t in fsa.outgoing(id) {
+                if fsa.state(&t.to).is_some() && reached.insert(&t.to) {
+                    queue.push_back(&t.to);
+                }
+            }
+        }
+        for s in fsa.states.iter().filter(|s| !reached.contains(s.id.as_str())) {
+            let at = place.with(PlacePart::State { id: s.id.clone(), behavior: s.behavior.clone() });
+            report.warning(
+                &at,
+                format!("cannot be reached from the start state \"{}\"", fsa.start),
+            );
+        }
+    }
+    for s in &fsa.states {
+        let terminal = cat.behavior(&s.behavior).is_none_or(|b| b.terminal);
+        if !terminal && fsa.outgoing(&s.id).next().is_none() {
+            let at = place.with(PlacePart::State { id: s.id.clone(), behavior: s.behavior.clone() });
+            let enders: Vec<&str> =
+                cat.behaviors.iter().filter(|b| b.terminal).map(|b| b.name.as_str()).collect();
+            report.error(
+                &at,
+                format!(
+                    "has no way out, and its behaviour {} does not end a mission (only {} do)",
+                    s.behavior,
+                    enders.join(", ")
+                ),
+            );
+        }
+    }
+}
+
+/// Finds sub-FSAs that run themselves, directly or through others.
+fn check_sub_fsa_cycles(report: &mut Report, mission: &Mission) {
+    let runs: BTreeMap<&str, Vec<&str>> = mission
+        .sub_fsas
+        .iter()
+        .map(|(name, f)| (name.as_str(), f.states.iter().filter_map(|s| s.run.as_deref()).collect()))
+        .collect();
+    for start in runs.keys() {
+        // Depth-first search for a path back to `start`.
+        let mut stack: Vec<(&str, Vec<&str>)> = vec![(start, vec![start])];
+        let mut visited: BTreeSet<&str> = BTreeSet::new();
+        while let Some((node, path)) = stack.pop() {
+            for next in runs.get(node).into_iter().flatten() {
+                if next == start {
+                    let mut cycle = path.clone();
+                    cycle.push(next);
+                    report.error(
+                        &Place(vec![PlacePart::SubFsa { name: start.to_string() }]),
+                        format!("runs itself: {}", cycle.join(" -> ")),
+                    );
+                    stack.clear();
+                    break;
+                }
+                if visited.insert(next) {
+                    let mut p = path.clone();
+                    p.push(next);
+                    stack.push((next, p));
+                }
+            }
+        }
+    }
+}
+
+/// Validates a mission against the built-in catalogue: every problem, errors first within each
+/// place, in document order.
+pub fn validate_mission(mission: &Mission) -> Vec<Diagnostic> {
+    validate_mission_with(catalogue(), mission)
+}
+
+/// Validates a mission against a given catalogue.
+pub fn validate_mission_with(cat: &Catalogue, mission: &Mission) -> Vec<Diagnostic> {
+    let mut report = Report::default();
+    let top = Place::default();
+    if mission.name.trim().is_empty() {
+        report.error(&top.with(PlacePart::Field { name: "name".into() }), "the mission has no name");
+    }
+    check_settings(&mut report, &top, &cat.globals, &mission.globals, "global parameter", |name| {
+        PlacePart::Global { name }
+    });
+    let mut ids: BTreeSet<&str> = BTreeSet::new();
+    for r in &mission.robots {
+        if r.id.trim().is_empty() {
+            report.error(&top, "a robot has an empty id");
+        } else if !ids.insert(&r.id) {
+            report.error(&top, format!("the robot id \"{}\" is used twice", r.id));
+        }
+    }
+    if mission.robots.is_empty() && mission.sub_fsas.is_empty() {
+        report.error(&top, "the mission has no robots and no sub-FSAs");
+    }
+    for (owner, fsa) in mission.fsas() {
+        let place = match owner {
+            FsaOwner::Robot(id) => Place(vec![PlacePart::Robot { id: id.to_string() }]),
+            FsaOwner::SubFsa(name) => Place(vec![PlacePart::SubFsa { name: name.to_string() }]),
+        };
+        if let FsaOwner::Robot(id) = owner {
+            if let Some(r) = mission.robot(id) {
+                check_settings(&mut report, &place, &cat.actuator, &r.actuator, "actuator setting", |name| {
+                    PlacePart::Param { name }
+                });
+            }
+        }
+        check_fsa(&mut report, cat, mission, &place, fsa);
+    }
+    check_sub_fsa_cycles(&mut report, mission);
+    report.diagnostics
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fsa::{Editor, RobotMission, State, Transition};
+
+    fn state(id: &str, behavior: &str, params: &[(&str, Value)]) -> State {
+        State {
+            id: id.into(),
+            behavior: behavior.into(),
+            params: params.iter().map(|(k, v)| (k.to_string(), v.clone())).collect(),
+            run: None,
+            editor: Editor::default(),
+        }
+    }
+
+    fn tr(from: &str, to: &str, trigger: &str, params: &[(&str, Value)]) -> Transition {
+        Transition {
+            from: from.into(),
+            to: to.into(),
+            trigger: trigger.into(),
+            params: params.iter().map(|(k, v)| (k.to_string(), v.clone())).collect(),
+            editor: Editor::default(),
+        }
+    }
+
+    fn mission(states: Vec<State>, transitions: Vec<Transition>) -> Mission {
+        let mut m = Mission::new("t");
+        m.robots.push(RobotMission {
+            id: "r1".into(),
+            actuator: Params::new(),
+            editor: Editor::default(),
+            fsa: Fsa { name: None, start: "Start".into(), states, transitions },
+        });
+        m
+    }
+
+    fn messages(m: &Mission) -> Vec<String> {
+        validate_mission(m).iter().map(|d| d.to_string()).collect()
+    }
+
+    #[test]
+    fn a_sound_mission_is_clean() {
+        let m = mission(
+            vec![
+                state("Start", "Stop", &[]),
+                state("Go", "GoTo", &[("Goal_Location", Value::point([1.0, 2.0]))]),
+                state("Done", "Stop", &[]),
+            ],
+            vec![
+                tr("Start", "Go", "Immediate", &[]),
+                tr("Go", "Done", "AtGoal", &[("Goal_Location", Value::point([1.0, 2.0]))]),
+            ],
+        );
+        assert_eq!(messages(&m), Vec::<String>::new());
+    }
+
+    #[test]
+    fn every_problem_is_reported_at_once_with_its_place() {
+        let m = mission(
+            vec![
+                state("Start", "Stop", &[]),
+                state("A", "Interecpt", &[]),
+                state("B", "Intercept", &[("intercept_gain", Value::Float(12.0)), ("gain", Value::Int(1))]),
+                state("C", "GoTo", &[]),
+                state("D", "Stop", &[]),
+            ],
+            vec![
+                tr("Start", "A", "Immediate", &[]),
+                tr("A", "B", "Near", &[("Distance", Value::Text("far".into()))]),
+                tr("B", "Z", "Wiat", &[]),
+                tr("Start", "C", "Immediate", &[]),
+            ],
+        );
+        assert_eq!(
+            messages(&m),
+            [
+                "error: robot \"r1\", state \"A\" (Interecpt): unknown behaviour \"Interecpt\"; did you mean \"Intercept\"?",
+                "error: robot \"r1\", state \"B\" (Intercept), parameter \"gain\": the behaviour Intercept has no parameter \"gain\"; it takes Objects, intercept_gain, avoid_obstacle_gain, wander_gain, avoid_obstacle_sphere, avoid_obstacle_safety_margin",
+                "error: robot \"r1\", state \"B\" (Intercept), parameter \"intercept_gain\": expected a number from 0 to 10, found 12",
+                "error: robot \"r1\", state \"C\" (GoTo): missing parameter \"Goal_Location\": GoTo needs a map point [x, y]",
+                "error: robot \"r1\", transition 2 (\"A\" -Near-> \"B\"), parameter \"Distance\": expected a number from 0 to 100000 m, found text \"far\"",
+                "error: robot \"r1\", transition 3 (\"B\" -Wiat-> \"Z\"): goes to the state \"Z\", which does not exist",
+                "error: robot \"r1\", transition 3 (\"B\" -Wiat-> \"Z\"): unknown trigger \"Wiat\"; did you mean \"Wait\"?",
+                "warning: robot \"r1\", state \"D\" (Stop): cannot be reached from the start state \"Start\"",
+                "error: robot \"r1\", state \"C\" (GoTo): has no way out, and its behaviour GoTo does not end a mission (only Stop, Terminate, TerminateMission do)",
+            ]
+        );
+    }
+
+    #[test]
+    fn a_missing_start_state_is_named() {
+        let mut m = mission(vec![state("Begin", "Stop", &[])], vec![]);
+        m.robots[0].fsa.start = "Strat".into();
+        assert_eq!(messages(&m), ["error: robot \"r1\": the start state \"Strat\" does not exist"]);
+    }
+
+    #[test]
+    fn sub_fsas_must_exist_be_run_by_assemblages_and_not_recurse() {
+        let mut m = mission(vec![state("Start", "Stop", &[])], vec![]);
+        m.robots[0].fsa.states[0].run = Some("Tasks".into());
+        let mut sub = Fsa { name: None, start: "S".into(), states: vec![state("S", "CNP_ExecuteWonTask", &[])], transitions: vec![] };
+        sub.states[0].run = Some("Tasks".into());
+        sub.transitions.push(tr("S", "S", "Never", &[]));
+        m.sub_fsas.insert("Tasks".into(), sub);
+        assert_eq!(
+            messages(&m),
+            [
+                "error: robot \"r1\", state \"Start\" (Stop): runs sub-FSA \"Tasks\", but only an assemblage behaviour (CNP_ExecuteWonTask) can run one",
+                "error: sub-FSA \"Tasks\": runs itself: Tasks -> Tasks",
+            ]
+        );
+    }
+
+    #[test]
+    fn globals_and_actuator_settings_are_typed() {
+        let mut m = mission(vec![state("Start", "Stop", &[])], vec![]);
+        m.globals.insert("MaxVelocity".into(), Value::Float(500.0));
+        m.globals.insert("Agressiveness".into(), Value::Float(0.5));
+        m.robots[0].actuator.insert("max_vel".into(), Value::Text("fast".into()));
+        let msgs = messages(&m);
+        assert_eq!(msgs[0], "error: global \"Agressiveness\": unknown global parameter; did you mean \"Aggressiveness\"?; known are NumberOfRobots, MaxVelocity, Aggressiveness, MissionTime, OverlayName, WeatherZone, NoFlyZone, NoCommZone");
+        assert_eq!(msgs[1], "error: global \"MaxVelocity\": expected a number from 0.1 to 100 m/s, found 500");
+        assert_eq!(msgs[2], "error: robot \"r1\", parameter \"max_vel\": expected a number from 0 to 1000 m/s, found text \"fast\"");
+    }
+
+    #[test]
+    fn values_are_checked_by_type() {
+        let c = catalogue();
+        let spec = |prim: &str, p: &str| c.behavior(prim).or(c.trigger(prim)).unwrap().param(p).unwrap().clone();
+        let objects = spec("MoveAway", "Objects");
+        assert!(check_value(&objects, &Value::Text("Mines | Friendly_Robots".into())).is_ok());
+        assert!(check_value(&objects, &Value::Text("Mines, Robots".into())).is_err());
+        let choice = spec("Alert", "sends_email");
+        assert_eq!(
+            check_value(&choice, &Value::Text("NO_Emial".into())).unwrap_err(),
+            "expected one of NO_Email, Email, found \"NO_Emial\"; did you mean \"NO_Email\"?"
+        );
+        let constraints = spec("CNP_InjectTask", "task_constraints");
+        assert!(check_value(&constraints, &Value::Text("ENVIRONMENT:0:SURFACE,TARGET_LOCATION_X:2:*".into())).is_ok());
+        assert!(check_value(&constraints, &Value::Text("ENVIRONMENT=SURFACE".into())).is_err());
+        let delay = spec("Wait", "Delay");
+        assert!(check_value(&delay, &Value::Int(15)).is_ok());
+        assert!(check_value(&delay, &Value::Float(f64::NAN)).is_err());
+    }
+}

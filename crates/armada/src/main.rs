@@ -1,0 +1,2 @@
+//! The armada command line.
+fn main() {}
