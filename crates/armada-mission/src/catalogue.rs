@@ -367,8 +367,7 @@ pub fn load(text: &str) -> Result<Catalogue, String> {
             }
             let mut params = Vec::new();
             for pname in &p.params {
-                let mut rp =
-                    raw.param.get(pname).cloned().ok_or(format!("{}: no param {pname}", p.name))?;
+                let mut rp = raw.param.get(pname).cloned().ok_or(format!("{}: no param {pname}", p.name))?;
                 if let Some(d) = p.defaults.get(pname) {
                     rp.default = Some(d.clone());
                 }
@@ -394,12 +393,7 @@ pub fn load(text: &str) -> Result<Catalogue, String> {
     let named = |list: Vec<RawNamedParam>| {
         list.into_iter().map(|g| resolve(&g.name, flat(g.param))).collect::<Result<Vec<_>, _>>()
     };
-    Ok(Catalogue {
-        behaviors,
-        triggers,
-        globals: named(raw.global)?,
-        actuator: named(raw.actuator)?,
-    })
+    Ok(Catalogue { behaviors, triggers, globals: named(raw.global)?, actuator: named(raw.actuator)? })
 }
 
 #[cfg(test)]

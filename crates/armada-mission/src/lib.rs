@@ -21,7 +21,7 @@ pub mod vocabulary;
 pub use catalogue::{Catalogue, ParamSpec, ParamType, Primitive, PrimitiveKind, catalogue};
 pub use error::ParseError;
 pub use fsa::{Editor, Fsa, Mission, Params, RobotMission, State, Transition};
-pub use validate::{Diagnostic, Place, PlacePart, Severity, validate_mission};
 pub use request::{CnpMode, Feature, FeatureValue, OptionType, Request, Task};
 pub use team::{Robot, Sensor, Team, VehicleType};
+pub use validate::{Diagnostic, Place, PlacePart, Severity, validate_mission};
 pub use value::{Point, Value};

@@ -438,10 +438,7 @@ impl RawRobot {
         }
         let pair = |v: &Spanned<Vec<f64>>, what: &str| match v.get_ref().as_slice() {
             [a, b] => Ok([*a, *b]),
-            other => Err(at(
-                v.span(),
-                format!("expected {what}, found a list of {} numbers", other.len()),
-            )),
+            other => Err(at(v.span(), format!("expected {what}, found a list of {} numbers", other.len()))),
         };
         let position = pair(&self.position, "a position [x, y]")?;
         let available = match &self.available {
@@ -478,13 +475,8 @@ impl RawRobot {
                 format!("robot id \"{}\" is used twice; ids must be unique", self.id.get_ref()),
             ));
         }
-        let (max_speed, fuel, fuel_efficiency, comms_range, available) = (
-            fields.max_speed,
-            fields.fuel,
-            fields.fuel_efficiency,
-            fields.comms_range,
-            fields.available,
-        );
+        let (max_speed, fuel, fuel_efficiency, comms_range, available) =
+            (fields.max_speed, fields.fuel, fields.fuel_efficiency, fields.comms_range, fields.available);
         Ok(Robot {
             id: self.id.into_inner(),
             vehicle,

@@ -241,8 +241,7 @@ pub fn check_value(spec: &ParamSpec, value: &Value) -> Result<(), String> {
             let ok = match value {
                 Value::Text(s) => s.split('|').all(|c| is_identifier(c.trim())),
                 Value::List(items) => {
-                    !items.is_empty()
-                        && items.iter().all(|i| matches!(i, Value::Text(s) if is_identifier(s)))
+                    !items.is_empty() && items.iter().all(|i| matches!(i, Value::Text(s) if is_identifier(s)))
                 }
                 _ => false,
             };
@@ -264,9 +263,7 @@ pub fn check_value(spec: &ParamSpec, value: &Value) -> Result<(), String> {
         }
         ParamType::Polygons => match value {
             Value::List(polys)
-                if polys.iter().all(|p| {
-                    points_ok(p) && matches!(p, Value::List(pts) if pts.len() >= 3)
-                }) =>
+                if polys.iter().all(|p| points_ok(p) && matches!(p, Value::List(pts) if pts.len() >= 3)) =>
             {
                 Ok(())
             }
@@ -405,12 +402,8 @@ fn check_fsa(report: &mut Report, cat: &Catalogue, mission: &Mission, place: &Pl
                 check_params(report, &at, prim, &s.params);
                 if let Some(sub) = &s.run {
                     if !prim.assemblage {
-                        let assemblages: Vec<&str> = cat
-                            .behaviors
-                            .iter()
-                            .filter(|b| b.assemblage)
-                            .map(|b| b.name.as_str())
-                            .collect();
+                        let assemblages: Vec<&str> =
+                            cat.behaviors.iter().filter(|b| b.assemblage).map(|b| b.name.as_str()).collect();
                         report.error(
                             &at,
                             format!(
@@ -443,7 +436,11 @@ fn check_fsa(report: &mut Report, cat: &Catalogue, mission: &Mission, place: &Pl
         if fsa.state(&t.from).is_none() {
             report.error(
                 &at,
-                format!("leaves the state \"{}\", which does not exist{}", t.from, did_you_mean(&t.from, ids())),
+                format!(
+                    "leaves the state \"{}\", which does not exist{}",
+                    t.from,
+                    did_you_mean(&t.from, ids())
+                ),
             );
         }
         if fsa.state(&t.to).is_none() {
@@ -478,10 +475,7 @@ fn check_fsa(report: &mut Report, cat: &Catalogue, mission: &Mission, place: &Pl
         }
         for s in fsa.states.iter().filter(|s| !reached.contains(s.id.as_str())) {
             let at = place.with(PlacePart::State { id: s.id.clone(), behavior: s.behavior.clone() });
-            report.warning(
-                &at,
-                format!("cannot be reached from the start state \"{}\"", fsa.start),
-            );
+            report.warning(&at, format!("cannot be reached from the start state \"{}\"", fsa.start));
         }
     }
     for s in &fsa.states {
@@ -680,7 +674,12 @@ mod tests {
     fn sub_fsas_must_exist_be_run_by_assemblages_and_not_recurse() {
         let mut m = mission(vec![state("Start", "Stop", &[])], vec![]);
         m.robots[0].fsa.states[0].run = Some("Tasks".into());
-        let mut sub = Fsa { name: None, start: "S".into(), states: vec![state("S", "CNP_ExecuteWonTask", &[])], transitions: vec![] };
+        let mut sub = Fsa {
+            name: None,
+            start: "S".into(),
+            states: vec![state("S", "CNP_ExecuteWonTask", &[])],
+            transitions: vec![],
+        };
         sub.states[0].run = Some("Tasks".into());
         sub.transitions.push(tr("S", "S", "Never", &[]));
         m.sub_fsas.insert("Tasks".into(), sub);
@@ -700,15 +699,25 @@ mod tests {
         m.globals.insert("Agressiveness".into(), Value::Float(0.5));
         m.robots[0].actuator.insert("max_vel".into(), Value::Text("fast".into()));
         let msgs = messages(&m);
-        assert_eq!(msgs[0], "error: global \"Agressiveness\": unknown global parameter; did you mean \"Aggressiveness\"?; known are NumberOfRobots, MaxVelocity, Aggressiveness, MissionTime, OverlayName, WeatherZone, NoFlyZone, NoCommZone");
-        assert_eq!(msgs[1], "error: global \"MaxVelocity\": expected a number from 0.1 to 100 m/s, found 500");
-        assert_eq!(msgs[2], "error: robot \"r1\", parameter \"max_vel\": expected a number from 0 to 1000 m/s, found text \"fast\"");
+        assert_eq!(
+            msgs[0],
+            "error: global \"Agressiveness\": unknown global parameter; did you mean \"Aggressiveness\"?; known are NumberOfRobots, MaxVelocity, Aggressiveness, MissionTime, OverlayName, WeatherZone, NoFlyZone, NoCommZone"
+        );
+        assert_eq!(
+            msgs[1],
+            "error: global \"MaxVelocity\": expected a number from 0.1 to 100 m/s, found 500"
+        );
+        assert_eq!(
+            msgs[2],
+            "error: robot \"r1\", parameter \"max_vel\": expected a number from 0 to 1000 m/s, found text \"fast\""
+        );
     }
 
     #[test]
     fn values_are_checked_by_type() {
         let c = catalogue();
-        let spec = |prim: &str, p: &str| c.behavior(prim).or(c.trigger(prim)).unwrap().param(p).unwrap().clone();
+        let spec =
+            |prim: &str, p: &str| c.behavior(prim).or(c.trigger(prim)).unwrap().param(p).unwrap().clone();
         let objects = spec("MoveAway", "Objects");
         assert!(check_value(&objects, &Value::Text("Mines | Friendly_Robots".into())).is_ok());
         assert!(check_value(&objects, &Value::Text("Mines, Robots".into())).is_err());
@@ -718,7 +727,10 @@ mod tests {
             "expected one of NO_Email, Email, found \"NO_Emial\"; did you mean \"NO_Email\"?"
         );
         let constraints = spec("CNP_InjectTask", "task_constraints");
-        assert!(check_value(&constraints, &Value::Text("ENVIRONMENT:0:SURFACE,TARGET_LOCATION_X:2:*".into())).is_ok());
+        assert!(
+            check_value(&constraints, &Value::Text("ENVIRONMENT:0:SURFACE,TARGET_LOCATION_X:2:*".into()))
+                .is_ok()
+        );
         assert!(check_value(&constraints, &Value::Text("ENVIRONMENT=SURFACE".into())).is_err());
         let delay = spec("Wait", "Delay");
         assert!(check_value(&delay, &Value::Int(15)).is_ok());

@@ -46,9 +46,7 @@ impl Value {
     /// The value as a map point, if it is a list of two numbers.
     pub fn as_point(&self) -> Option<Point> {
         match self {
-            Value::List(items) if items.len() == 2 => {
-                Some([items[0].as_f64()?, items[1].as_f64()?])
-            }
+            Value::List(items) if items.len() == 2 => Some([items[0].as_f64()?, items[1].as_f64()?]),
             _ => None,
         }
     }
@@ -82,11 +80,7 @@ impl Value {
 /// Formats a number the way people write it: `5` for 5.0, `0.25`, never `5.0000001` noise
 /// beyond what the value holds (Rust's shortest round-trip form).
 pub fn fmt_number(x: f64) -> String {
-    if x.fract() == 0.0 && x.abs() < 1e15 {
-        format!("{}", x as i64)
-    } else {
-        format!("{x}")
-    }
+    if x.fract() == 0.0 && x.abs() < 1e15 { format!("{}", x as i64) } else { format!("{x}") }
 }
 
 impl fmt::Display for Value {

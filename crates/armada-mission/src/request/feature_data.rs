@@ -147,14 +147,19 @@ impl<'a> Args<'a> {
                 self.next += 1;
                 Ok(t)
             }
-            None => Err(self.err_at(None, format!("expected {what} in this `{}` line, found end of line", self.kind))),
+            None => {
+                Err(self
+                    .err_at(None, format!("expected {what} in this `{}` line, found end of line", self.kind)))
+            }
         }
     }
 
     fn word(&mut self, what: &str) -> Result<&'a Tok, ParseError> {
         let t = self.take(what)?;
         if t.quoted {
-            return Err(self.err_at(Some(t), format!("expected {what}, found the quoted string \"{}\"", t.text)));
+            return Err(
+                self.err_at(Some(t), format!("expected {what}, found the quoted string \"{}\"", t.text))
+            );
         }
         Ok(t)
     }
@@ -183,7 +188,9 @@ impl<'a> Args<'a> {
         let t = self.word(what)?;
         match t.text.parse::<u32>() {
             Ok(x) => Ok((x, t)),
-            Err(_) => Err(self.err_at(Some(t), format!("expected {what} (a whole number), found `{}`", t.text))),
+            Err(_) => {
+                Err(self.err_at(Some(t), format!("expected {what} (a whole number), found `{}`", t.text)))
+            }
         }
     }
 
@@ -223,7 +230,11 @@ pub fn parse(text: &str) -> Result<Request, ParseError> {
                 let t = args.text("the overlay's name")?;
                 args.end()?;
                 if overlay_seen {
-                    return Err(ParseError::new(head.line, head.col, "expected one `overlay` line, found a second"));
+                    return Err(ParseError::new(
+                        head.line,
+                        head.col,
+                        "expected one `overlay` line, found a second",
+                    ));
                 }
                 overlay_seen = true;
                 req.overlay = Some(t.text.clone());
@@ -232,7 +243,11 @@ pub fn parse(text: &str) -> Result<Request, ParseError> {
                 let t = args.word("the CNP mode")?;
                 args.end()?;
                 if req.cnp.is_some() {
-                    return Err(ParseError::new(head.line, head.col, "expected one `cnp` line, found a second"));
+                    return Err(ParseError::new(
+                        head.line,
+                        head.col,
+                        "expected one `cnp` line, found a second",
+                    ));
                 }
                 req.cnp = Some(CnpMode::from_feature_data_name(&t.text).ok_or_else(|| {
                     ParseError::new(
@@ -281,7 +296,8 @@ pub fn parse(text: &str) -> Result<Request, ParseError> {
             }
             kind @ ("coordinate" | "geo-coordinate" | "via-point") => {
                 let task = in_task(&mut req, current, head)?;
-                let what = if kind == "geo-coordinate" { ["the latitude", "the longitude"] } else { ["x", "y"] };
+                let what =
+                    if kind == "geo-coordinate" { ["the latitude", "the longitude"] } else { ["x", "y"] };
                 let (a, at) = args.number(what[0])?;
                 let (b, _) = args.number(what[1])?;
                 args.end()?;
@@ -289,12 +305,20 @@ pub fn parse(text: &str) -> Result<Request, ParseError> {
                 match kind {
                     "coordinate" => {
                         if task.location.replace(p).is_some() {
-                            return Err(ParseError::new(at.line, head.col, "expected one `coordinate` per task, found a second"));
+                            return Err(ParseError::new(
+                                at.line,
+                                head.col,
+                                "expected one `coordinate` per task, found a second",
+                            ));
                         }
                     }
                     "geo-coordinate" => {
                         if task.geo.replace(p).is_some() {
-                            return Err(ParseError::new(at.line, head.col, "expected one `geo-coordinate` per task, found a second"));
+                            return Err(ParseError::new(
+                                at.line,
+                                head.col,
+                                "expected one `geo-coordinate` per task, found a second",
+                            ));
                         }
                     }
                     _ => task.via.push(p),
@@ -322,14 +346,19 @@ pub fn parse(text: &str) -> Result<Request, ParseError> {
                     return Err(ParseError::new(
                         id_tok.line,
                         id_tok.col,
-                        format!("expected the id of a task given above, found task id {id}, which no `task` line before it has"),
+                        format!(
+                            "expected the id of a task given above, found task id {id}, which no `task` line before it has"
+                        ),
                     ));
                 };
                 if req.tasks[ti].name != name.text {
                     return Err(ParseError::new(
                         name.line,
                         name.col,
-                        format!("expected task {id}'s name \"{}\", found \"{}\"", req.tasks[ti].name, name.text),
+                        format!(
+                            "expected task {id}'s name \"{}\", found \"{}\"",
+                            req.tasks[ti].name, name.text
+                        ),
                     ));
                 }
                 if req.tasks[ti].constraints.is_some() {
@@ -370,7 +399,9 @@ pub fn parse(text: &str) -> Result<Request, ParseError> {
                 return Err(ParseError::new(
                     head.line,
                     head.col,
-                    format!("expected a `{kind}s` line before this `{kind}` line (it says how many follow), found none"),
+                    format!(
+                        "expected a `{kind}s` line before this `{kind}` line (it says how many follow), found none"
+                    ),
                 ));
             }
             other => {
@@ -397,7 +428,13 @@ fn in_task<'r>(req: &'r mut Request, current: Option<usize>, head: &Tok) -> Resu
 }
 
 /// Reads `count` constraint records of a `task-constraints` or `robot-constraints` block.
-fn block(lines: &[Line], i: &mut usize, count: u32, kind: &str, opener: &Line) -> Result<Vec<Feature>, ParseError> {
+fn block(
+    lines: &[Line],
+    i: &mut usize,
+    count: u32,
+    kind: &str,
+    opener: &Line,
+) -> Result<Vec<Feature>, ParseError> {
     let mut out: Vec<Feature> = Vec::new();
     for n in 0..count {
         let Some(line) = lines.get(*i) else {
@@ -419,7 +456,11 @@ fn block(lines: &[Line], i: &mut usize, count: u32, kind: &str, opener: &Line) -
         let mut args = Args::new(line);
         let f = feature(&mut args, lines, i)?;
         if out.iter().any(|g| g.id == f.id) {
-            return Err(ParseError::new(head.line, head.col, format!("expected a new constraint id, found id {} again", f.id)));
+            return Err(ParseError::new(
+                head.line,
+                head.col,
+                format!("expected a new constraint id, found id {} again", f.id),
+            ));
         }
         out.push(f);
     }
@@ -452,7 +493,10 @@ fn feature(args: &mut Args<'_>, lines: &[Line], i: &mut usize) -> Result<Feature
             return Err(ParseError::new(
                 args.line.end_line,
                 args.line.end_col,
-                format!("expected {noptions} `option` lines after feature \"{}\", found {k} before the end of file", name.text),
+                format!(
+                    "expected {noptions} `option` lines after feature \"{}\", found {k} before the end of file",
+                    name.text
+                ),
             ));
         };
         let head = &line.toks[0];
@@ -472,7 +516,11 @@ fn feature(args: &mut Args<'_>, lines: &[Line], i: &mut usize) -> Result<Feature
         let mut oargs = Args::new(line);
         let (index, itok) = oargs.whole("the option's index")?;
         if index != k {
-            return Err(ParseError::new(itok.line, itok.col, format!("expected option {k}, found option {index}")));
+            return Err(ParseError::new(
+                itok.line,
+                itok.col,
+                format!("expected option {k}, found option {index}"),
+            ));
         }
         let label = oargs.quoted("the option's label")?;
         oargs.end()?;
@@ -485,7 +533,11 @@ fn feature(args: &mut Args<'_>, lines: &[Line], i: &mut usize) -> Result<Feature
             Err(ParseError::new(
                 sel_tok.line,
                 sel_tok.col,
-                format!("expected {what} (a whole number) as this {} feature's selection, found {}", option_type.name(), sel_tok.text),
+                format!(
+                    "expected {what} (a whole number) as this {} feature's selection, found {}",
+                    option_type.name(),
+                    sel_tok.text
+                ),
             ))
         }
     };
@@ -510,7 +562,11 @@ fn feature(args: &mut Args<'_>, lines: &[Line], i: &mut usize) -> Result<Feature
         OptionType::Slider1 | OptionType::Slider10 | OptionType::Slider100 => {
             if !none {
                 let (label, tok) = &options[options.len().min(2) - 1];
-                let found = if options.len() > 1 { format!("{} options", options.len()) } else { format!("\"{label}\"") };
+                let found = if options.len() > 1 {
+                    format!("{} options", options.len())
+                } else {
+                    format!("\"{label}\"")
+                };
                 return Err(ParseError::new(
                     tok.line,
                     tok.col,
@@ -550,7 +606,9 @@ fn polygon(label: &str, tok: &Tok) -> Result<Vec<Point>, ParseError> {
                 return Err(ParseError::new(
                     tok.line,
                     tok.col,
-                    format!("expected a zone as corner coordinates \"x1 y1 x2 y2 x3 y3 ...\", found `{part}` in it"),
+                    format!(
+                        "expected a zone as corner coordinates \"x1 y1 x2 y2 x3 y3 ...\", found `{part}` in it"
+                    ),
                 ));
             }
         }
@@ -559,7 +617,10 @@ fn polygon(label: &str, tok: &Tok) -> Result<Vec<Point>, ParseError> {
         return Err(ParseError::new(
             tok.line,
             tok.col,
-            format!("expected a zone of at least three corners (an even count of six or more numbers), found {} numbers", nums.len()),
+            format!(
+                "expected a zone of at least three corners (an even count of six or more numbers), found {} numbers",
+                nums.len()
+            ),
         ));
     }
     Ok(nums.chunks(2).map(|c| [c[0], c[1]]).collect())
@@ -612,7 +673,12 @@ fn write_feature(out: &mut String, kind: &str, f: &Feature, place: &str) -> Resu
             } else {
                 polygons
                     .iter()
-                    .map(|p| p.iter().map(|[x, y]| format!("{} {}", number(*x), number(*y))).collect::<Vec<_>>().join(" "))
+                    .map(|p| {
+                        p.iter()
+                            .map(|[x, y]| format!("{} {}", number(*x), number(*y)))
+                            .collect::<Vec<_>>()
+                            .join(" ")
+                    })
                     .collect()
             };
             (*selected as f64, opts)
@@ -747,10 +813,15 @@ option 1 "NOT_STEALTHY"
         let r = parse(FIG8).unwrap();
         assert_eq!(r.overlay.as_deref(), Some("shore_ovl"));
         assert_eq!(r.cnp, Some(CnpMode::Premission));
-        let g: Vec<(String, String)> = r.globals.iter().map(|g| (g.name.clone(), g.value.to_string())).collect();
+        let g: Vec<(String, String)> =
+            r.globals.iter().map(|g| (g.name.clone(), g.value.to_string())).collect();
         assert_eq!(
             g,
-            [("NumberOfRobots".into(), "41".into()), ("MaxVelocity".into(), "5".into()), ("Aggressiveness".into(), "0.25".into())]
+            [
+                ("NumberOfRobots".into(), "41".into()),
+                ("MaxVelocity".into(), "5".into()),
+                ("Aggressiveness".into(), "0.25".into())
+            ]
         );
         let t = &r.tasks[0];
         assert_eq!((t.id, t.name.as_str(), t.location), (2, "InterceptTask", Some([410.88, 254.08])));
@@ -763,7 +834,9 @@ option 1 "NOT_STEALTHY"
     #[test]
     fn writing_fig8_gives_the_figure_in_canonical_form() {
         let r = parse(FIG8).unwrap();
-        let expected = FIG8.replace("PERMISSION", "PREMISSION").replace("\"MISSION_\nSTEALTHINESS\"", "\"MISSION_STEALTHINESS\"");
+        let expected = FIG8
+            .replace("PERMISSION", "PREMISSION")
+            .replace("\"MISSION_\nSTEALTHINESS\"", "\"MISSION_STEALTHINESS\"");
         assert_eq!(write(&r).unwrap(), expected);
         assert_eq!(parse(&write(&r).unwrap()).unwrap(), r);
     }
@@ -782,7 +855,9 @@ option 1 "NOT_STEALTHY"
         assert_eq!(r.cnp, Some(CnpMode::Hybrid));
         assert_eq!(r.overlay.as_deref(), Some("my map.ovl"));
         match &r.globals[0].value {
-            FeatureValue::Polygons { polygons, .. } => assert_eq!(polygons[1], [[1.5, 1.0], [2.0, 2.0], [3.0, 1.0], [4.0, 4.0]]),
+            FeatureValue::Polygons { polygons, .. } => {
+                assert_eq!(polygons[1], [[1.5, 1.0], [2.0, 2.0], [3.0, 1.0], [4.0, 4.0]])
+            }
             v => panic!("{v:?}"),
         }
         assert_eq!(r.tasks[0].via, [[5.0, 6.0], [7.12345, 8.0]]);
@@ -797,36 +872,68 @@ option 1 "NOT_STEALTHY"
 
     #[test]
     fn malformed_lines_say_where_and_what() {
-        assert_eq!(err("overlay a\nfoo 1\n"), "2:1: expected a line kind (overlay, cnp, global-feature, task, coordinate, geo-coordinate, via-point, feature, task-constraints, robot-constraints), found `foo`");
+        assert_eq!(
+            err("overlay a\nfoo 1\n"),
+            "2:1: expected a line kind (overlay, cnp, global-feature, task, coordinate, geo-coordinate, via-point, feature, task-constraints, robot-constraints), found `foo`"
+        );
         assert_eq!(err("task 2 \"X\"\ncoordinate 1.0 abc\n"), "2:16: expected y (a number), found `abc`");
-        assert_eq!(err("coordinate 1 2\n"), "1:1: expected a `task` line before this `coordinate` line, found none");
+        assert_eq!(
+            err("coordinate 1 2\n"),
+            "1:1: expected a `task` line before this `coordinate` line, found none"
+        );
         assert_eq!(
             err("global-feature 0 41.00 1 3 \"NumberOfRobots\"\n"),
             "1:44: expected 1 `option` lines after feature \"NumberOfRobots\", found 0 before the end of file"
         );
-        assert_eq!(err("task 2 \"X\nY\nZ\"\n"), "1:8: expected a closing \" for this quoted string on its line or the next, found none");
-        assert_eq!(err("task 2 \"X\n"), "1:8: expected a closing \" for this quoted string, found end of file");
+        assert_eq!(
+            err("task 2 \"X\nY\nZ\"\n"),
+            "1:8: expected a closing \" for this quoted string on its line or the next, found none"
+        );
+        assert_eq!(
+            err("task 2 \"X\n"),
+            "1:8: expected a closing \" for this quoted string, found end of file"
+        );
         assert_eq!(
             err("task 2 \"X\"\nfeature 0 4.00 2 0 \"E\"\noption 0 \"A\"\noption 1 \"B\"\n"),
             "2:11: expected an option index from 0 to 1 (the toggle has 2 options), found 4.00"
         );
-        assert_eq!(err("cnp CNP_MODE_SOMETIMES\n"), "1:5: expected a CNP mode (CNP_MODE_DISABLED, CNP_MODE_PREMISSION, CNP_MODE_RUNTIME, CNP_MODE_PREMISSION_AND_RUNTIME), found `CNP_MODE_SOMETIMES`");
-        assert_eq!(err("task-constraints 3 1 \"X\"\n"), "1:18: expected the id of a task given above, found task id 3, which no `task` line before it has");
-        assert_eq!(err("global-feature 0 1.00 1 7 \"X\"\noption 0 \"N/A\"\n"), "1:25: expected an option type (0 toggle, 1 slider 0.1-1, 2 slider 1-10, 3 slider 1-100, 4 polygons, 5 strings), found 7");
-        assert_eq!(err("global-feature 0 1.00 1 2 \"X\"\noption 1 \"N/A\"\n"), "2:8: expected option 0, found option 1");
-        assert_eq!(err("global-feature 0 1.00 1 2 \"X\"\noption 0 \"fast\"\n"), "2:10: expected a slider's one option `option 0 \"N/A\"`, found \"fast\"");
+        assert_eq!(
+            err("cnp CNP_MODE_SOMETIMES\n"),
+            "1:5: expected a CNP mode (CNP_MODE_DISABLED, CNP_MODE_PREMISSION, CNP_MODE_RUNTIME, CNP_MODE_PREMISSION_AND_RUNTIME), found `CNP_MODE_SOMETIMES`"
+        );
+        assert_eq!(
+            err("task-constraints 3 1 \"X\"\n"),
+            "1:18: expected the id of a task given above, found task id 3, which no `task` line before it has"
+        );
+        assert_eq!(
+            err("global-feature 0 1.00 1 7 \"X\"\noption 0 \"N/A\"\n"),
+            "1:25: expected an option type (0 toggle, 1 slider 0.1-1, 2 slider 1-10, 3 slider 1-100, 4 polygons, 5 strings), found 7"
+        );
+        assert_eq!(
+            err("global-feature 0 1.00 1 2 \"X\"\noption 1 \"N/A\"\n"),
+            "2:8: expected option 0, found option 1"
+        );
+        assert_eq!(
+            err("global-feature 0 1.00 1 2 \"X\"\noption 0 \"fast\"\n"),
+            "2:10: expected a slider's one option `option 0 \"N/A\"`, found \"fast\""
+        );
         assert_eq!(err("task 1 \"A\"\ntask 1 \"B\"\n"), "2:6: expected a new task id, found task id 1 again");
         assert_eq!(err("overlay a b\n"), "1:11: expected the end of this `overlay` line, found `b`");
         assert_eq!(err("task x \"A\"\n"), "1:6: expected the task id (a whole number), found `x`");
         assert_eq!(err("task 1 A\n"), "1:8: expected the task's name in double quotes, found `A`");
-        assert_eq!(err("option 0 \"A\"\n"), "1:1: expected a feature line before this `option` line (a feature line says how many options follow), found none");
+        assert_eq!(
+            err("option 0 \"A\"\n"),
+            "1:1: expected a feature line before this `option` line (a feature line says how many options follow), found none"
+        );
     }
 
     #[test]
     fn zones_may_be_written_loosely() {
         let text = "global-feature 3 0.00 1 4 \"NoFlyZone\"\noption 0 \"0 0, 10 0, 10 10\"\n";
         match &parse(text).unwrap().globals[0].value {
-            FeatureValue::Polygons { polygons, .. } => assert_eq!(polygons[0], [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]]),
+            FeatureValue::Polygons { polygons, .. } => {
+                assert_eq!(polygons[0], [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]])
+            }
             v => panic!("{v:?}"),
         }
         assert_eq!(

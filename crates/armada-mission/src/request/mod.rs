@@ -52,9 +52,7 @@ impl CnpMode {
             "CNP_MODE_DISABLED" => Some(CnpMode::Disabled),
             "CNP_MODE_PREMISSION" | "CNP_MODE_PERMISSION" => Some(CnpMode::Premission),
             "CNP_MODE_RUNTIME" => Some(CnpMode::Runtime),
-            "CNP_MODE_PREMISSION_AND_RUNTIME" | "CNP_MODE_PERMISSION_AND_RUNTIME" => {
-                Some(CnpMode::Hybrid)
-            }
+            "CNP_MODE_PREMISSION_AND_RUNTIME" | "CNP_MODE_PERMISSION_AND_RUNTIME" => Some(CnpMode::Hybrid),
             _ => None,
         }
     }
@@ -387,7 +385,10 @@ impl Request {
             return Err(ParseError::new(
                 1,
                 1,
-                format!("this armada reads requests of version {REQUEST_VERSION}, found version {}", r.version),
+                format!(
+                    "this armada reads requests of version {REQUEST_VERSION}, found version {}",
+                    r.version
+                ),
             ));
         }
         Ok(r)

@@ -25,13 +25,15 @@
 //! `slider1`, `slider10`, `slider100`, `polygons`, `strings`). Conversion to and from
 //! `.feature.data` keeps everything, in order.
 
-use super::{CnpMode, Feature, FeatureValue, OptionType, REQUEST_VERSION, Request, RobotConstraints, SliderScale, Task};
+use super::{
+    CnpMode, Feature, FeatureValue, OptionType, REQUEST_VERSION, Request, RobotConstraints, SliderScale, Task,
+};
 use crate::error::ParseError;
 use crate::suggest::did_you_mean;
 use crate::value::Point;
 use crate::vocabulary::{FeatureScope, FeatureSpec, vocabulary};
-use serde::de::{Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
+use serde::de::{Deserializer, MapAccess, Visitor};
 use std::fmt;
 use std::fmt::Write as _;
 use toml::Spanned;
@@ -111,7 +113,8 @@ impl Ctx<'_> {
         match v.get_ref().as_slice() {
             [a, b] if a.is_finite() && b.is_finite() => Ok([*a, *b]),
             [_, _] => Err(self.err(v.span(), format!("expected {what} of finite numbers"))),
-            other => Err(self.err(v.span(), format!("expected {what} [x, y], found a list of {} numbers", other.len()))),
+            other => Err(self
+                .err(v.span(), format!("expected {what} [x, y], found a list of {} numbers", other.len()))),
         }
     }
 
@@ -122,7 +125,10 @@ impl Ctx<'_> {
             if let Some(other) = out.iter().find(|g| g.id == f.id) {
                 return Err(self.err(
                     value.span(),
-                    format!("expected a feature id of its own, found id {} as \"{}\" already has", f.id, other.name),
+                    format!(
+                        "expected a feature id of its own, found id {} as \"{}\" already has",
+                        f.id, other.name
+                    ),
                 ));
             }
             out.push(f);
@@ -130,7 +136,12 @@ impl Ctx<'_> {
         Ok(out)
     }
 
-    fn feature(&self, name: &str, value: &Spanned<toml::Value>, scope: FeatureScope) -> Result<Feature, ParseError> {
+    fn feature(
+        &self,
+        name: &str,
+        value: &Spanned<toml::Value>,
+        scope: FeatureScope,
+    ) -> Result<Feature, ParseError> {
         let span = value.span();
         if let toml::Value::Table(t) = value.get_ref() {
             return self.full_feature(name, t, span);
@@ -152,14 +163,21 @@ impl Ctx<'_> {
         Ok(Feature { id: spec.id, name: name.to_string(), value })
     }
 
-    fn short_value(&self, spec: &FeatureSpec, v: &toml::Value, span: std::ops::Range<usize>) -> Result<FeatureValue, ParseError> {
+    fn short_value(
+        &self,
+        spec: &FeatureSpec,
+        v: &toml::Value,
+        span: std::ops::Range<usize>,
+    ) -> Result<FeatureValue, ParseError> {
         let found = describe(v);
         match spec.option_type {
             OptionType::Toggle => {
                 let is_bool_toggle = spec.options == ["True", "False"];
                 let chosen = match v {
                     toml::Value::String(s) => s.clone(),
-                    toml::Value::Boolean(b) if is_bool_toggle => if *b { "True" } else { "False" }.to_string(),
+                    toml::Value::Boolean(b) if is_bool_toggle => {
+                        if *b { "True" } else { "False" }.to_string()
+                    }
                     _ => String::new(),
                 };
                 match spec.options.iter().position(|o| *o == chosen) {
@@ -191,17 +209,27 @@ impl Ctx<'_> {
             }
             OptionType::Strings => {
                 let values = strings(v).ok_or_else(|| {
-                    self.err(span, format!("expected {} as a string or a list of strings, found {found}", spec.name))
+                    self.err(
+                        span,
+                        format!("expected {} as a string or a list of strings, found {found}", spec.name),
+                    )
                 })?;
                 Ok(FeatureValue::Strings { values, selected: 0 })
             }
         }
     }
 
-    fn full_feature(&self, name: &str, t: &toml::Table, span: std::ops::Range<usize>) -> Result<Feature, ParseError> {
+    fn full_feature(
+        &self,
+        name: &str,
+        t: &toml::Table,
+        span: std::ops::Range<usize>,
+    ) -> Result<Feature, ParseError> {
         let err = |msg: String| self.err(span.clone(), format!("feature \"{name}\": {msg}"));
         let Some(ty) = t.get("type") else {
-            return Err(err("expected a full feature { id = ..., type = ..., ... }, found a table with no `type`".into()));
+            return Err(err(
+                "expected a full feature { id = ..., type = ..., ... }, found a table with no `type`".into(),
+            ));
         };
         let option_type = match ty.as_str() {
             Some("toggle") => OptionType::Toggle,
@@ -234,13 +262,21 @@ impl Ctx<'_> {
         let selected = match t.get("selected") {
             None => 0,
             Some(toml::Value::Integer(i)) if *i >= 0 => *i as usize,
-            Some(v) => return Err(err(format!("expected selected as an index from 0, found {}", describe(v)))),
+            Some(v) => {
+                return Err(err(format!("expected selected as an index from 0, found {}", describe(v))));
+            }
         };
         let value = match option_type {
             OptionType::Toggle => {
-                let options = t.get("options").and_then(strings).ok_or_else(|| err("expected options as a list of strings".into()))?;
+                let options = t
+                    .get("options")
+                    .and_then(strings)
+                    .ok_or_else(|| err("expected options as a list of strings".into()))?;
                 if selected >= options.len() {
-                    return Err(err(format!("expected selected from 0 to {}, found {selected}", options.len().saturating_sub(1))));
+                    return Err(err(format!(
+                        "expected selected from 0 to {}, found {selected}",
+                        options.len().saturating_sub(1)
+                    )));
                 }
                 FeatureValue::Toggle { options, selected }
             }
@@ -260,7 +296,10 @@ impl Ctx<'_> {
             },
             slider => FeatureValue::Slider {
                 scale: SliderScale::of(slider).unwrap_or(SliderScale::Slider10),
-                value: t.get("value").and_then(number).ok_or_else(|| err("expected value as a number".into()))?,
+                value: t
+                    .get("value")
+                    .and_then(number)
+                    .ok_or_else(|| err("expected value as a number".into()))?,
             },
         };
         Ok(Feature { id, name: name.to_string(), value })
@@ -347,21 +386,33 @@ pub fn parse(text: &str) -> Result<Request, ParseError> {
         if *v.get_ref() != REQUEST_VERSION {
             return Err(cx.err(
                 v.span(),
-                format!("this armada reads requests of version {REQUEST_VERSION}, found version {}", v.get_ref()),
+                format!(
+                    "this armada reads requests of version {REQUEST_VERSION}, found version {}",
+                    v.get_ref()
+                ),
             ));
         }
     }
     let cnp = match &raw.cnp {
         None => None,
         Some(m) => Some(cnp_from_name(m.get_ref()).ok_or_else(|| {
-            cx.err(m.span(), format!("expected cnp = \"disabled\", \"premission\", \"runtime\" or \"hybrid\", found \"{}\"", m.get_ref()))
+            cx.err(
+                m.span(),
+                format!(
+                    "expected cnp = \"disabled\", \"premission\", \"runtime\" or \"hybrid\", found \"{}\"",
+                    m.get_ref()
+                ),
+            )
         })?),
     };
     let globals = cx.features(&raw.globals, FeatureScope::Global)?;
     let mut tasks: Vec<Task> = Vec::new();
     for t in &raw.task {
         if tasks.iter().any(|u| u.id == *t.id.get_ref()) {
-            return Err(cx.err(t.id.span(), format!("expected a task id of its own, found id {} again", t.id.get_ref())));
+            return Err(cx.err(
+                t.id.span(),
+                format!("expected a task id of its own, found id {} again", t.id.get_ref()),
+            ));
         }
         tasks.push(Task {
             id: *t.id.get_ref(),
@@ -376,7 +427,13 @@ pub fn parse(text: &str) -> Result<Request, ParseError> {
     let mut robot_constraints: Vec<RobotConstraints> = Vec::new();
     for rc in &raw.robot_constraints {
         if robot_constraints.iter().any(|r| r.id == *rc.id.get_ref()) {
-            return Err(cx.err(rc.id.span(), format!("expected one robot_constraints block per robot, found robot {} again", rc.id.get_ref())));
+            return Err(cx.err(
+                rc.id.span(),
+                format!(
+                    "expected one robot_constraints block per robot, found robot {} again",
+                    rc.id.get_ref()
+                ),
+            ));
         }
         robot_constraints.push(RobotConstraints {
             id: *rc.id.get_ref(),
@@ -408,11 +465,17 @@ fn feature_value(f: &Feature, scope: FeatureScope) -> toml::Value {
             && s.option_type == f.value.option_type()
             && match &f.value {
                 FeatureValue::Toggle { options, .. } => *options == s.options,
-                FeatureValue::Polygons { selected, .. } | FeatureValue::Strings { selected, .. } => *selected == 0,
+                FeatureValue::Polygons { selected, .. } | FeatureValue::Strings { selected, .. } => {
+                    *selected == 0
+                }
                 FeatureValue::Slider { .. } => true,
             }
     });
-    let polys = |ps: &[Vec<Point>]| toml::Value::Array(ps.iter().map(|p| toml::Value::Array(p.iter().map(point_value).collect())).collect());
+    let polys = |ps: &[Vec<Point>]| {
+        toml::Value::Array(
+            ps.iter().map(|p| toml::Value::Array(p.iter().map(point_value).collect())).collect(),
+        )
+    };
     let strs = |vs: &[String]| toml::Value::Array(vs.iter().cloned().map(toml::Value::String).collect());
     if short_fits {
         return match &f.value {
@@ -581,11 +644,22 @@ constraints = { ENVIRONMENT = "AIR", MISSION_STEALTHINESS = "NOT_STEALTHY" }
             err("[[task]]\nid = 1\nname = \"X\"\nfeatures = { ENVIRONMENT = \"AIRR\" }\n"),
             "4:28: expected ENVIRONMENT one of AIR, SURFACE, UNDERWATER, GROUND, found \"AIRR\"; did you mean \"AIR\"?"
         );
-        assert!(err("[[task]]\nid = 1\nname = \"X\"\nfeatures = { ENVIRONMNT = \"AIR\" }\n")
-            .starts_with("4:27: expected a feature of armada's vocabulary (ENVIRONMENT, "));
-        assert_eq!(err("cnp = \"later\"\n"), "1:7: expected cnp = \"disabled\", \"premission\", \"runtime\" or \"hybrid\", found \"later\"");
-        assert_eq!(err("[[task]]\nid = 1\nname = \"X\"\nlocation = [1, 2, 3]\n"), "4:12: expected a location [x, y], found a list of 3 numbers");
-        assert_eq!(err("[globals]\nMaxVelocity = \"fast\"\n"), "2:15: expected MaxVelocity as a number, found \"fast\"");
+        assert!(
+            err("[[task]]\nid = 1\nname = \"X\"\nfeatures = { ENVIRONMNT = \"AIR\" }\n")
+                .starts_with("4:27: expected a feature of armada's vocabulary (ENVIRONMENT, ")
+        );
+        assert_eq!(
+            err("cnp = \"later\"\n"),
+            "1:7: expected cnp = \"disabled\", \"premission\", \"runtime\" or \"hybrid\", found \"later\""
+        );
+        assert_eq!(
+            err("[[task]]\nid = 1\nname = \"X\"\nlocation = [1, 2, 3]\n"),
+            "4:12: expected a location [x, y], found a list of 3 numbers"
+        );
+        assert_eq!(
+            err("[globals]\nMaxVelocity = \"fast\"\n"),
+            "2:15: expected MaxVelocity as a number, found \"fast\""
+        );
         assert_eq!(err("kind = \"team\"\n"), "1:8: expected kind = \"request\", found \"team\"");
         assert!(err("[[task]]\nid = 1\nnam = \"X\"\n").starts_with("3:1: unknown field `nam`"));
         assert_eq!(
