@@ -163,6 +163,9 @@ pub struct Fsa {
     pub name: Option<String>,
     /// The id of the state it starts in.
     pub start: String,
+    /// Editor metadata of the FSA as a whole (MissionLab's `|The State Machine|`).
+    #[serde(default, skip_serializing_if = "Editor::is_empty")]
+    pub editor: Editor,
     /// The states.
     #[serde(default, rename = "state")]
     pub states: Vec<State>,
@@ -229,11 +232,24 @@ pub struct Editor {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub label: Option<String>,
     /// The position on the canvas (MissionLab's `<x,y>`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "canvas_pos")]
     pub pos: Option<[i64; 2]>,
     /// The element's name in its source file (MissionLab's `$AN_2959`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub source: Option<String>,
+}
+
+/// Reads `[x, y]`, refusing lists of other lengths (toml would fill a fixed-size array from
+/// a longer list without complaint).
+fn canvas_pos<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<[i64; 2]>, D::Error> {
+    let v: Vec<i64> = Vec::deserialize(d)?;
+    match v.as_slice() {
+        [x, y] => Ok(Some([*x, *y])),
+        _ => Err(serde::de::Error::custom(format!(
+            "expected an editor position [x, y], found a list of {} numbers",
+            v.len()
+        ))),
+    }
 }
 
 impl Editor {
@@ -257,6 +273,7 @@ mod tests {
             fsa: Fsa {
                 name: None,
                 start: "Start".into(),
+                editor: Editor::default(),
                 states: vec![
                     State {
                         id: "Start".into(),
@@ -330,6 +347,14 @@ trigger = "Immediate"
         let err = Mission::from_toml(text).unwrap_err();
         assert_eq!(err.line, 5);
         assert!(err.message.contains("unknown field `fsaa`"), "{}", err.message);
+    }
+
+    #[test]
+    fn editor_positions_have_two_coordinates() {
+        let text =
+            "name = \"x\"\n[[robot]]\nid = \"a\"\neditor = { pos = [1, 2, 3] }\n[robot.fsa]\nstart = \"S\"\n";
+        let err = Mission::from_toml(text).unwrap_err();
+        assert_eq!(err.to_string(), "4:18: expected an editor position [x, y], found a list of 3 numbers");
     }
 
     #[test]

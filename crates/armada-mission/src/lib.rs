@@ -9,7 +9,10 @@
 //! a random source, and never prints; the CLI and the server do that.
 
 pub mod catalogue;
+pub mod cdl;
+pub mod document;
 pub mod error;
+pub mod export;
 pub mod fsa;
 pub mod request;
 pub mod suggest;

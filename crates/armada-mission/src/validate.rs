@@ -605,7 +605,7 @@ mod tests {
             id: "r1".into(),
             actuator: Params::new(),
             editor: Editor::default(),
-            fsa: Fsa { name: None, start: "Start".into(), states, transitions },
+            fsa: Fsa { name: None, start: "Start".into(), editor: Editor::default(), states, transitions },
         });
         m
     }
@@ -677,6 +677,7 @@ mod tests {
         let mut sub = Fsa {
             name: None,
             start: "S".into(),
+            editor: Editor::default(),
             states: vec![state("S", "CNP_ExecuteWonTask", &[])],
             transitions: vec![],
         };

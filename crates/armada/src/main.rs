@@ -1,2 +1,48 @@
-//! The armada command line.
-fn main() {}
+//! The `armada` command line: a thin layer over the library crates. It parses arguments, reads
+//! and writes files, prints, and maps errors to exit statuses (0 success, 2 bad input, 3 a plan
+//! that cannot be made). Everything else happens in the libraries.
+
+mod cmd;
+mod failure;
+mod io;
+
+use clap::{Parser, Subcommand};
+use failure::Failure;
+use std::process::ExitCode;
+
+/// armada: mission specification and task allocation for heterogeneous robot teams.
+#[derive(Parser)]
+#[command(name = "armada", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Check a request, team or mission file; say which it is and summarise it.
+    Validate(cmd::validate::Args),
+    /// Convert a document to another format (dot, scxml, toml, json, feature-data).
+    Export(cmd::export::Args),
+    /// Import a MissionLab CDL mission as an armada mission.
+    Import(cmd::import::Args),
+    /// List the behaviours and triggers missions are built from.
+    Primitives(cmd::primitives::Args),
+}
+
+fn run(cli: Cli) -> Result<(), Failure> {
+    match cli.command {
+        Command::Validate(args) => cmd::validate::run(args),
+        Command::Export(args) => cmd::export::run(args),
+        Command::Import(args) => cmd::import::run(args),
+        Command::Primitives(args) => cmd::primitives::run(args),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => f.report(),
+    }
+}

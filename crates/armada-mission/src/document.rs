@@ -1,0 +1,341 @@
+//! armada's documents: telling a request, a team and a mission apart, reading any of them
+//! from any of their formats, and summarising one for a person.
+
+use crate::cdl;
+use crate::error::ParseError;
+use crate::fsa::Mission;
+use crate::request::{self, Request, validate_request};
+use crate::team::Team;
+use crate::validate::{Diagnostic, validate_mission};
+use crate::value::fmt_number;
+use std::fmt::Write as _;
+
+/// The formats documents come in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// MissionLab's `.feature.data` request.
+    FeatureData,
+    /// MissionLab's CDL mission.
+    Cdl,
+    /// armada's TOML (requests, teams, missions).
+    Toml,
+    /// JSON (requests, teams, missions).
+    Json,
+}
+
+impl Format {
+    /// How the format is called in messages.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Format::FeatureData => "MissionLab .feature.data",
+            Format::Cdl => "MissionLab CDL",
+            Format::Toml => "TOML",
+            Format::Json => "JSON",
+        }
+    }
+}
+
+/// A document of any kind.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Document {
+    /// A mission request.
+    Request(Request),
+    /// A team.
+    Team(Team),
+    /// A mission.
+    Mission(Mission),
+}
+
+impl Document {
+    /// What kind of document it is, in a few words.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Document::Request(_) => "mission request",
+            Document::Team(_) => "team",
+            Document::Mission(_) => "mission",
+        }
+    }
+
+    /// Every problem in its meaning (its shape was checked when it was read).
+    pub fn validate(&self) -> Vec<Diagnostic> {
+        match self {
+            Document::Request(r) => validate_request(r),
+            Document::Team(_) => Vec::new(),
+            Document::Mission(m) => validate_mission(m),
+        }
+    }
+}
+
+const FEATURE_DATA_WORDS: [&str; 10] = [
+    "overlay",
+    "cnp",
+    "global-feature",
+    "task",
+    "coordinate",
+    "geo-coordinate",
+    "via-point",
+    "feature",
+    "task-constraints",
+    "robot-constraints",
+];
+
+/// Tells the format of a document from its file name, or from its text where the name says
+/// nothing (stdin, an unknown extension).
+pub fn detect_format(file_name: &str, text: &str) -> Format {
+    let lower = file_name.to_ascii_lowercase();
+    if lower.ends_with(".feature.data") || lower.ends_with(".data") {
+        return Format::FeatureData;
+    }
+    if lower.ends_with(".cdl") {
+        return Format::Cdl;
+    }
+    if lower.ends_with(".json") {
+        return Format::Json;
+    }
+    if lower.ends_with(".toml") {
+        return Format::Toml;
+    }
+    let trimmed = text.trim_start();
+    if trimmed.starts_with('{') {
+        return Format::Json;
+    }
+    if trimmed.starts_with("/*") || trimmed.starts_with("bindArch") || trimmed.starts_with("instBP") {
+        return Format::Cdl;
+    }
+    let first_line = trimmed.lines().next().unwrap_or("");
+    let mut words = first_line.split_whitespace();
+    if let (Some(w), second) = (words.next(), words.next()) {
+        if FEATURE_DATA_WORDS.contains(&w) && second != Some("=") && !w.starts_with('[') {
+            return Format::FeatureData;
+        }
+    }
+    Format::Toml
+}
+
+/// What a TOML or JSON document says it is, by its `kind` or its telling keys.
+enum Kind {
+    Request,
+    Team,
+    Mission,
+    Other(String),
+}
+
+fn kind_of(kind: Option<&str>, has: &dyn Fn(&str) -> bool, robot_has_fsa: bool) -> Result<Kind, String> {
+    match kind {
+        Some("request") => Ok(Kind::Request),
+        Some("mission") => Ok(Kind::Mission),
+        Some("team") => Ok(Kind::Team),
+        Some(other) => Ok(Kind::Other(other.to_string())),
+        None if has("robot") && robot_has_fsa => Ok(Kind::Mission),
+        None if has("robot") => Ok(Kind::Team),
+        None if ["task", "globals", "cnp", "overlay", "tasks"].iter().any(|k| has(k)) => Ok(Kind::Request),
+        None => Err("expected an armada document: a team (`[[robot]]` tables with id, vehicle and position), \
+                     a request (`[[task]]` tables, `[globals]`) or a mission (kind = \"mission\"), found none of these"
+            .to_string()),
+    }
+}
+
+/// Reads a document of the given format. `name` names a mission imported from CDL (which
+/// has no name of its own).
+pub fn parse(format: Format, name: &str, text: &str) -> Result<Document, ParseError> {
+    match format {
+        Format::FeatureData => Ok(Document::Request(request::feature_data::parse(text)?)),
+        Format::Cdl => Ok(Document::Mission(cdl::import(name, text)?)),
+        Format::Toml => {
+            let table: toml::Table = toml::from_str(text).map_err(|e| ParseError::from_toml(text, &e))?;
+            let robot_has_fsa = match table.get("robot") {
+                Some(toml::Value::Array(a)) => a.iter().any(|r| r.get("fsa").is_some()),
+                _ => false,
+            };
+            let kind = table.get("kind").and_then(|k| k.as_str());
+            match kind_of(kind, &|k| table.contains_key(k), robot_has_fsa)
+                .map_err(|m| ParseError::new(1, 1, m))?
+            {
+                Kind::Request => Ok(Document::Request(request::toml_form::parse(text)?)),
+                Kind::Team => Ok(Document::Team(Team::from_toml(text)?)),
+                Kind::Mission => Ok(Document::Mission(Mission::from_toml(text)?)),
+                Kind::Other(k) => Err(unknown_kind(text, &k)),
+            }
+        }
+        Format::Json => {
+            let v: serde_json::Value = serde_json::from_str(text).map_err(|e| ParseError::from_json(&e))?;
+            let Some(obj) = v.as_object() else {
+                return Err(ParseError::new(1, 1, "expected a JSON object, found another JSON value"));
+            };
+            let robot_has_fsa = match obj.get("robot") {
+                Some(serde_json::Value::Array(a)) => a.iter().any(|r| r.get("fsa").is_some()),
+                _ => false,
+            };
+            let kind = obj.get("kind").and_then(|k| k.as_str());
+            match kind_of(kind, &|k| obj.contains_key(k), robot_has_fsa)
+                .map_err(|m| ParseError::new(1, 1, m))?
+            {
+                Kind::Request => Ok(Document::Request(Request::from_json(text)?)),
+                Kind::Team => Ok(Document::Team(Team::from_json(text)?)),
+                Kind::Mission => Ok(Document::Mission(Mission::from_json(text)?)),
+                Kind::Other(k) => Err(unknown_kind(text, &k)),
+            }
+        }
+    }
+}
+
+fn unknown_kind(text: &str, kind: &str) -> ParseError {
+    let offset = text.find("kind").unwrap_or(0);
+    ParseError::at_offset(
+        text,
+        offset,
+        format!("expected kind \"request\", \"team\" or \"mission\", found kind \"{kind}\""),
+    )
+}
+
+fn plural(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
+/// A summary of a document for a person: what it is and what it holds.
+pub fn summary(doc: &Document, format: Format) -> String {
+    let mut out = String::new();
+    match doc {
+        Document::Request(r) => {
+            let _ = writeln!(out, "a mission request ({})", format.describe());
+            if let Some(o) = &r.overlay {
+                let _ = writeln!(out, "  overlay: {o}");
+            }
+            if let Some(m) = r.cnp {
+                let _ = writeln!(out, "  allocation: {} ({})", m.describe(), m.feature_data_name());
+            }
+            if !r.globals.is_empty() {
+                let _ = writeln!(out, "  globals:");
+                for g in &r.globals {
+                    let _ = writeln!(out, "    {} = {}", g.name, g.value);
+                }
+            }
+            let _ = writeln!(out, "  {}:", plural(r.tasks.len(), "task", "tasks"));
+            for t in &r.tasks {
+                let at = match t.location {
+                    Some([x, y]) => format!(" at ({}, {})", fmt_number(x), fmt_number(y)),
+                    None => String::new(),
+                };
+                let _ = writeln!(out, "    task {} {}{at}", t.id, t.name);
+                let list = |fs: &[request::Feature]| {
+                    fs.iter().map(|f| format!("{} = {}", f.name, f.value)).collect::<Vec<_>>().join(", ")
+                };
+                if !t.via.is_empty() {
+                    let via: Vec<String> = t
+                        .via
+                        .iter()
+                        .map(|[x, y]| format!("({}, {})", fmt_number(*x), fmt_number(*y)))
+                        .collect();
+                    let _ = writeln!(out, "      via: {}", via.join(", "));
+                }
+                if !t.features.is_empty() {
+                    let _ = writeln!(out, "      features: {}", list(&t.features));
+                }
+                match &t.constraints {
+                    Some(cs) if !cs.is_empty() => {
+                        let _ = writeln!(out, "      constraints: {}", list(cs));
+                    }
+                    Some(_) => {
+                        let _ = writeln!(out, "      constraints: none");
+                    }
+                    None => {}
+                }
+            }
+            for rc in &r.robot_constraints {
+                let list: Vec<String> =
+                    rc.constraints.iter().map(|f| format!("{} = {}", f.name, f.value)).collect();
+                let _ = writeln!(out, "  robot {} \"{}\": {}", rc.id, rc.name, list.join(", "));
+            }
+        }
+        Document::Team(t) => {
+            let _ = writeln!(
+                out,
+                "a team of {} ({})",
+                plural(t.robots.len(), "robot", "robots"),
+                format.describe()
+            );
+            let width = t.robots.iter().map(|r| r.id.chars().count()).max().unwrap_or(0);
+            for r in &t.robots {
+                let mut line = format!(
+                    "  {:width$}  {} at ({}, {}), speed {}, fuel {}%",
+                    r.id,
+                    r.vehicle,
+                    fmt_number(r.position[0]),
+                    fmt_number(r.position[1]),
+                    fmt_number(r.speed()),
+                    fmt_number((r.fuel * 100.0 * 10.0).round() / 10.0),
+                );
+                if r.stealthy {
+                    line.push_str(", stealthy");
+                }
+                if !r.sensors.is_empty() {
+                    let s: Vec<&str> = r.sensors.iter().map(|s| s.name()).collect();
+                    let _ = write!(line, ", sensors {}", s.join(" "));
+                }
+                if !r.payloads.is_empty() {
+                    let _ = write!(line, ", payloads {}", r.payloads.join(" "));
+                }
+                let _ = writeln!(out, "{line}");
+            }
+        }
+        Document::Mission(m) => {
+            let arch = m.architecture.as_ref().map(|a| format!(", architecture {a}")).unwrap_or_default();
+            let _ = writeln!(
+                out,
+                "a mission \"{}\" ({}{arch}): {}, {}",
+                m.name,
+                format.describe(),
+                plural(m.robots.len(), "robot", "robots"),
+                plural(m.sub_fsas.len(), "sub-FSA", "sub-FSAs")
+            );
+            for (k, v) in &m.globals {
+                let _ = writeln!(out, "  global {k} = {v}");
+            }
+            for (owner, fsa) in m.fsas() {
+                let who = match owner {
+                    crate::fsa::FsaOwner::Robot(id) => format!("robot {id}"),
+                    crate::fsa::FsaOwner::SubFsa(name) => format!("sub-FSA {name}"),
+                };
+                let _ = writeln!(
+                    out,
+                    "  {who}: {}, {}, starts in {}",
+                    plural(fsa.states.len(), "state", "states"),
+                    plural(fsa.transitions.len(), "transition", "transitions"),
+                    fsa.start
+                );
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn formats_are_told_by_name_then_by_content() {
+        assert_eq!(detect_format("x.feature.data", ""), Format::FeatureData);
+        assert_eq!(detect_format("x.CDL", ""), Format::Cdl);
+        assert_eq!(detect_format("", "  {\"kind\": 1}"), Format::Json);
+        assert_eq!(detect_format("", "/* cfgedit */\nbindArch AuRA.naval;"), Format::Cdl);
+        assert_eq!(detect_format("", "overlay shore_ovl\ncnp X\n"), Format::FeatureData);
+        assert_eq!(detect_format("", "task = 3\n"), Format::Toml);
+        assert_eq!(detect_format("", "[[robot]]\nid = \"a\"\n"), Format::Toml);
+    }
+
+    #[test]
+    fn toml_documents_are_told_apart_by_kind_or_keys() {
+        let team = "[[robot]]\nid = \"a\"\nvehicle = \"UAV\"\nposition = [0, 0]\n";
+        assert!(matches!(parse(Format::Toml, "t", team).unwrap(), Document::Team(_)));
+        let req = "[[task]]\nid = 1\nname = \"EODTask\"\n";
+        assert!(matches!(parse(Format::Toml, "t", req).unwrap(), Document::Request(_)));
+        let err = parse(Format::Toml, "t", "x = 1\n").unwrap_err();
+        assert!(err.message.starts_with("expected an armada document"));
+        let err = parse(Format::Toml, "t", "a = 1\nkind = \"plan\"\n").unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "2:1: expected kind \"request\", \"team\" or \"mission\", found kind \"plan\""
+        );
+    }
+}

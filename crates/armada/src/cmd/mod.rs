@@ -1,0 +1,6 @@
+//! One module per subcommand: its arguments and what it does.
+
+pub mod export;
+pub mod import;
+pub mod primitives;
+pub mod validate;

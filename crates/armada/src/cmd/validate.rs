@@ -1,0 +1,88 @@
+//! `armada validate FILE`: reads any armada document, says what it is, summarises it and
+//! reports every problem in it.
+
+use crate::failure::Failure;
+use crate::io::{read_input, write_output};
+use armada_mission::document::{self, Document, Format};
+use armada_mission::validate::{Diagnostic, Severity, has_errors};
+use serde_json::json;
+
+/// Arguments of `armada validate`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The file: a request (.feature.data or .toml), a team (.toml), a mission (.toml, .json
+    /// or MissionLab .cdl); `-` reads stdin.
+    pub file: String,
+    /// Print the result as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Reads a document, naming the file in any error.
+pub fn load(path: &str) -> Result<(crate::io::Input, Format, Document), Failure> {
+    let input = read_input(path)?;
+    let format = document::detect_format(&input.path, &input.text);
+    let doc = document::parse(format, &mission_name(&input.path), &input.text)
+        .map_err(|e| Failure::bad_input(format!("{}:{e}", input.name)))?;
+    Ok((input, format, doc))
+}
+
+/// The name of a mission read from a file without one (a CDL file): the file's stem.
+pub fn mission_name(path: &str) -> String {
+    let file =
+        std::path::Path::new(path).file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default();
+    let stem = file.strip_suffix(".cdl").or_else(|| file.strip_suffix(".CDL")).unwrap_or(&file);
+    if stem.is_empty() { "imported".to_string() } else { stem.to_string() }
+}
+
+/// "2 errors, 1 warning".
+pub fn counts(diagnostics: &[Diagnostic]) -> String {
+    let errors = diagnostics.iter().filter(|d| d.severity == Severity::Error).count();
+    let warnings = diagnostics.len() - errors;
+    let n = |k: usize, one: &str| format!("{k} {one}{}", if k == 1 { "" } else { "s" });
+    match (errors, warnings) {
+        (0, w) => n(w, "warning"),
+        (e, 0) => n(e, "error"),
+        (e, w) => format!("{}, {}", n(e, "error"), n(w, "warning")),
+    }
+}
+
+/// The diagnostics as lines naming the file.
+pub fn diagnostic_lines(name: &str, diagnostics: &[Diagnostic]) -> String {
+    diagnostics.iter().map(|d| format!("{name}: {d}\n")).collect()
+}
+
+/// Runs `armada validate`.
+pub fn run(args: Args) -> Result<(), Failure> {
+    let (input, format, doc) = load(&args.file)?;
+    let diagnostics = doc.validate();
+    let errors = has_errors(&diagnostics);
+    if args.json {
+        let out = json!({
+            "file": input.name,
+            "kind": doc.kind(),
+            "format": format.describe(),
+            "valid": !errors,
+            "diagnostics": diagnostics,
+        });
+        write_output(None, &format!("{out:#}\n"))?;
+        return if errors { Err(Failure::Reported(2)) } else { Ok(()) };
+    }
+    let mut out = format!("{}: {}", input.name, document::summary(&doc, format));
+    if errors {
+        write_output(None, &out)?;
+        return Err(Failure::BadInput(format!(
+            "{}{}: not valid: {}",
+            diagnostic_lines(&input.name, &diagnostics),
+            input.name,
+            counts(&diagnostics)
+        )));
+    }
+    if diagnostics.is_empty() {
+        out.push_str(&format!("{}: valid\n", input.name));
+    } else {
+        out.push_str(&diagnostic_lines(&input.name, &diagnostics));
+        out.push_str(&format!("{}: valid, with {}\n", input.name, counts(&diagnostics)));
+    }
+    write_output(None, &out)
+}
