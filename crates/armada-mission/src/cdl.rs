@@ -672,7 +672,8 @@ pub fn import(name: &str, text: &str) -> Result<Mission, ParseError> {
 /// Imports a CDL file, typing values with a given catalogue.
 pub fn import_with(cat: &Catalogue, name: &str, text: &str) -> Result<Mission, ParseError> {
     let toks = lex(text)?;
-    let end = crate::error::line_col(text, text.len());
+    // "found end of file" points just past the last token, not at trailing blank lines.
+    let end = crate::error::line_col(text, text.trim_end().len());
     let mut p = Parser { toks, pos: 0, end };
     let mut mission = Mission::new(name);
     let mut blueprints: BTreeMap<String, Blueprint> = BTreeMap::new();

@@ -30,7 +30,7 @@ impl ParseError {
     /// The error of a TOML parser (syntax or a serde mismatch), placed where toml says.
     pub fn from_toml(text: &str, err: &toml::de::Error) -> Self {
         let offset = err.span().map_or(0, |s| s.start);
-        ParseError::at_offset(text, offset, err.message().trim_end())
+        ParseError::at_offset(text, offset, plain_serde_message(err.message().trim_end()))
     }
 
     /// The error of the JSON parser, placed where serde_json says.
@@ -41,7 +41,7 @@ impl ParseError {
             Some(i) => msg[..i].to_string(),
             None => msg,
         };
-        ParseError::new(err.line().max(1), err.column().max(1), msg)
+        ParseError::new(err.line().max(1), err.column().max(1), plain_serde_message(&msg))
     }
 }
 
@@ -65,6 +65,39 @@ pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, column)
 }
 
+/// Rewrites serde's messages into armada's "expected ..., found ..." form, in plain words:
+/// `invalid type: string "a", expected a sequence` becomes
+/// `expected a list, found the string "a"`.
+pub fn plain_serde_message(msg: &str) -> String {
+    let words = |s: &str| {
+        s.replace("a sequence", "a list")
+            .replace("struct ", "")
+            .replace("a map", "a table")
+            .replace("map", "table")
+            .replace("floating point", "number")
+            .replace("integer", "whole number")
+    };
+    if let Some(rest) = msg.strip_prefix("invalid type: ") {
+        if let Some((found, expected)) = rest.split_once(", expected ") {
+            return format!("expected {}, found {}", words(expected), words(found));
+        }
+    }
+    if let Some(rest) = msg.strip_prefix("invalid length ") {
+        if let Some((n, expected)) = rest.split_once(", expected ") {
+            return format!("expected {}, found a list of {n}", words(expected));
+        }
+    }
+    if let Some(rest) = msg.strip_prefix("missing field ") {
+        return format!("expected the field {rest} in this table, found none");
+    }
+    if let Some(rest) = msg.strip_prefix("unknown variant ") {
+        if let Some((found, expected)) = rest.split_once(", expected ") {
+            return format!("expected {expected}, found {found}");
+        }
+    }
+    msg.to_string()
+}
+
 /// Describes a piece of found text for a message: `"abc"`, or `end of file`.
 pub fn found(text: Option<&str>) -> String {
     match text {
@@ -86,6 +119,19 @@ mod tests {
         // 'é' is two bytes; the 'f' after the next newline is on line 3, column 1.
         assert_eq!(line_col(t, t.find('f').unwrap()), (3, 1));
         assert_eq!(line_col(t, 1000), (3, 2));
+    }
+
+    #[test]
+    fn serde_messages_read_as_expected_and_found() {
+        assert_eq!(
+            plain_serde_message("invalid type: string \"120, 80\", expected a sequence"),
+            "expected a list, found string \"120, 80\""
+        );
+        assert_eq!(
+            plain_serde_message("missing field `position`"),
+            "expected the field `position` in this table, found none"
+        );
+        assert_eq!(plain_serde_message("unknown field `x`, expected `y`"), "unknown field `x`, expected `y`");
     }
 
     #[test]

@@ -105,12 +105,25 @@ impl Mission {
         Ok(())
     }
 
-    /// The mission in armada's TOML form.
+    /// The mission in armada's TOML form: robots, FSAs, states and transitions as sections,
+    /// parameters and editor metadata inline.
     pub fn to_toml(&self) -> String {
+        use crate::toml_layout::{Section, write};
         // A mission holds only strings, numbers, booleans, lists and string-keyed maps, all of
-        // which TOML can hold, so serialisation cannot fail.
+        // which TOML can hold, so the conversion cannot fail.
         #[allow(clippy::expect_used)]
-        toml::to_string(self).expect("a mission is always representable in TOML")
+        let table = toml::Table::try_from(self).expect("a mission is always representable in TOML");
+        write(
+            &table,
+            &[
+                ("globals", Section::Header),
+                ("robot", Section::Header),
+                ("fsa", Section::Header),
+                ("state", Section::Header),
+                ("transition", Section::Header),
+                ("sub_fsa", Section::Named),
+            ],
+        )
     }
 
     /// The mission as pretty JSON.

@@ -17,6 +17,7 @@ pub mod fsa;
 pub mod request;
 pub mod suggest;
 pub mod team;
+mod toml_layout;
 pub mod validate;
 pub mod value;
 pub mod vocabulary;

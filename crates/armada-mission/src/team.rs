@@ -565,7 +565,7 @@ fuel = 0.5
     #[test]
     fn a_missing_field_is_named() {
         let e = err("[[robot]]\nid = \"a\"\nposition = [0, 0]\n");
-        assert!(e.contains("missing field `vehicle`"), "{e}");
+        assert_eq!(e, "1:1: expected the field `vehicle` in this table, found none");
     }
 
     #[test]

@@ -152,8 +152,8 @@ impl Ctx<'_> {
             return Err(self.err(
                 span,
                 format!(
-                    "expected a feature of armada's vocabulary ({}){}, found \"{name}\"; a feature of your own is \
-                     written in full: {name} = {{ id = ..., type = \"toggle\", options = [...], selected = 0 }}",
+                    "expected a feature of armada's vocabulary ({}), found \"{name}\"{} (a feature of your own is \
+                     written in full: {name} = {{ id = ..., type = \"toggle\", options = [...], selected = 0 }})",
                     list.iter().map(|f| f.name.as_str()).collect::<Vec<_>>().join(", "),
                     did_you_mean(name, list.iter().map(|f| f.name.as_str()))
                 ),
