@@ -488,9 +488,13 @@ pub fn validate_request(request: &Request) -> Vec<Diagnostic> {
     let top = Place::default();
     let dup_ids = |report: &mut Report, place: &Place, list: &[Feature]| {
         let mut ids = BTreeSet::new();
+        let mut names = BTreeSet::new();
         for f in list {
             if !ids.insert(f.id) {
                 report.error(place, format!("the feature id {} is used twice", f.id));
+            }
+            if !names.insert(f.name.as_str()) {
+                report.error(place, format!("the feature \"{}\" is given twice", f.name));
             }
         }
     };
@@ -542,4 +546,38 @@ pub fn validate_request(request: &Request) -> Vec<Diagnostic> {
         }
     }
     report.diagnostics
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn messages(text: &str) -> Vec<String> {
+        validate_request(&feature_data::parse(text).unwrap()).iter().map(|d| d.to_string()).collect()
+    }
+
+    #[test]
+    fn the_figure_is_clean() {
+        assert_eq!(messages(include_str!("../../../../examples/fig8.feature.data")), Vec::<String>::new());
+    }
+
+    #[test]
+    fn unknown_words_are_warnings_and_clashes_are_errors() {
+        let text = "global-feature 1 50.00 1 2 \"MaxVelocity\"\noption 0 \"N/A\"\n\
+                    task 1 \"InterceptTsk\"\ncoordinate 1 2\n\
+                    feature 0 0.00 2 0 \"ENVIRONMENT\"\noption 0 \"SEA\"\noption 1 \"AIR\"\n\
+                    feature 5 0.00 1 0 \"ENVIRONMENT\"\noption 0 \"AIR\"\n\
+                    feature 9 0.00 1 0 \"COLOUR\"\noption 0 \"RED\"\n";
+        assert_eq!(
+            messages(text),
+            [
+                "warning: feature \"MaxVelocity\": 50 is off its slider's scale (1 to 10)",
+                "warning: task 1 \"InterceptTsk\": armada's vocabulary has no task type \"InterceptTsk\"; did you mean \"InterceptTask\"?",
+                "error: task 1 \"InterceptTsk\": the feature \"ENVIRONMENT\" is given twice",
+                "warning: task 1 \"InterceptTsk\", feature \"ENVIRONMENT\": its options differ from armada's vocabulary: expected AIR, SURFACE, UNDERWATER, GROUND, found SEA, AIR",
+                "warning: task 1 \"InterceptTsk\", feature \"ENVIRONMENT\": its options differ from armada's vocabulary: expected AIR, SURFACE, UNDERWATER, GROUND, found AIR",
+                "warning: task 1 \"InterceptTsk\", feature \"COLOUR\": armada's vocabulary has no such feature; it is kept but means nothing to the planner",
+            ]
+        );
+    }
 }
