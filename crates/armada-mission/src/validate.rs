@@ -687,7 +687,7 @@ mod tests {
         assert_eq!(
             messages(&m),
             [
-                "error: robot \"r1\", state \"Start\" (Stop): runs sub-FSA \"Tasks\", but only an assemblage behaviour (CNP_ExecuteWonTask) can run one",
+                "error: robot \"r1\", state \"Start\" (Stop): runs sub-FSA \"Tasks\", but only an assemblage behaviour (StartSubMission, Run_EODTask, Run_InspectTask, Run_InterceptTask, Run_ObserveTask, Run_TrackTask, CNP_ExecuteWonTask) can run one",
                 "error: sub-FSA \"Tasks\": runs itself: Tasks -> Tasks",
             ]
         );
