@@ -139,6 +139,10 @@ pub struct Executor {
     stack: Vec<Frame>,
     mailbox: Vec<Notice>,
     finished: bool,
+    /// Surveys left part-way, by FSA and state: the lanes still to sweep, starting with the
+    /// point where the robot left them. Re-entering the state resumes the sweep rather than
+    /// starting it over.
+    surveys: BTreeMap<(Option<String>, usize), Vec<Vec2>>,
 }
 
 const TASK_ASSEMBLAGES: [&str; 6] = [
@@ -171,6 +175,7 @@ impl Executor {
             stack: Vec::new(),
             mailbox: Vec::new(),
             finished: false,
+            surveys: BTreeMap::new(),
         };
         exec.check_supported(&exec.main, &mut Vec::new())?;
         Ok(exec)
@@ -263,7 +268,16 @@ impl Executor {
         pos: Vec2,
         events: &mut Vec<Event>,
     ) {
-        self.stack.truncate(depth);
+        for left in self.stack.drain(depth..).collect::<Vec<_>>() {
+            if let Some(wps) = &left.local.waypoints {
+                let mut rest = vec![pos];
+                rest.extend_from_slice(wps.get(left.local.next_waypoint..).unwrap_or(&[]));
+                if left.local.next_waypoint >= wps.len() {
+                    rest.clear();
+                }
+                self.surveys.insert((left.fsa.clone(), left.state), rest);
+            }
+        }
         let fsa_name = if depth == 0 { None } else { self.stack_fsa_for(depth) };
         let mut name = fsa_name;
         let mut id = id.to_string();
@@ -280,7 +294,11 @@ impl Executor {
                 trigger: via.take(),
             });
             let run = state.run.clone();
-            self.stack.push(Frame { fsa: name.clone(), state: index, local: Local::new(now, pos) });
+            let mut local = Local::new(now, pos);
+            if let Some(rest) = self.surveys.remove(&(name.clone(), index)) {
+                local.waypoints = Some(rest);
+            }
+            self.stack.push(Frame { fsa: name.clone(), state: index, local });
             match run {
                 Some(sub) => {
                     id = self.fsa(&Some(sub.clone())).start.clone();

@@ -523,3 +523,45 @@ fn the_missionlab_intercept_mission_runs_end_to_end() {
     assert_eq!(radio.sent.iter().map(|n| n.text.as_str()).collect::<Vec<_>>(), ["Enemy stop."]);
     assert!(t < 400.0 && exec.is_finished());
 }
+
+#[test]
+fn an_interrupted_survey_resumes_where_it_left_off() {
+    // Every 5 s the sweep is interrupted for 1 s. Started over on each return, a sweep that
+    // takes 13 s would never finish; resumed, it finishes in about 13 s plus the pauses.
+    let m = mission(
+        r#"
+[robot.fsa]
+start = "Sweep"
+[[robot.fsa.state]]
+id = "Sweep"
+behavior = "Survey"
+params = { Area = [[0, 0], [60, 0], [60, 30], [0, 30]], lane_spacing = 20.0 }
+[[robot.fsa.state]]
+id = "Pause"
+behavior = "Stop"
+[[robot.fsa.state]]
+id = "Done"
+behavior = "Stop"
+[[robot.fsa.transition]]
+from = "Sweep"
+to = "Done"
+trigger = "SurveyComplete"
+[[robot.fsa.transition]]
+from = "Sweep"
+to = "Pause"
+trigger = "Wait"
+params = { Delay = 5.0 }
+[[robot.fsa.transition]]
+from = "Pause"
+to = "Sweep"
+trigger = "Wait"
+params = { Delay = 1.0 }
+"#,
+    );
+    let mut exec = Executor::new(&m, "r", 1).unwrap();
+    let (mut world, mut radio) = (TestWorld::at(0.0, 0.0), Radio::default());
+    world.speed = 10.0;
+    let (entered, t) = run(&mut exec, &mut world, &mut radio, 60.0);
+    assert_eq!(entered.last().map(String::as_str), Some("Done"), "{entered:?}");
+    assert!(t < 20.0, "{t}");
+}

@@ -1,6 +1,5 @@
 //! How a command fails: the message for the user and the exit status it maps to (0 success,
-//! 1 a failure outside the input, 2 bad input; 3, a plan that cannot be made, comes with the
-//! planner).
+//! 1 a failure outside the input, 2 bad input, 3 a plan or allocation that cannot be made).
 
 use std::fmt;
 use std::process::ExitCode;
@@ -10,6 +9,9 @@ use std::process::ExitCode;
 pub enum Failure {
     /// The input was wrong (exit 2): the message names the file, place and problem.
     BadInput(String),
+    /// A plan or allocation cannot be made (exit 3): the message says why and what would fix it.
+    #[allow(dead_code)] // until the allocation commands land beside this one
+    PlanFailed(String),
     /// Something outside the input went wrong, such as writing the output (exit 1).
     Internal(String),
     /// The failure has been reported already (for instance as JSON on stdout); exit with
@@ -28,6 +30,7 @@ impl Failure {
     pub fn report(self) -> ExitCode {
         let (code, msg) = match self {
             Failure::BadInput(m) => (2, m),
+            Failure::PlanFailed(m) => (3, m),
             Failure::Internal(m) => (1, m),
             Failure::Reported(code) => return ExitCode::from(code),
         };

@@ -28,6 +28,8 @@ enum Command {
     Import(cmd::import::Args),
     /// List the behaviours and triggers missions are built from.
     Primitives(cmd::primitives::Args),
+    /// Rehearse a scenario in the simulator and report how it went.
+    Simulate(cmd::simulate::Args),
 }
 
 fn run(cli: Cli) -> Result<(), Failure> {
@@ -36,6 +38,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Export(args) => cmd::export::run(args),
         Command::Import(args) => cmd::import::run(args),
         Command::Primitives(args) => cmd::primitives::run(args),
+        Command::Simulate(args) => cmd::simulate::run(args),
     }
 }
 

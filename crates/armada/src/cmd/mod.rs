@@ -3,4 +3,5 @@
 pub mod export;
 pub mod import;
 pub mod primitives;
+pub mod simulate;
 pub mod validate;

@@ -1,0 +1,586 @@
+//! Scenarios: what a rehearsal runs. A map, a team, the mission the team runs, the vessels,
+//! mines and objects in the world, the tasks that count as the mission's success, faults,
+//! the radio's quality, the time limit.
+//!
+//! A scenario file names its map (a built-in one, or a MissionLab overlay with land boxes),
+//! its team file and its mission file by path; the caller reads those files (this crate does
+//! no IO) through the loader it passes to [`ScenarioFile::resolve`].
+
+use crate::map::{Land, Map, parse_land_boxes, parse_overlay};
+use armada_mission::document::{self, Document};
+use armada_mission::error::ParseError;
+use armada_mission::fsa::Mission;
+use armada_mission::team::{Robot, Team};
+use armada_runtime::Vec2;
+use serde::{Deserialize, Serialize};
+
+/// The version of the scenario document.
+pub const SCENARIO_VERSION: u32 = 1;
+
+/// A mine in the world.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MineSpec {
+    /// Its id.
+    pub id: String,
+    /// Where it is.
+    pub position: [f64; 2],
+}
+
+/// A built-in map file: a map and the mines on it.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MapFile {
+    name: String,
+    width: f64,
+    height: f64,
+    #[serde(default)]
+    land: Vec<Land>,
+    #[serde(default)]
+    place: Vec<crate::map::Place>,
+    #[serde(default)]
+    mine: Vec<MineSpec>,
+}
+
+/// The built-in maps, by name.
+pub const BUILTIN_MAPS: [&str; 2] = ["sea-mines", "shore"];
+
+/// A built-in map and its mines.
+pub fn builtin_map(name: &str) -> Option<(Map, Vec<MineSpec>)> {
+    let text = match name {
+        "sea-mines" => include_str!("../data/maps/sea-mines.toml"),
+        "shore" => include_str!("../data/maps/shore.toml"),
+        _ => return None,
+    };
+    // The built-in maps are compiled in and checked by the test `builtin_maps_load`.
+    #[allow(clippy::expect_used)]
+    let f: MapFile = toml::from_str(text).expect("built-in map is valid");
+    let map = Map {
+        name: f.name,
+        width: f.width,
+        height: f.height,
+        origin: Vec2::ZERO,
+        places: f.place,
+        objects: vec![],
+        land: f.land,
+    };
+    Some((map, f.mine))
+}
+
+/// Where a scenario's map comes from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum MapRef {
+    /// A built-in map by name (`sea-mines`, `shore`).
+    Builtin(String),
+    /// A MissionLab overlay and, optionally, its land boxes, by path.
+    Overlay {
+        /// The `.ovl` file.
+        overlay: String,
+        /// A file of land boxes (`x1 y1 x2 y2` per box).
+        #[serde(default)]
+        land: Option<String>,
+    },
+}
+
+/// A vessel and its route.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VesselSpec {
+    /// Its id.
+    pub id: String,
+    /// Its class as missions name it (`Enemy` for a hostile vessel, `Vessel` otherwise).
+    #[serde(default = "enemy")]
+    pub class: String,
+    /// The points it sails through; it starts at the first.
+    pub route: Vec<[f64; 2]>,
+    /// Its speed, map units per second.
+    pub speed: f64,
+    /// When it sets off.
+    #[serde(default)]
+    pub depart: f64,
+    /// Whether it starts the route again at its end.
+    #[serde(default, rename = "loop")]
+    pub looping: bool,
+}
+
+fn enemy() -> String {
+    "Enemy".into()
+}
+
+/// An object on land or on deck: an explosive to dispose of, a container to inspect.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectSpec {
+    /// Its id.
+    pub id: String,
+    /// Its class as missions name it (`Explosive`, `Chemical_Agent`, `Container` ...).
+    pub class: String,
+    /// Where it is.
+    pub position: [f64; 2],
+    /// What a TestObject on it finds.
+    #[serde(default)]
+    pub tests_positive: bool,
+}
+
+/// What counts as a task of the mission done.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum TaskGoal {
+    /// The mine is neutralised.
+    Neutralize {
+        /// The mine's id.
+        mine: String,
+    },
+    /// Some robot comes within `distance` of the vessel (which then stops).
+    Intercept {
+        /// The vessel's id.
+        vessel: String,
+        /// How close.
+        #[serde(default = "intercept_distance")]
+        distance: f64,
+    },
+    /// Some robot stays within `distance` of the vessel for `duration` seconds on end.
+    Track {
+        /// The vessel's id.
+        vessel: String,
+        /// How close.
+        #[serde(default = "track_distance")]
+        distance: f64,
+        /// For how long.
+        duration: f64,
+    },
+    /// Some robot (or the named one) reaches the point.
+    Reach {
+        /// The point.
+        point: [f64; 2],
+        /// How close counts.
+        #[serde(default = "reach_radius")]
+        radius: f64,
+        /// The robot that must reach it, if one must.
+        #[serde(default)]
+        robot: Option<String>,
+    },
+    /// The object is picked up and put in the disposal container.
+    Dispose {
+        /// The object's id.
+        object: String,
+    },
+    /// Some robot comes within `distance` of the object or vessel and stays there for
+    /// `duration` seconds.
+    Inspect {
+        /// The object's or vessel's id.
+        target: String,
+        /// How close.
+        #[serde(default = "inspect_distance")]
+        distance: f64,
+        /// For how long.
+        #[serde(default = "inspect_duration")]
+        duration: f64,
+    },
+}
+
+fn intercept_distance() -> f64 {
+    25.0
+}
+fn track_distance() -> f64 {
+    150.0
+}
+fn reach_radius() -> f64 {
+    10.0
+}
+fn inspect_distance() -> f64 {
+    15.0
+}
+fn inspect_duration() -> f64 {
+    10.0
+}
+
+/// A task of the scenario. (Unknown fields are refused by the goal, which receives every field
+/// but `id`: serde's `flatten` and `deny_unknown_fields` cannot both sit on this struct.)
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TaskSpec {
+    /// Its id.
+    pub id: String,
+    /// What it takes.
+    #[serde(flatten)]
+    pub goal: TaskGoal,
+}
+
+/// A fault that strikes a robot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FaultSpec {
+    /// The robot.
+    pub robot: String,
+    /// When.
+    pub at: f64,
+    /// What: `drive` (it stops), `radio` (it goes silent), `fuel_leak` (it loses fuel fast),
+    /// or `sensor:NAME` (it loses that sensor).
+    pub kind: String,
+}
+
+/// The radio's quality.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CommsSpec {
+    /// The chance a message is lost, 0 to 1.
+    #[serde(default)]
+    pub loss: f64,
+    /// How long a message takes, in seconds.
+    #[serde(default)]
+    pub latency: f64,
+}
+
+impl Default for CommsSpec {
+    fn default() -> Self {
+        CommsSpec { loss: 0.0, latency: 0.0 }
+    }
+}
+
+/// A scenario file as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Always `"scenario"`.
+    pub kind: String,
+    /// The document version.
+    #[serde(default = "scenario_version")]
+    pub version: u32,
+    /// Its name.
+    pub name: String,
+    /// What it rehearses.
+    #[serde(default)]
+    pub description: String,
+    /// The map.
+    pub map: MapRef,
+    /// The team file's path, relative to the scenario file.
+    pub team: String,
+    /// The mission file's path (armada TOML or JSON, or MissionLab CDL).
+    pub mission: String,
+    /// Whether the map's mines are in the world (`true`), or only these.
+    #[serde(default)]
+    pub mines_from_map: bool,
+    /// More mines.
+    #[serde(default)]
+    pub mine: Vec<MineSpec>,
+    /// Vessels.
+    #[serde(default)]
+    pub vessel: Vec<VesselSpec>,
+    /// Objects.
+    #[serde(default)]
+    pub object: Vec<ObjectSpec>,
+    /// The tasks that make the mission.
+    #[serde(default)]
+    pub task: Vec<TaskSpec>,
+    /// Faults at given times.
+    #[serde(default)]
+    pub fault: Vec<FaultSpec>,
+    /// Faults drawn at random: the chance per robot per second.
+    #[serde(default)]
+    pub fault_rate: f64,
+    /// The radio.
+    #[serde(default)]
+    pub comms: CommsSpec,
+    /// When the rehearsal stops, in seconds.
+    pub time_limit: f64,
+    /// The time step, in seconds.
+    #[serde(default = "default_dt")]
+    pub dt: f64,
+}
+
+fn scenario_version() -> u32 {
+    SCENARIO_VERSION
+}
+
+fn default_dt() -> f64 {
+    0.5
+}
+
+/// A scenario with its files read: everything a world is built from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Its name.
+    pub name: String,
+    /// The map.
+    pub map: Map,
+    /// The mines.
+    pub mines: Vec<MineSpec>,
+    /// The team.
+    pub team: Team,
+    /// The mission.
+    pub mission: Mission,
+    /// Vessels.
+    pub vessels: Vec<VesselSpec>,
+    /// Objects.
+    pub objects: Vec<ObjectSpec>,
+    /// Tasks.
+    pub tasks: Vec<TaskSpec>,
+    /// Scheduled faults.
+    pub faults: Vec<FaultSpec>,
+    /// Random faults per robot per second.
+    pub fault_rate: f64,
+    /// The radio.
+    pub comms: CommsSpec,
+    /// The time limit.
+    pub time_limit: f64,
+    /// The time step.
+    pub dt: f64,
+}
+
+/// Why a scenario cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    /// A file is malformed.
+    #[error("{file}:{error}")]
+    Parse {
+        /// The file.
+        file: String,
+        /// Where and what.
+        error: ParseError,
+    },
+    /// A file cannot be read.
+    #[error("{file}: cannot read: {reason}")]
+    Read {
+        /// The file.
+        file: String,
+        /// Why.
+        reason: String,
+    },
+    /// The parts do not fit together.
+    #[error("{file}: {message}")]
+    Invalid {
+        /// The scenario file.
+        file: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// Reads a file a scenario names: given its path relative to the scenario file, the path to
+/// show in messages and the text, or why it cannot be read.
+pub type Loader<'a> = dyn FnMut(&str) -> Result<(String, String), String> + 'a;
+
+impl ScenarioFile {
+    /// Reads a scenario file.
+    pub fn parse(text: &str) -> Result<ScenarioFile, ParseError> {
+        let s: ScenarioFile = toml::from_str(text).map_err(|e| ParseError::from_toml(text, &e))?;
+        if s.kind != "scenario" {
+            return Err(ParseError::new(1, 1, format!("expected kind = \"scenario\", found \"{}\"", s.kind)));
+        }
+        if s.version != SCENARIO_VERSION {
+            return Err(ParseError::new(
+                1,
+                1,
+                format!(
+                    "this armada reads scenarios of version {SCENARIO_VERSION}, found version {}",
+                    s.version
+                ),
+            ));
+        }
+        Ok(s)
+    }
+
+    /// Reads the files the scenario names, through `load` (given a path relative to the
+    /// scenario file, it returns the path to show in messages and the file's text), and checks
+    /// that the parts fit.
+    pub fn resolve(self, file: &str, load: &mut Loader<'_>) -> Result<Scenario, ScenarioError> {
+        let invalid = |message: String| ScenarioError::Invalid { file: file.to_string(), message };
+        let mut read = |path: &str| -> Result<(String, String), ScenarioError> {
+            load(path).map_err(|reason| ScenarioError::Read { file: path.to_string(), reason })
+        };
+        let (map, mut mines) = match &self.map {
+            MapRef::Builtin(name) => builtin_map(name).ok_or_else(|| {
+                invalid(format!(
+                    "expected a built-in map ({}) or {{ overlay = \"FILE.ovl\" }}, found \"{name}\"",
+                    BUILTIN_MAPS.join(", ")
+                ))
+            })?,
+            MapRef::Overlay { overlay, land } => {
+                let (shown, text) = read(overlay)?;
+                let mut map = parse_overlay(&shown, &text)
+                    .map_err(|error| ScenarioError::Parse { file: shown.clone(), error })?;
+                if let Some(land) = land {
+                    let (shown, text) = read(land)?;
+                    map.land = parse_land_boxes(&text)
+                        .map_err(|error| ScenarioError::Parse { file: shown, error })?;
+                }
+                // An overlay's movable orange objects are mines (as in MissionLab's sea-mines).
+                let mines = map
+                    .objects
+                    .iter()
+                    .filter(|o| o.colour == "orange")
+                    .enumerate()
+                    .map(|(i, o)| MineSpec { id: format!("mine{}", i + 1), position: o.position.point() })
+                    .collect();
+                (map, mines)
+            }
+        };
+        if !self.mines_from_map {
+            mines.clear();
+        }
+        mines.extend(self.mine.iter().cloned());
+        let (team_file, team_text) = read(&self.team)?;
+        let team = Team::from_toml(&team_text)
+            .map_err(|error| ScenarioError::Parse { file: team_file.clone(), error })?;
+        let (mission_file, mission_text) = read(&self.mission)?;
+        let format = document::detect_format(&mission_file, &mission_text);
+        let stem = std::path::Path::new(&mission_file)
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let mission = match document::parse(format, &stem, &mission_text) {
+            Ok(Document::Mission(m)) => m,
+            Ok(other) => {
+                return Err(invalid(format!(
+                    "expected {} to be a mission, found a {}",
+                    mission_file,
+                    other.kind()
+                )));
+            }
+            Err(error) => return Err(ScenarioError::Parse { file: mission_file, error }),
+        };
+        let scenario = Scenario {
+            name: self.name,
+            map,
+            mines,
+            team,
+            mission,
+            vessels: self.vessel,
+            objects: self.object,
+            tasks: self.task,
+            faults: self.fault,
+            fault_rate: self.fault_rate,
+            comms: self.comms,
+            time_limit: self.time_limit,
+            dt: self.dt,
+        };
+        scenario.check().map_err(invalid)?;
+        Ok(scenario)
+    }
+}
+
+impl Scenario {
+    /// Checks that the parts fit: every FSA has a robot, every task's target exists, robots
+    /// start where their vehicles can be, numbers are sane.
+    pub fn check(&self) -> Result<(), String> {
+        if !(self.dt > 0.0 && self.dt <= 10.0) {
+            return Err(format!("expected dt from above 0 to 10 seconds, found {}", self.dt));
+        }
+        if !(self.time_limit > 0.0 && self.time_limit.is_finite()) {
+            return Err(format!("expected a time_limit above 0, found {}", self.time_limit));
+        }
+        if !(0.0..=1.0).contains(&self.comms.loss) || self.comms.latency < 0.0 {
+            return Err("expected comms.loss from 0 to 1 and comms.latency of 0 or more".into());
+        }
+        if !(0.0..=1.0).contains(&self.fault_rate) {
+            return Err(format!(
+                "expected fault_rate from 0 to 1 per robot per second, found {}",
+                self.fault_rate
+            ));
+        }
+        for r in &self.mission.robots {
+            if self.team.robot(&r.id).is_none() {
+                return Err(format!(
+                    "the mission has an FSA for robot \"{}\", which the team does not have (the team has {})",
+                    r.id,
+                    self.team.robots.iter().map(|r| r.id.as_str()).collect::<Vec<_>>().join(", ")
+                ));
+            }
+        }
+        for r in &self.team.robots {
+            check_start(&self.map, r)?;
+        }
+        let mut ids: Vec<&str> = Vec::new();
+        for t in &self.tasks {
+            if ids.contains(&t.id.as_str()) {
+                return Err(format!("the task id \"{}\" is used twice", t.id));
+            }
+            ids.push(&t.id);
+            let vessel = |id: &str| self.vessels.iter().any(|v| v.id == id);
+            let object = |id: &str| self.objects.iter().any(|o| o.id == id);
+            let missing = match &t.goal {
+                TaskGoal::Neutralize { mine } => {
+                    (!self.mines.iter().any(|m| &m.id == mine)).then(|| format!("mine \"{mine}\""))
+                }
+                TaskGoal::Intercept { vessel: v, .. } | TaskGoal::Track { vessel: v, .. } => {
+                    (!vessel(v)).then(|| format!("vessel \"{v}\""))
+                }
+                TaskGoal::Dispose { object: o } => (!object(o)).then(|| format!("object \"{o}\"")),
+                TaskGoal::Inspect { target, .. } => {
+                    (!vessel(target) && !object(target)).then(|| format!("object or vessel \"{target}\""))
+                }
+                TaskGoal::Reach { robot: Some(r), .. } => {
+                    self.team.robot(r).is_none().then(|| format!("robot \"{r}\""))
+                }
+                TaskGoal::Reach { .. } => None,
+            };
+            if let Some(m) = missing {
+                return Err(format!("task \"{}\" names {m}, which the scenario does not have", t.id));
+            }
+        }
+        for v in &self.vessels {
+            if v.route.is_empty() || !(v.speed >= 0.0 && v.speed.is_finite()) {
+                return Err(format!(
+                    "vessel \"{}\" needs a route of at least one point and a speed of 0 or more",
+                    v.id
+                ));
+            }
+        }
+        for f in &self.faults {
+            if self.team.robot(&f.robot).is_none() {
+                return Err(format!("a fault strikes robot \"{}\", which the team does not have", f.robot));
+            }
+            crate::world::parse_fault(&f.kind)
+                .map_err(|e| format!("the fault on \"{}\" at {}: {e}", f.robot, f.at))?;
+        }
+        Ok(())
+    }
+}
+
+fn check_start(map: &Map, r: &Robot) -> Result<(), String> {
+    let p = Vec2::from_point(r.position);
+    if !map.contains(p) {
+        return Err(format!(
+            "robot \"{}\" starts at ({}, {}), outside the {} x {} map",
+            r.id, p.x, p.y, map.width, map.height
+        ));
+    }
+    let land = map.is_land(p);
+    if land && !crate::sensors::allowed_on_land(r.vehicle) {
+        return Err(format!(
+            "robot \"{}\" is a {} and starts on land at ({}, {})",
+            r.id, r.vehicle, p.x, p.y
+        ));
+    }
+    if !land && !crate::sensors::allowed_on_water(r.vehicle) {
+        return Err(format!(
+            "robot \"{}\" is a {} and starts on water at ({}, {})",
+            r.id, r.vehicle, p.x, p.y
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtin_maps_load() {
+        for name in BUILTIN_MAPS {
+            let (map, mines) = builtin_map(name).unwrap();
+            assert!(map.width > 0.0 && map.height > 0.0, "{name}");
+            for m in &mines {
+                assert!(!map.is_land(Vec2::from_point(m.position)), "{name}: {} is on land", m.id);
+            }
+        }
+        let (sea, mines) = builtin_map("sea-mines").unwrap();
+        assert_eq!(mines.len(), 9);
+        assert_eq!(sea.land.len(), 4);
+        let (shore, _) = builtin_map("shore").unwrap();
+        assert!(shore.is_land(shore.place("Warehouse").unwrap().position));
+        assert!(!shore.is_land(shore.place("Pier").unwrap().position));
+        assert!(!shore.is_land(shore.place("EnemyStartPlace").unwrap().position));
+    }
+}

@@ -1,0 +1,1019 @@
+//! The world: robots, vessels, mines and objects on a map, stepped in fixed time.
+//!
+//! Each step: faults strike; vessels sail; notices whose latency has passed are delivered;
+//! every active robot perceives (its sensors' reach, teammates' position reports, nearby
+//! obstacles), runs one tick of its FSA and moves (never onto terrain its vehicle cannot be on,
+//! never off the map), burning fuel by distance; its actions act on the world; tasks are
+//! checked. Everything is seeded: same scenario and seed, same run, byte for byte.
+
+use crate::scenario::{Scenario, TaskGoal};
+use crate::sensors::{self, Kind, NAKED_EYE, REACH};
+use armada_mission::team::{Sensor, VehicleType};
+use armada_runtime::world::{Action, Body, Command, Comms, Fault, Notice, Perception, Seen};
+use armada_runtime::{Event, Executor, RuntimeError, Vec2};
+use rand_chacha::ChaCha8Rng;
+use rand_core::{RngCore, SeedableRng};
+use serde::Serialize;
+
+/// How far a robot knows its teammates' positions (their radios' position reports).
+pub const TEAM_PICTURE: f64 = 300.0;
+/// How close land, the map's edge or another robot must be to count as an obstacle.
+pub const OBSTACLE_RANGE: f64 = 25.0;
+/// How fast a leaking tank empties, as a fraction of a full tank per second.
+pub const LEAK_RATE: f64 = 0.002;
+
+/// A fault's kind from its scenario name (`drive`, `radio`, `fuel_leak`, `sensor:SONAR`).
+pub fn parse_fault(kind: &str) -> Result<Fault, String> {
+    match kind {
+        "drive" => Ok(Fault::Drive),
+        "radio" => Ok(Fault::Radio),
+        "fuel_leak" => Ok(Fault::FuelLeak),
+        k => match k.strip_prefix("sensor:") {
+            Some(s) if Sensor::from_name(s).is_some() => Ok(Fault::Sensor(s.to_string())),
+            _ => Err(format!(
+                "expected a fault kind drive, radio, fuel_leak or sensor:NAME (a sensor such as SONAR), found \"{k}\""
+            )),
+        },
+    }
+}
+
+/// Where a robot stands.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum Status {
+    /// Running its mission.
+    Active,
+    /// Its mission has ended.
+    Finished,
+    /// It is out of the mission.
+    Lost {
+        /// Why.
+        reason: String,
+    },
+}
+
+/// A robot in the world.
+pub struct SimRobot {
+    /// Its id.
+    pub id: String,
+    /// Its vehicle type.
+    pub vehicle: VehicleType,
+    /// Where it is.
+    pub position: Vec2,
+    /// Its heading, compass degrees.
+    pub heading: f64,
+    /// Its top speed.
+    pub max_speed: f64,
+    /// Fuel left, a fraction of a full tank.
+    pub fuel: f64,
+    range_on_full: f64,
+    /// Its working sensors.
+    pub sensors: Vec<Sensor>,
+    /// Its radio's reach, if limited.
+    pub comms_range: Option<f64>,
+    /// Active, finished or lost.
+    pub status: Status,
+    /// What has gone wrong with it.
+    pub faults: Vec<Fault>,
+    /// The distance it has covered.
+    pub distance: f64,
+    /// The fuel it has burnt, in full tanks.
+    pub fuel_used: f64,
+    holding: Option<usize>,
+    work: Option<(usize, f64)>,
+    exec: Option<Executor>,
+    inbox: Vec<Notice>,
+    tests: Vec<(String, bool)>,
+}
+
+impl SimRobot {
+    fn radio_ok(&self) -> bool {
+        !self.faults.contains(&Fault::Radio)
+    }
+
+    fn drive_ok(&self) -> bool {
+        !self.faults.contains(&Fault::Drive)
+    }
+
+    /// The states its FSA is in, outermost first.
+    pub fn state_path(&self) -> Vec<String> {
+        self.exec.as_ref().map(|e| e.state_path()).unwrap_or_default()
+    }
+}
+
+/// A vessel under way.
+#[derive(Debug, Clone)]
+pub struct Vessel {
+    /// Its id.
+    pub id: String,
+    /// Its class.
+    pub class: String,
+    /// Where it is.
+    pub position: Vec2,
+    /// Its velocity.
+    pub velocity: Vec2,
+    route: Vec<Vec2>,
+    next: usize,
+    speed: f64,
+    depart: f64,
+    looping: bool,
+    /// Whether a robot has stopped it.
+    pub stopped: bool,
+}
+
+/// A mine.
+#[derive(Debug, Clone)]
+pub struct Mine {
+    /// Its id.
+    pub id: String,
+    /// Where it is.
+    pub position: Vec2,
+    /// Whether it has been neutralised.
+    pub neutralized: bool,
+}
+
+/// An object (an explosive, a container ...).
+#[derive(Debug, Clone)]
+pub struct Object {
+    /// Its id.
+    pub id: String,
+    /// Its class.
+    pub class: String,
+    /// Where it is.
+    pub position: Vec2,
+    /// Who holds it.
+    pub held_by: Option<usize>,
+    /// Whether it has been put in a disposal container.
+    pub disposed: bool,
+    tests_positive: bool,
+}
+
+/// Where a task stands.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum TaskStatus {
+    /// Not done yet.
+    Open,
+    /// Done, at this time, by this robot.
+    Done {
+        /// When.
+        at: f64,
+        /// By whom.
+        robot: String,
+    },
+    /// Failed, and why.
+    Failed {
+        /// Why.
+        reason: String,
+    },
+}
+
+/// A task and its progress.
+#[derive(Debug, Clone)]
+pub struct SimTask {
+    /// Its id.
+    pub id: String,
+    /// What it takes.
+    pub goal: TaskGoal,
+    /// Where it stands.
+    pub status: TaskStatus,
+    /// Since when some robot has held the condition (track, inspect), and which.
+    held_since: Option<(f64, usize)>,
+}
+
+/// One line of a trace.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum TraceRecord {
+    /// A robot's pose and state at a step.
+    Pose {
+        /// The time.
+        t: f64,
+        /// The robot.
+        robot: String,
+        /// x.
+        x: f64,
+        /// y.
+        y: f64,
+        /// Heading.
+        heading: f64,
+        /// Fuel left.
+        fuel: f64,
+        /// Its states, outermost first.
+        state: Vec<String>,
+    },
+    /// Something a robot's FSA did.
+    Robot {
+        /// The time.
+        t: f64,
+        /// The robot.
+        robot: String,
+        /// What.
+        #[serde(flatten)]
+        event: Event,
+    },
+    /// Something that happened in the world.
+    World {
+        /// The time.
+        t: f64,
+        /// What.
+        what: String,
+    },
+}
+
+/// The outcome of a rehearsal.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Metrics {
+    /// Whether every task was done.
+    pub success: bool,
+    /// Simulated seconds until the end.
+    pub time: f64,
+    /// Tasks in the scenario.
+    pub tasks_total: usize,
+    /// Tasks done.
+    pub tasks_done: usize,
+    /// Tasks failed.
+    pub tasks_failed: usize,
+    /// Tasks given to another robot during the mission.
+    pub reallocations: usize,
+    /// Robots lost.
+    pub robots_lost: usize,
+    /// Notices sent (one per receiver in range).
+    pub messages_sent: usize,
+    /// Of those, lost on the way.
+    pub messages_lost: usize,
+    /// Each task's outcome.
+    pub tasks: Vec<TaskOutcome>,
+    /// Each robot's distance, fuel and end.
+    pub robots: Vec<RobotOutcome>,
+}
+
+/// A task's outcome.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TaskOutcome {
+    /// The task.
+    pub id: String,
+    /// How it ended.
+    #[serde(flatten)]
+    pub status: TaskStatus,
+}
+
+/// A robot's outcome.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RobotOutcome {
+    /// The robot.
+    pub id: String,
+    /// Distance covered.
+    pub distance: f64,
+    /// Fuel burnt, in full tanks.
+    pub fuel_used: f64,
+    /// Fuel left.
+    pub fuel_left: f64,
+    /// How it ended.
+    #[serde(flatten)]
+    pub status: Status,
+    /// The states it ended in.
+    pub state: Vec<String>,
+}
+
+/// Why a world cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// A robot's FSA cannot run.
+    #[error(transparent)]
+    Runtime(#[from] RuntimeError),
+}
+
+/// The world.
+pub struct World {
+    /// The scenario it runs.
+    pub scenario: Scenario,
+    /// The time.
+    pub time: f64,
+    /// The robots.
+    pub robots: Vec<SimRobot>,
+    /// The vessels.
+    pub vessels: Vec<Vessel>,
+    /// The mines.
+    pub mines: Vec<Mine>,
+    /// The objects.
+    pub objects: Vec<Object>,
+    /// The tasks.
+    pub tasks: Vec<SimTask>,
+    rng: ChaCha8Rng,
+    in_flight: Vec<(f64, usize, Notice)>,
+    messages_sent: usize,
+    messages_lost: usize,
+    terminated: bool,
+    fault_next: usize,
+}
+
+/// A robot's body for one tick: its perception in, its command out.
+struct TickBody {
+    perception: Option<Perception>,
+    command: Command,
+}
+
+impl Body for TickBody {
+    fn perceive(&mut self) -> Perception {
+        self.perception.take().unwrap_or_default()
+    }
+    fn act(&mut self, command: &Command) {
+        self.command = command.clone();
+    }
+}
+
+/// A robot's radio for one tick.
+struct TickRadio {
+    inbox: Vec<Notice>,
+    outbox: Vec<Notice>,
+}
+
+impl Comms for TickRadio {
+    fn broadcast(&mut self, notice: Notice) {
+        self.outbox.push(notice);
+    }
+    fn receive(&mut self) -> Vec<Notice> {
+        std::mem::take(&mut self.inbox)
+    }
+}
+
+fn uniform(rng: &mut ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+}
+
+impl World {
+    /// Builds the world of a scenario, its randomness seeded by `seed`.
+    pub fn new(scenario: Scenario, seed: u64) -> Result<World, SimError> {
+        let mut robots = Vec::new();
+        for (i, r) in scenario.team.robots.iter().enumerate() {
+            let exec = match scenario.mission.robot(&r.id) {
+                Some(_) => {
+                    let robot_seed = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(i as u64 + 1);
+                    Some(Executor::new(&scenario.mission, &r.id, robot_seed)?)
+                }
+                None => None,
+            };
+            robots.push(SimRobot {
+                id: r.id.clone(),
+                vehicle: r.vehicle,
+                position: Vec2::from_point(r.position),
+                heading: 0.0,
+                max_speed: r.speed(),
+                fuel: r.fuel,
+                range_on_full: r.fuel_efficiency.unwrap_or_else(|| r.vehicle.default_fuel_efficiency())
+                    * 1000.0,
+                sensors: r.sensors.clone(),
+                comms_range: r.comms_range,
+                status: if exec.is_some() { Status::Active } else { Status::Finished },
+                faults: Vec::new(),
+                distance: 0.0,
+                fuel_used: 0.0,
+                holding: None,
+                work: None,
+                exec,
+                inbox: Vec::new(),
+                tests: Vec::new(),
+            });
+        }
+        let vessels = scenario
+            .vessels
+            .iter()
+            .map(|v| Vessel {
+                id: v.id.clone(),
+                class: v.class.clone(),
+                position: Vec2::from_point(v.route[0]),
+                velocity: Vec2::ZERO,
+                route: v.route.iter().map(|p| Vec2::from_point(*p)).collect(),
+                next: 1,
+                speed: v.speed,
+                depart: v.depart,
+                looping: v.looping,
+                stopped: false,
+            })
+            .collect();
+        let mines = scenario
+            .mines
+            .iter()
+            .map(|m| Mine { id: m.id.clone(), position: Vec2::from_point(m.position), neutralized: false })
+            .collect();
+        let objects = scenario
+            .objects
+            .iter()
+            .map(|o| Object {
+                id: o.id.clone(),
+                class: o.class.clone(),
+                position: Vec2::from_point(o.position),
+                held_by: None,
+                disposed: false,
+                tests_positive: o.tests_positive,
+            })
+            .collect();
+        let tasks = scenario
+            .tasks
+            .iter()
+            .map(|t| SimTask {
+                id: t.id.clone(),
+                goal: t.goal.clone(),
+                status: TaskStatus::Open,
+                held_since: None,
+            })
+            .collect();
+        let mut faults = scenario.faults.clone();
+        faults.sort_by(|a, b| a.at.total_cmp(&b.at).then_with(|| a.robot.cmp(&b.robot)));
+        let mut scenario = scenario;
+        scenario.faults = faults;
+        Ok(World {
+            scenario,
+            time: 0.0,
+            robots,
+            vessels,
+            mines,
+            objects,
+            tasks,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            in_flight: Vec::new(),
+            messages_sent: 0,
+            messages_lost: 0,
+            terminated: false,
+            fault_next: 0,
+        })
+    }
+
+    /// Whether the rehearsal is over: every task settled, every robot done, the mission
+    /// terminated, or the time limit reached.
+    pub fn is_over(&self) -> bool {
+        self.terminated
+            || self.time >= self.scenario.time_limit - 1e-9
+            || (!self.tasks.is_empty() && self.tasks.iter().all(|t| t.status != TaskStatus::Open))
+            || self.robots.iter().all(|r| r.status != Status::Active)
+    }
+
+    fn strike(&mut self, robot: usize, fault: Fault, trace: &mut Vec<TraceRecord>) {
+        let r = &mut self.robots[robot];
+        if r.faults.contains(&fault) {
+            return;
+        }
+        if let Fault::Sensor(name) = &fault {
+            if let Some(s) = Sensor::from_name(name) {
+                r.sensors.retain(|x| *x != s);
+            }
+        }
+        trace.push(TraceRecord::World {
+            t: self.time,
+            what: format!("fault: {} {}", r.id, fault_name(&fault)),
+        });
+        r.faults.push(fault);
+    }
+
+    /// Advances the world by one step.
+    pub fn step(&mut self, trace: &mut Vec<TraceRecord>, poses: bool) {
+        let dt = self.scenario.dt;
+        let now = self.time;
+        // Faults due now.
+        while let Some(f) = self.scenario.faults.get(self.fault_next) {
+            if f.at > now + 1e-9 {
+                break;
+            }
+            let (robot, kind) = (f.robot.clone(), f.kind.clone());
+            self.fault_next += 1;
+            if let (Some(i), Ok(fault)) = (self.robots.iter().position(|r| r.id == robot), parse_fault(&kind))
+            {
+                self.strike(i, fault, trace);
+            }
+        }
+        if self.scenario.fault_rate > 0.0 {
+            for i in 0..self.robots.len() {
+                if self.robots[i].status == Status::Active
+                    && uniform(&mut self.rng) < self.scenario.fault_rate * dt
+                {
+                    let fault = match self.rng.next_u64() % 4 {
+                        0 => Fault::Drive,
+                        1 => Fault::Radio,
+                        2 => Fault::FuelLeak,
+                        _ => match self.robots[i].sensors.first() {
+                            Some(s) => Fault::Sensor(s.name().to_string()),
+                            None => Fault::Drive,
+                        },
+                    };
+                    self.strike(i, fault, trace);
+                }
+            }
+        }
+        self.sail(dt);
+        // Notices whose latency has passed.
+        let mut waiting = Vec::new();
+        for (at, to, n) in std::mem::take(&mut self.in_flight) {
+            if at <= now + 1e-9 {
+                self.robots[to].inbox.push(n);
+            } else {
+                waiting.push((at, to, n));
+            }
+        }
+        self.in_flight = waiting;
+        // Every active robot thinks, on the same picture of the world.
+        let mut commands: Vec<Option<(Command, Vec<Notice>)>> = Vec::with_capacity(self.robots.len());
+        for i in 0..self.robots.len() {
+            if self.robots[i].status != Status::Active || self.robots[i].exec.is_none() {
+                commands.push(None);
+                continue;
+            }
+            let perception = self.perceive(i);
+            let r = &mut self.robots[i];
+            let mut body = TickBody { perception: Some(perception), command: Command::default() };
+            let mut radio = TickRadio { inbox: std::mem::take(&mut r.inbox), outbox: Vec::new() };
+            let events = match &mut r.exec {
+                Some(exec) => exec.tick(now, &mut body, &mut radio),
+                None => Vec::new(),
+            };
+            for e in events {
+                trace.push(TraceRecord::Robot { t: now, robot: r.id.clone(), event: e });
+            }
+            if r.exec.as_ref().is_some_and(Executor::is_finished) {
+                r.status = Status::Finished;
+            }
+            commands.push(Some((body.command, radio.outbox)));
+        }
+        for (i, c) in commands.into_iter().enumerate() {
+            if let Some((command, outbox)) = c {
+                self.apply(i, &command, dt, trace);
+                for n in outbox {
+                    self.send(i, n);
+                }
+            }
+        }
+        self.check_tasks(trace);
+        self.time = now + dt;
+        if poses {
+            for r in &self.robots {
+                trace.push(TraceRecord::Pose {
+                    t: self.time,
+                    robot: r.id.clone(),
+                    x: r.position.x,
+                    y: r.position.y,
+                    heading: r.heading,
+                    fuel: r.fuel,
+                    state: r.state_path(),
+                });
+            }
+        }
+    }
+
+    fn sail(&mut self, dt: f64) {
+        for v in &mut self.vessels {
+            if v.stopped || self.time < v.depart {
+                v.velocity = Vec2::ZERO;
+                continue;
+            }
+            let mut budget = v.speed * dt;
+            while budget > 1e-12 {
+                if v.next >= v.route.len() {
+                    if v.looping && v.route.len() > 1 {
+                        v.next = 0;
+                    } else {
+                        break;
+                    }
+                }
+                let to = v.route[v.next];
+                let d = to.dist(v.position);
+                if d <= budget {
+                    v.position = to;
+                    budget -= d;
+                    v.next += 1;
+                } else {
+                    v.position += (to - v.position).unit() * budget;
+                    budget = 0.0;
+                }
+            }
+            v.velocity = match v.route.get(v.next) {
+                Some(to) if v.speed > 0.0 => (*to - v.position).unit() * v.speed,
+                _ => Vec2::ZERO,
+            };
+        }
+    }
+
+    /// What robot `i` perceives now.
+    fn perceive(&self, i: usize) -> Perception {
+        let r = &self.robots[i];
+        let mut objects = Vec::new();
+        let mine_reach = sensors::reach(&r.sensors, Kind::Mine).max(NAKED_EYE);
+        for m in self.mines.iter().filter(|m| !m.neutralized) {
+            if m.position.dist(r.position) <= mine_reach {
+                objects.push(Seen {
+                    class: "Mine".into(),
+                    id: m.id.clone(),
+                    position: m.position,
+                    velocity: Vec2::ZERO,
+                });
+            }
+        }
+        let vessel_reach = sensors::reach(&r.sensors, Kind::Vessel).max(NAKED_EYE * 4.0);
+        for v in &self.vessels {
+            if v.position.dist(r.position) <= vessel_reach {
+                objects.push(Seen {
+                    class: v.class.clone(),
+                    id: v.id.clone(),
+                    position: v.position,
+                    velocity: v.velocity,
+                });
+            }
+        }
+        let object_reach = sensors::reach(&r.sensors, Kind::Object).max(NAKED_EYE);
+        for o in self.objects.iter().filter(|o| !o.disposed && o.held_by.is_none()) {
+            if o.position.dist(r.position) <= object_reach {
+                objects.push(Seen {
+                    class: o.class.clone(),
+                    id: o.id.clone(),
+                    position: o.position,
+                    velocity: Vec2::ZERO,
+                });
+            }
+        }
+        let picture = match r.comms_range {
+            Some(c) => c.min(TEAM_PICTURE),
+            None => TEAM_PICTURE,
+        };
+        let mut obstacles = Vec::new();
+        for (j, o) in self.robots.iter().enumerate() {
+            if j == i || matches!(o.status, Status::Lost { .. }) {
+                continue;
+            }
+            let d = o.position.dist(r.position);
+            if d <= picture && r.radio_ok() && o.radio_ok() {
+                objects.push(Seen {
+                    class: "Friendly_Robot".into(),
+                    id: o.id.clone(),
+                    position: o.position,
+                    velocity: Vec2::ZERO,
+                });
+            }
+            let same_medium = (o.vehicle == VehicleType::Uav) == (r.vehicle == VehicleType::Uav);
+            if same_medium && d <= OBSTACLE_RANGE {
+                obstacles.push((o.position, 1.0));
+            }
+        }
+        objects.sort_by(|a, b| {
+            a.position.dist(r.position).total_cmp(&b.position.dist(r.position)).then_with(|| a.id.cmp(&b.id))
+        });
+        if r.vehicle != VehicleType::Uav {
+            for land in &self.scenario.map.land {
+                let (q, d) = land.nearest_edge(r.position);
+                if d <= OBSTACLE_RANGE {
+                    obstacles.push((q, 0.0));
+                }
+            }
+        }
+        let m = &self.scenario.map;
+        for q in [
+            Vec2::new(m.origin.x, r.position.y),
+            Vec2::new(m.origin.x + m.width, r.position.y),
+            Vec2::new(r.position.x, m.origin.y),
+            Vec2::new(r.position.x, m.origin.y + m.height),
+        ] {
+            if q.dist(r.position) <= OBSTACLE_RANGE {
+                obstacles.push((q, 0.0));
+            }
+        }
+        let holding = r.holding.map(|o| {
+            let o = &self.objects[o];
+            Seen { class: o.class.clone(), id: o.id.clone(), position: r.position, velocity: Vec2::ZERO }
+        });
+        Perception {
+            dt: self.scenario.dt,
+            position: r.position,
+            heading: r.heading,
+            max_speed: if r.drive_ok() && r.work.is_none() { r.max_speed } else { 0.0 },
+            fuel: r.fuel,
+            objects,
+            obstacles,
+            holding,
+            test_results: r.tests.clone(),
+            faults: r.faults.clone(),
+        }
+    }
+
+    fn can_be_at(&self, i: usize, p: Vec2) -> bool {
+        let map = &self.scenario.map;
+        if !map.contains(p) {
+            return false;
+        }
+        let v = self.robots[i].vehicle;
+        if map.is_land(p) { sensors::allowed_on_land(v) } else { sensors::allowed_on_water(v) }
+    }
+
+    fn apply(&mut self, i: usize, command: &Command, dt: f64, trace: &mut Vec<TraceRecord>) {
+        let now = self.time;
+        // Moving.
+        let (pos, drive_ok, max_speed, work) = {
+            let r = &self.robots[i];
+            (r.position, r.drive_ok(), r.max_speed, r.work)
+        };
+        let v = command.velocity.clamp_len(max_speed);
+        if drive_ok && work.is_none() && v.len() > 1e-12 && self.robots[i].fuel > 0.0 {
+            let target = pos + v * dt;
+            // Blocked by terrain: slide along whichever axis is free, else stay.
+            let next = [target, Vec2::new(target.x, pos.y), Vec2::new(pos.x, target.y)]
+                .into_iter()
+                .find(|p| self.can_be_at(i, *p))
+                .unwrap_or(pos);
+            let r = &mut self.robots[i];
+            let d = next.dist(pos);
+            r.position = next;
+            r.heading = v.heading();
+            r.distance += d;
+            let burn = d / r.range_on_full;
+            r.fuel -= burn;
+            r.fuel_used += burn;
+        }
+        {
+            let r = &mut self.robots[i];
+            if r.faults.contains(&Fault::FuelLeak) {
+                let leak = (LEAK_RATE * dt).min(r.fuel.max(0.0));
+                r.fuel -= leak;
+                r.fuel_used += leak;
+            }
+            if r.fuel <= 0.0 && r.status == Status::Active {
+                r.fuel = 0.0;
+                let reason = "out of fuel".to_string();
+                trace.push(TraceRecord::World { t: now, what: format!("lost: {} ({reason})", r.id) });
+                r.status = Status::Lost { reason };
+                return;
+            }
+        }
+        // Work under way (neutralising a mine) finishes.
+        if let Some((mine, until)) = self.robots[i].work {
+            if now + 1e-9 >= until {
+                self.robots[i].work = None;
+                if !self.mines[mine].neutralized {
+                    self.mines[mine].neutralized = true;
+                    trace.push(TraceRecord::World {
+                        t: now,
+                        what: format!("neutralized: {} by {}", self.mines[mine].id, self.robots[i].id),
+                    });
+                }
+            }
+        }
+        for a in &command.actions {
+            match a {
+                Action::Neutralize { object, duration } => {
+                    let pos = self.robots[i].position;
+                    if let Some(m) = self
+                        .mines
+                        .iter()
+                        .position(|m| &m.id == object && !m.neutralized && m.position.dist(pos) <= REACH)
+                    {
+                        if *duration <= 0.0 {
+                            self.mines[m].neutralized = true;
+                            trace.push(TraceRecord::World {
+                                t: now,
+                                what: format!("neutralized: {} by {}", object, self.robots[i].id),
+                            });
+                        } else {
+                            self.robots[i].work = Some((m, now + duration));
+                        }
+                    }
+                }
+                Action::PickUp { object } => {
+                    let pos = self.robots[i].position;
+                    if self.robots[i].holding.is_none() {
+                        if let Some(o) = self.objects.iter().position(|o| {
+                            &o.id == object
+                                && o.held_by.is_none()
+                                && !o.disposed
+                                && o.position.dist(pos) <= REACH
+                        }) {
+                            self.objects[o].held_by = Some(i);
+                            self.robots[i].holding = Some(o);
+                            trace.push(TraceRecord::World {
+                                t: now,
+                                what: format!("picked up: {} by {}", object, self.robots[i].id),
+                            });
+                        }
+                    }
+                }
+                Action::Drop => {
+                    if let Some(o) = self.robots[i].holding.take() {
+                        self.objects[o].held_by = None;
+                        self.objects[o].position = self.robots[i].position;
+                    }
+                }
+                Action::PutInEod => {
+                    if let Some(o) = self.robots[i].holding.take() {
+                        self.objects[o].held_by = None;
+                        self.objects[o].disposed = true;
+                        trace.push(TraceRecord::World {
+                            t: now,
+                            what: format!("disposed: {} by {}", self.objects[o].id, self.robots[i].id),
+                        });
+                    }
+                }
+                Action::Test { object, .. } => {
+                    let pos = self.robots[i].position;
+                    let result = self
+                        .objects
+                        .iter()
+                        .find(|o| &o.id == object && o.position.dist(pos) <= REACH)
+                        .map(|o| o.tests_positive)
+                        .or_else(|| {
+                            self.mines
+                                .iter()
+                                .any(|m| &m.id == object && m.position.dist(pos) <= REACH)
+                                .then_some(true)
+                        });
+                    if let Some(r) = result {
+                        self.robots[i].tests.push((object.clone(), r));
+                    }
+                }
+                Action::TerminateMission => {
+                    self.terminated = true;
+                    trace.push(TraceRecord::World {
+                        t: now,
+                        what: format!("mission terminated by {}", self.robots[i].id),
+                    });
+                }
+                Action::Alert { .. } | Action::NotifyOperator { .. } | Action::TerminateRobot => {}
+            }
+        }
+        if let Some(o) = self.robots[i].holding {
+            self.objects[o].position = self.robots[i].position;
+        }
+    }
+
+    /// Queues a notice from robot `from` to every robot its radio reaches.
+    fn send(&mut self, from: usize, notice: Notice) {
+        let (pos, range, ok) = {
+            let r = &self.robots[from];
+            (r.position, r.comms_range, r.radio_ok())
+        };
+        if !ok {
+            return;
+        }
+        let latency = self.scenario.comms.latency;
+        for j in 0..self.robots.len() {
+            if j == from || self.robots[j].status != Status::Active || !self.robots[j].radio_ok() {
+                continue;
+            }
+            if range.is_some_and(|c| self.robots[j].position.dist(pos) > c) {
+                continue;
+            }
+            self.messages_sent += 1;
+            if uniform(&mut self.rng) < self.scenario.comms.loss {
+                self.messages_lost += 1;
+                continue;
+            }
+            self.in_flight.push((self.time + latency, j, notice.clone()));
+        }
+    }
+
+    fn check_tasks(&mut self, trace: &mut Vec<TraceRecord>) {
+        let now = self.time;
+        for t in 0..self.tasks.len() {
+            if self.tasks[t].status != TaskStatus::Open {
+                continue;
+            }
+            let near = |world: &World, p: Vec2, d: f64| -> Option<usize> {
+                world
+                    .robots
+                    .iter()
+                    .position(|r| !matches!(r.status, Status::Lost { .. }) && r.position.dist(p) <= d)
+            };
+            let done: Option<usize> = match self.tasks[t].goal.clone() {
+                TaskGoal::Neutralize { mine } => {
+                    let m = self.mines.iter().find(|m| m.id == mine);
+                    m.filter(|m| m.neutralized).and_then(|m| near(self, m.position, REACH * 2.0).or(Some(0)))
+                }
+                TaskGoal::Intercept { vessel, distance } => {
+                    let v = self.vessels.iter().position(|v| v.id == vessel);
+                    match v.and_then(|v| near(self, self.vessels[v].position, distance).map(|r| (v, r))) {
+                        Some((v, r)) => {
+                            self.vessels[v].stopped = true;
+                            Some(r)
+                        }
+                        None => None,
+                    }
+                }
+                TaskGoal::Track { vessel, distance, duration }
+                | TaskGoal::Inspect { target: vessel, distance, duration } => {
+                    let p = self
+                        .vessels
+                        .iter()
+                        .find(|v| v.id == vessel)
+                        .map(|v| v.position)
+                        .or_else(|| self.objects.iter().find(|o| o.id == vessel).map(|o| o.position));
+                    match p.and_then(|p| near(self, p, distance)) {
+                        Some(r) => {
+                            let since = match self.tasks[t].held_since {
+                                Some((s, who)) if who == r => s,
+                                _ => {
+                                    self.tasks[t].held_since = Some((now, r));
+                                    now
+                                }
+                            };
+                            (now - since >= duration - 1e-9).then_some(r)
+                        }
+                        None => {
+                            self.tasks[t].held_since = None;
+                            None
+                        }
+                    }
+                }
+                TaskGoal::Reach { point, radius, robot } => {
+                    let p = Vec2::from_point(point);
+                    match robot {
+                        Some(id) => {
+                            self.robots.iter().position(|r| r.id == id && r.position.dist(p) <= radius)
+                        }
+                        None => near(self, p, radius),
+                    }
+                }
+                TaskGoal::Dispose { object } => {
+                    let o = self.objects.iter().find(|o| o.id == object);
+                    o.filter(|o| o.disposed).map(|o| near(self, o.position, REACH).unwrap_or(0))
+                }
+            };
+            if let Some(r) = done {
+                let robot = self.robots.get(r).map(|r| r.id.clone()).unwrap_or_default();
+                trace.push(TraceRecord::World {
+                    t: now,
+                    what: format!("task done: {} by {}", self.tasks[t].id, robot),
+                });
+                self.tasks[t].status = TaskStatus::Done { at: now, robot };
+            }
+        }
+    }
+
+    /// Settles open tasks at the end and reports the outcome.
+    pub fn finish(&mut self) -> Metrics {
+        let limit_reached = self.time >= self.scenario.time_limit - 1e-9;
+        for t in &mut self.tasks {
+            if t.status == TaskStatus::Open {
+                let reason = if self.terminated {
+                    "the mission was terminated before it was done".to_string()
+                } else if limit_reached {
+                    format!("not done by the time limit ({} s)", self.scenario.time_limit)
+                } else {
+                    "no robot was left to do it".to_string()
+                };
+                t.status = TaskStatus::Failed { reason };
+            }
+        }
+        let done = self.tasks.iter().filter(|t| matches!(t.status, TaskStatus::Done { .. })).count();
+        let failed = self.tasks.len() - done;
+        Metrics {
+            success: failed == 0,
+            time: self.time,
+            tasks_total: self.tasks.len(),
+            tasks_done: done,
+            tasks_failed: failed,
+            reallocations: 0,
+            robots_lost: self.robots.iter().filter(|r| matches!(r.status, Status::Lost { .. })).count(),
+            messages_sent: self.messages_sent,
+            messages_lost: self.messages_lost,
+            tasks: self
+                .tasks
+                .iter()
+                .map(|t| TaskOutcome { id: t.id.clone(), status: t.status.clone() })
+                .collect(),
+            robots: self
+                .robots
+                .iter()
+                .map(|r| RobotOutcome {
+                    id: r.id.clone(),
+                    distance: r.distance,
+                    fuel_used: r.fuel_used,
+                    fuel_left: r.fuel,
+                    status: r.status.clone(),
+                    state: r.state_path(),
+                })
+                .collect(),
+        }
+    }
+}
+
+fn fault_name(f: &Fault) -> String {
+    match f {
+        Fault::Drive => "drive".into(),
+        Fault::Radio => "radio".into(),
+        Fault::FuelLeak => "fuel_leak".into(),
+        Fault::Sensor(s) => format!("sensor:{s}"),
+    }
+}
+
+/// Runs a scenario to its end: the metrics, and the trace if asked for (`poses` adds every
+/// robot's pose at every step).
+pub fn run(
+    scenario: Scenario,
+    seed: u64,
+    poses: bool,
+    until: Option<f64>,
+) -> Result<(Metrics, Vec<TraceRecord>), SimError> {
+    let mut world = World::new(scenario, seed)?;
+    if let Some(u) = until {
+        world.scenario.time_limit = world.scenario.time_limit.min(u);
+    }
+    let mut trace = Vec::new();
+    while !world.is_over() {
+        world.step(&mut trace, poses);
+    }
+    Ok((world.finish(), trace))
+}

@@ -1,0 +1,148 @@
+//! `armada simulate SCENARIO.toml`: rehearses a mission in the simulator and reports how it
+//! went.
+
+use crate::failure::Failure;
+use crate::io::{io_reason, read_input, write_output};
+use armada_sim::Metrics;
+use armada_sim::scenario::ScenarioFile;
+use armada_sim::world::{Status, TaskStatus, TraceRecord, World};
+use std::fmt::Write as _;
+use std::io::IsTerminal;
+use std::path::Path;
+
+/// Arguments of `armada simulate`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The scenario to rehearse (`kind = "scenario"`).
+    pub file: String,
+    /// The seed of the run's randomness (message loss, random faults, wander).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Stop at this simulated time (seconds), if before the scenario's time limit.
+    #[arg(long)]
+    pub until: Option<f64>,
+    /// Print the metrics as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Write a JSON Lines trace: every robot's pose and state at every step, and every event.
+    #[arg(long)]
+    pub trace: Option<String>,
+}
+
+/// Reads a scenario and the files it names (relative to its own directory).
+pub fn load(path: &str) -> Result<armada_sim::Scenario, Failure> {
+    let input = read_input(path)?;
+    let file =
+        ScenarioFile::parse(&input.text).map_err(|e| Failure::bad_input(format!("{}:{e}", input.name)))?;
+    let dir = Path::new(path).parent().map(Path::to_path_buf).unwrap_or_default();
+    file.resolve(&input.name, &mut |p| {
+        let full = dir.join(p);
+        let shown = full.display().to_string();
+        std::fs::read_to_string(&full).map(|t| (shown, t)).map_err(|e| io_reason(&e))
+    })
+    .map_err(Failure::bad_input)
+}
+
+fn report(name: &str, seed: u64, m: &Metrics) -> String {
+    let mut out = String::new();
+    let verdict = if m.success { "success" } else { "failure" };
+    let _ = writeln!(out, "{name}: {verdict} after {:.1} s (seed {seed})", m.time);
+    let _ = writeln!(out, "  tasks: {} of {} done, {} failed", m.tasks_done, m.tasks_total, m.tasks_failed);
+    let _ = writeln!(
+        out,
+        "  robots lost: {}; messages: {} sent, {} lost; reallocations: {}",
+        m.robots_lost, m.messages_sent, m.messages_lost, m.reallocations
+    );
+    if !m.tasks.is_empty() {
+        let w = m.tasks.iter().map(|t| t.id.len()).max().unwrap_or(4).max(4);
+        let _ = writeln!(out, "\n  {:w$}  outcome", "task");
+        for t in &m.tasks {
+            let outcome = match &t.status {
+                TaskStatus::Done { at, robot } => format!("done at {at:.1} s by {robot}"),
+                TaskStatus::Failed { reason } => format!("failed: {reason}"),
+                TaskStatus::Open => "open".to_string(),
+            };
+            let _ = writeln!(out, "  {:w$}  {outcome}", t.id);
+        }
+    }
+    let w = m.robots.iter().map(|r| r.id.len()).max().unwrap_or(5).max(5);
+    let _ =
+        writeln!(out, "\n  {:w$}  {:>9}  {:>9}  {:>9}  end", "robot", "distance", "fuel used", "fuel left");
+    for r in &m.robots {
+        let end = match &r.status {
+            Status::Active => "running".to_string(),
+            Status::Finished => "finished".to_string(),
+            Status::Lost { reason } => format!("lost: {reason}"),
+        };
+        let state = if r.state.is_empty() { String::new() } else { format!(" in {}", r.state.join(" > ")) };
+        let _ = writeln!(
+            out,
+            "  {:w$}  {:>9.1}  {:>8.1}%  {:>8.1}%  {end}{state}",
+            r.id,
+            r.distance,
+            r.fuel_used * 100.0,
+            r.fuel_left * 100.0
+        );
+    }
+    out
+}
+
+/// Runs `armada simulate`.
+pub fn run(args: Args) -> Result<(), Failure> {
+    if let Some(u) = args.until {
+        if !(u > 0.0 && u.is_finite()) {
+            return Err(Failure::bad_input(format!("--until: expected a time above 0 seconds, found {u}")));
+        }
+    }
+    let scenario = load(&args.file)?;
+    let name = scenario.name.clone();
+    let mut world =
+        World::new(scenario, args.seed).map_err(|e| Failure::bad_input(format!("{}: {e}", args.file)))?;
+    if let Some(u) = args.until {
+        world.scenario.time_limit = world.scenario.time_limit.min(u);
+    }
+    let steps = (world.scenario.time_limit / world.scenario.dt).ceil() as u64;
+    let bar = if std::io::stderr().is_terminal() && steps > 20_000 {
+        let bar = indicatif::ProgressBar::new(steps);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} simulating [{bar:40}] {pos}/{len} steps {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Some(bar)
+    } else {
+        None
+    };
+    let mut trace: Vec<TraceRecord> = Vec::new();
+    let keep_trace = args.trace.is_some();
+    while !world.is_over() {
+        let mut step = Vec::new();
+        world.step(&mut step, keep_trace);
+        if keep_trace {
+            trace.extend(step);
+        }
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let metrics = world.finish();
+    if let Some(path) = &args.trace {
+        let mut text = String::new();
+        for r in &trace {
+            let line = serde_json::to_string(r).map_err(|e| Failure::Internal(e.to_string()))?;
+            text.push_str(&line);
+            text.push('\n');
+        }
+        write_output(Some(path), &text)?;
+    }
+    if args.json {
+        let text = serde_json::to_string_pretty(&metrics).map_err(|e| Failure::Internal(e.to_string()))?;
+        write_output(None, &(text + "\n"))
+    } else {
+        write_output(None, &report(&name, args.seed, &metrics))
+    }
+}
