@@ -3,9 +3,9 @@
 //! scaled by the robot's top speed. Aggressiveness shifts weight from avoidance to the goal
 //! and shrinks stand-off distances.
 
-use crate::args::Args;
 use crate::executor::Local;
 use crate::geom::{Vec2, intercept_time};
+use crate::params::{P, Resolved};
 use crate::world::{Action, Perception};
 use rand_chacha::ChaCha8Rng;
 use rand_core::RngCore;
@@ -44,13 +44,110 @@ pub struct Ctx<'a> {
     /// What the robot perceives.
     pub p: &'a Perception,
     /// The state's parameters.
-    pub args: Args<'a>,
+    pub args: &'a Resolved,
     /// The globals.
     pub globals: Globals,
     /// The robot's random source (wander).
     pub rng: &'a mut ChaCha8Rng,
     /// The state's memory since it was entered.
     pub local: &'a mut Local,
+}
+
+/// The behaviours the runtime runs, resolved from their names once, when an FSA is compiled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BehaviorKind {
+    /// GoTo.
+    GoTo,
+    /// MoveForward.
+    MoveForward,
+    /// MoveAhead.
+    MoveAhead,
+    /// MoveToward.
+    MoveToward,
+    /// MoveAway.
+    MoveAway,
+    /// Follow.
+    Follow,
+    /// StayWith.
+    StayWith,
+    /// Intercept.
+    Intercept,
+    /// Wander.
+    Wander,
+    /// LookFor.
+    LookFor,
+    /// Survey.
+    Survey,
+    /// Loiter.
+    Loiter,
+    /// PickUp.
+    PickUp,
+    /// DropObject.
+    DropObject,
+    /// PutInEOD.
+    PutInEOD,
+    /// Neutralize.
+    Neutralize,
+    /// TerminateObject.
+    TerminateObject,
+    /// TestObject.
+    TestObject,
+    /// Alert.
+    Alert,
+    /// Notify.
+    Notify,
+    /// Terminate.
+    Terminate,
+    /// TerminateMission.
+    TerminateMission,
+    /// AboutFace.
+    AboutFace,
+    /// FollowWaypoints.
+    FollowWaypoints,
+    /// Stop, Telop, Localize: the robot holds still.
+    Still,
+    /// NotifyRobots and NotifyRobots_ObjectLocation: a broadcast, sent by the executor.
+    Broadcast,
+    /// An assemblage that runs a sub-FSA (CNP_ExecuteWonTask, StartSubMission, Run_*Task).
+    Assemblage,
+}
+
+impl BehaviorKind {
+    /// The kind of a catalogue behaviour, if the runtime runs it.
+    pub fn of(name: &str) -> Option<BehaviorKind> {
+        use BehaviorKind as B;
+        Some(match name {
+            "GoTo" => B::GoTo,
+            "MoveForward" => B::MoveForward,
+            "MoveAhead" => B::MoveAhead,
+            "MoveToward" => B::MoveToward,
+            "MoveAway" => B::MoveAway,
+            "Follow" => B::Follow,
+            "StayWith" => B::StayWith,
+            "Intercept" => B::Intercept,
+            "Wander" => B::Wander,
+            "LookFor" => B::LookFor,
+            "Survey" => B::Survey,
+            "Loiter" => B::Loiter,
+            "PickUp" => B::PickUp,
+            "DropObject" => B::DropObject,
+            "PutInEOD" => B::PutInEOD,
+            "Neutralize" => B::Neutralize,
+            "TerminateObject" => B::TerminateObject,
+            "TestObject" => B::TestObject,
+            "Alert" => B::Alert,
+            "Notify" => B::Notify,
+            "Terminate" => B::Terminate,
+            "TerminateMission" => B::TerminateMission,
+            "AboutFace" => B::AboutFace,
+            "FollowWaypoints" => B::FollowWaypoints,
+            "Stop" | "Telop" | "Localize" => B::Still,
+            "NotifyRobots" | "NotifyRobots_ObjectLocation" => B::Broadcast,
+            "CNP_ExecuteWonTask" | "StartSubMission" | "Run_EODTask" | "Run_InspectTask"
+            | "Run_InterceptTask" | "Run_ObserveTask" | "Run_TrackTask" => B::Assemblage,
+            _ => return None,
+        })
+    }
 }
 
 /// A uniform draw in [0, 1).
@@ -77,9 +174,9 @@ impl Ctx<'_> {
 
     /// Away from every obstacle within `sphere`, strongest inside `margin`.
     fn avoid_obstacles(&self) -> Vec2 {
-        let gain = self.args.num("avoid_obstacle_gain") * self.globals.caution_factor();
-        let sphere = self.args.num("avoid_obstacle_sphere");
-        let margin = self.args.num("avoid_obstacle_safety_margin").min(sphere);
+        let gain = self.args.num(P::AvoidObstacleGain) * self.globals.caution_factor();
+        let sphere = self.args.num(P::AvoidObstacleSphere);
+        let margin = self.args.num(P::AvoidObstacleSafetyMargin).min(sphere);
         let mut v = Vec2::ZERO;
         for (c, r) in &self.p.obstacles {
             let away = self.p.position - *c;
@@ -90,11 +187,11 @@ impl Ctx<'_> {
     }
 
     fn wander(&mut self) -> Vec2 {
-        let gain = self.args.num("wander_gain");
+        let gain = self.args.num(P::WanderGain);
         if gain == 0.0 {
             return Vec2::ZERO;
         }
-        let persistence = self.args.num("wander_persistence").max(self.p.dt);
+        let persistence = self.args.num(P::WanderPersistence).max(self.p.dt);
         if self.now >= self.local.wander_until || self.local.wander_dir == Vec2::ZERO {
             let angle = uniform(self.rng) * 360.0;
             self.local.wander_dir = Vec2::from_heading(angle);
@@ -107,8 +204,8 @@ impl Ctx<'_> {
         sum.clamp_len(1.0) * self.speed()
     }
 
-    fn nearest(&self, param: &str) -> Option<crate::world::Seen> {
-        self.p.nearest(&self.args.classes(param)).cloned()
+    fn nearest(&self) -> Option<crate::world::Seen> {
+        self.p.nearest(&self.args.objects).cloned()
     }
 }
 
@@ -158,7 +255,7 @@ pub fn survey_waypoints(area: &[Vec2], spacing: f64, from: Vec2) -> Vec<Vec2> {
 }
 
 /// Runs the behaviour `name` for one tick: the velocity to move at and the actions to take.
-pub fn run(name: &str, cx: &mut Ctx<'_>) -> (Vec2, Vec<Action>) {
+pub fn run(kind: BehaviorKind, cx: &mut Ctx<'_>) -> (Vec2, Vec<Action>) {
     let mut actions = Vec::new();
     let once = |cx: &mut Ctx<'_>, actions: &mut Vec<Action>, a: Action| {
         if !cx.local.acted {
@@ -167,38 +264,39 @@ pub fn run(name: &str, cx: &mut Ctx<'_>) -> (Vec2, Vec<Action>) {
             actions.push(a);
         }
     };
-    let v = match name {
-        "GoTo" => {
-            let goal = cx.args.point("Goal_Location").unwrap_or(cx.p.position);
-            let tol = cx.args.num("Goal_Tolerance");
+    use BehaviorKind as B;
+    let v = match kind {
+        B::GoTo => {
+            let goal = cx.args.point.unwrap_or(cx.p.position);
+            let tol = cx.args.num(P::GoalTolerance);
             let to_goal = if goal.dist(cx.p.position) <= tol * 0.5 {
                 Vec2::ZERO
             } else {
-                cx.move_to(goal, cx.args.num("move_to_location_gain"))
+                cx.move_to(goal, cx.args.num(P::MoveToLocationGain))
             };
             let sum = to_goal + cx.avoid_obstacles() + cx.wander();
             cx.velocity(sum)
         }
-        "MoveForward" | "MoveAhead" => {
-            let heading = if name == "MoveAhead" { cx.args.num("heading") } else { cx.p.heading };
+        B::MoveForward | B::MoveAhead => {
+            let heading = if kind == B::MoveAhead { cx.args.num(P::Heading) } else { cx.p.heading };
             let ahead =
-                Vec2::from_heading(heading) * (cx.args.num("move_forward_gain") * cx.globals.goal_factor());
+                Vec2::from_heading(heading) * (cx.args.num(P::MoveForwardGain) * cx.globals.goal_factor());
             let sum = ahead + cx.avoid_obstacles() + cx.wander();
             cx.velocity(sum)
         }
-        "MoveToward" => {
-            let toward = match cx.nearest("Objects") {
-                Some(o) => cx.move_to(o.position, cx.args.num("move_to_object_gain")),
+        B::MoveToward => {
+            let toward = match cx.nearest() {
+                Some(o) => cx.move_to(o.position, cx.args.num(P::MoveToObjectGain)),
                 None => Vec2::ZERO,
             };
             let sum = toward + cx.avoid_obstacles() + cx.wander();
             cx.velocity(sum)
         }
-        "MoveAway" => {
-            let sphere = cx.args.num("avoid_objects_sphere") * cx.globals.caution_factor();
-            let margin = cx.args.num("avoid_objects_safety_margin").min(sphere);
-            let gain = cx.args.num("move_away_object_gain");
-            let classes = cx.args.classes("Objects");
+        B::MoveAway => {
+            let sphere = cx.args.num(P::AvoidObjectsSphere) * cx.globals.caution_factor();
+            let margin = cx.args.num(P::AvoidObjectsSafetyMargin).min(sphere);
+            let gain = cx.args.num(P::MoveAwayObjectGain);
+            let classes = &cx.args.objects;
             let mut away = Vec2::ZERO;
             for o in cx.p.objects.iter().filter(|o| classes.matches(&o.class)) {
                 let d = cx.p.position - o.position;
@@ -207,9 +305,9 @@ pub fn run(name: &str, cx: &mut Ctx<'_>) -> (Vec2, Vec<Action>) {
             let sum = away + cx.avoid_obstacles() + cx.wander();
             cx.velocity(sum)
         }
-        "Follow" | "StayWith" => {
-            let stand_off = cx.args.num("stand_off") * cx.globals.caution_factor();
-            let follow = match cx.nearest("Objects") {
+        B::Follow | B::StayWith => {
+            let stand_off = cx.args.num(P::StandOff) * cx.globals.caution_factor();
+            let follow = match cx.nearest() {
                 Some(o) => {
                     let d = o.position - cx.p.position;
                     let gap = d.len() - stand_off;
@@ -217,36 +315,36 @@ pub fn run(name: &str, cx: &mut Ctx<'_>) -> (Vec2, Vec<Action>) {
                     // the object's pace.
                     let pace = o.velocity * (1.0 / cx.speed().max(1e-9));
                     let step = (cx.speed() * cx.p.dt).max(1e-9);
-                    d.unit() * (cx.args.num("follow_gain") * (gap / step).clamp(-1.0, 1.0)) + pace
+                    d.unit() * (cx.args.num(P::FollowGain) * (gap / step).clamp(-1.0, 1.0)) + pace
                 }
                 None => Vec2::ZERO,
             };
             let sum = follow + cx.avoid_obstacles();
             cx.velocity(sum)
         }
-        "Intercept" => {
-            let chase = match cx.nearest("Objects") {
+        B::Intercept => {
+            let chase = match cx.nearest() {
                 Some(o) => {
                     let aim = match intercept_time(cx.p.position, cx.speed(), o.position, o.velocity) {
                         Some(t) => o.position + o.velocity * t,
                         None => o.position,
                     };
-                    cx.move_to(aim, cx.args.num("intercept_gain"))
+                    cx.move_to(aim, cx.args.num(P::InterceptGain))
                 }
                 None => Vec2::ZERO,
             };
             let sum = chase + cx.avoid_obstacles() + cx.wander();
             cx.velocity(sum)
         }
-        "Wander" | "LookFor" => {
+        B::Wander | B::LookFor => {
             let sum = cx.wander() + cx.avoid_obstacles();
             cx.velocity(sum)
         }
-        "Survey" => {
+        B::Survey => {
             if cx.local.waypoints.is_none() {
-                let area = cx.args.points("Area");
+                let area = cx.args.area.clone();
                 cx.local.waypoints =
-                    Some(survey_waypoints(&area, cx.args.num("lane_spacing"), cx.p.position));
+                    Some(survey_waypoints(&area, cx.args.num(P::LaneSpacing), cx.p.position));
                 cx.local.next_waypoint = 0;
             }
             let wps = cx.local.waypoints.clone().unwrap_or_default();
@@ -258,59 +356,85 @@ pub fn run(name: &str, cx: &mut Ctx<'_>) -> (Vec2, Vec<Action>) {
             }
             match wps.get(cx.local.next_waypoint) {
                 Some(wp) => {
-                    let sum = cx.move_to(*wp, cx.args.num("survey_gain")) + cx.avoid_obstacles();
+                    let sum = cx.move_to(*wp, cx.args.num(P::SurveyGain)) + cx.avoid_obstacles();
                     cx.velocity(sum)
                 }
                 None => Vec2::ZERO,
             }
         }
-        "Loiter" => {
-            let center = cx.args.point("Center").unwrap_or(cx.p.position);
-            let radius = cx.args.num("radius");
+        B::FollowWaypoints => {
+            if cx.local.waypoints.is_none() {
+                cx.local.waypoints = Some(cx.args.area.clone());
+                cx.local.next_waypoint = 0;
+            }
+            let tol = cx.args.num(P::GoalTolerance).max(cx.speed() * cx.p.dt * 0.5);
+            let n = cx.local.waypoints.as_ref().map_or(0, Vec::len);
+            while cx.local.next_waypoint < n
+                && cx
+                    .local
+                    .waypoints
+                    .as_ref()
+                    .is_some_and(|w| w[cx.local.next_waypoint].dist(cx.p.position) <= tol)
+            {
+                cx.local.next_waypoint += 1;
+            }
+            match cx.local.waypoints.as_ref().and_then(|w| w.get(cx.local.next_waypoint)).copied() {
+                Some(wp) => {
+                    let sum = cx.move_to(wp, cx.args.num(P::MoveToLocationGain))
+                        + cx.avoid_obstacles()
+                        + cx.wander();
+                    cx.velocity(sum)
+                }
+                None => Vec2::ZERO,
+            }
+        }
+        B::Loiter => {
+            let center = cx.args.point.unwrap_or(cx.p.position);
+            let radius = cx.args.num(P::Radius);
             let out = cx.p.position - center;
             let r = out.len();
             let radial = -out.unit() * ((r - radius) / radius.max(1.0)).clamp(-1.0, 1.0);
             let tangent = if r < 1e-9 { Vec2::new(1.0, 0.0) } else { out.unit().perp() };
-            let gain = cx.args.num("move_to_location_gain") * cx.globals.goal_factor();
+            let gain = cx.args.num(P::MoveToLocationGain) * cx.globals.goal_factor();
             let sum = (tangent + radial * 2.0).unit() * gain + cx.avoid_obstacles();
             cx.velocity(sum)
         }
-        "PickUp" => {
-            if let Some(o) = cx.nearest("Objects") {
-                once(cx, &mut actions, Action::PickUp { object: o.id });
+        B::PickUp => {
+            if let Some(o) = cx.nearest() {
+                once(cx, &mut actions, Action::PickUp { object: o.id.to_string() });
             }
             Vec2::ZERO
         }
-        "DropObject" => {
+        B::DropObject => {
             once(cx, &mut actions, Action::Drop);
             Vec2::ZERO
         }
-        "PutInEOD" => {
+        B::PutInEOD => {
             once(cx, &mut actions, Action::PutInEod);
             Vec2::ZERO
         }
-        "Neutralize" => {
-            if let Some(o) = cx.nearest("Objects") {
-                let duration = cx.args.num("duration");
-                once(cx, &mut actions, Action::Neutralize { object: o.id, duration });
+        B::Neutralize => {
+            if let Some(o) = cx.nearest() {
+                let duration = cx.args.num(P::Duration);
+                once(cx, &mut actions, Action::Neutralize { object: o.id.to_string(), duration });
             }
             Vec2::ZERO
         }
-        "TerminateObject" => {
-            if let Some(o) = cx.nearest("Object") {
-                once(cx, &mut actions, Action::Neutralize { object: o.id, duration: 0.0 });
+        B::TerminateObject => {
+            if let Some(o) = cx.nearest() {
+                once(cx, &mut actions, Action::Neutralize { object: o.id.to_string(), duration: 0.0 });
             }
             Vec2::ZERO
         }
-        "TestObject" => {
-            if let Some(o) = cx.nearest("Objects") {
-                cx.local.tested = Some(o.id.clone());
+        B::TestObject => {
+            if let Some(o) = cx.nearest() {
+                cx.local.tested = Some(o.id.to_string());
                 let test = cx.args.text("test").to_string();
-                once(cx, &mut actions, Action::Test { object: o.id, test });
+                once(cx, &mut actions, Action::Test { object: o.id.to_string(), test });
             }
             Vec2::ZERO
         }
-        "Alert" => {
+        B::Alert => {
             let a = Action::Alert {
                 subject: cx.args.text("alert_subject").to_string(),
                 message: cx.args.text("alert_message").to_string(),
@@ -318,7 +442,7 @@ pub fn run(name: &str, cx: &mut Ctx<'_>) -> (Vec2, Vec<Action>) {
             once(cx, &mut actions, a);
             Vec2::ZERO
         }
-        "Notify" => {
+        B::Notify => {
             once(
                 cx,
                 &mut actions,
@@ -326,24 +450,25 @@ pub fn run(name: &str, cx: &mut Ctx<'_>) -> (Vec2, Vec<Action>) {
             );
             Vec2::ZERO
         }
-        "Terminate" => {
+        B::Terminate => {
             once(cx, &mut actions, Action::TerminateRobot);
             Vec2::ZERO
         }
-        "TerminateMission" => {
+        B::TerminateMission => {
             once(cx, &mut actions, Action::TerminateMission);
             Vec2::ZERO
         }
-        "AboutFace" => {
+        B::AboutFace => {
             if cx.local.about_face.is_none() {
                 cx.local.about_face = Some((cx.p.heading + 180.0) % 360.0);
             }
             let h = cx.local.about_face.unwrap_or(cx.p.heading);
             Vec2::from_heading(h) * cx.speed() * 0.25
         }
-        // Stop, Telop (the operator drives; nothing moves the robot by itself), Localize, and
-        // the broadcast behaviours (their messages go out through the radio, see the executor).
-        _ => Vec2::ZERO,
+        // Stop, Telop (the operator drives; nothing moves the robot by itself), Localize, the
+        // broadcast behaviours (their messages go out through the radio, see the executor), and
+        // the assemblages (their sub-FSA's innermost state runs instead).
+        B::Still | B::Broadcast | B::Assemblage => Vec2::ZERO,
     };
     (v, actions)
 }

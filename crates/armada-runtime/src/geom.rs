@@ -31,9 +31,16 @@ impl Vec2 {
         [self.x, self.y]
     }
 
-    /// Its length.
+    /// Its length. (Not `f64::hypot`: its care for overflow costs several times a square
+    /// root, and map coordinates never come near overflowing.)
     pub fn len(self) -> f64 {
-        self.x.hypot(self.y)
+        (self.x * self.x + self.y * self.y).sqrt()
+    }
+
+    /// The square of the distance to another point (cheaper to compare than the distance).
+    pub fn dist2(self, o: Vec2) -> f64 {
+        let d = self - o;
+        d.x * d.x + d.y * d.y
     }
 
     /// The distance to another point.

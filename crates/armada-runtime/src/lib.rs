@@ -9,13 +9,13 @@
 //! It must not do IO, read a clock or draw OS randomness: time is an argument and randomness
 //! comes from a generator the caller seeds.
 
-pub mod args;
 pub mod behavior;
 pub mod executor;
 pub mod geom;
+pub mod params;
 pub mod trigger;
 pub mod world;
 
-pub use executor::{Event, Executor, RuntimeError};
+pub use executor::{Compiler, Event, Executor, RuntimeError};
 pub use geom::Vec2;
 pub use world::{Action, Body, Command, Comms, Notice, Perception, Seen};

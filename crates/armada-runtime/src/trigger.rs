@@ -1,7 +1,7 @@
 //! Perceptual triggers: whether a transition's condition holds this tick.
 
-use crate::args::Args;
 use crate::executor::Local;
+use crate::params::{P, Resolved};
 use crate::world::{Notice, Perception};
 
 /// What a trigger looks at.
@@ -29,58 +29,147 @@ pub enum Fired {
     TakesNotice(usize),
 }
 
-/// Whether trigger `name` with `args` holds.
-pub fn holds(name: &str, args: Args<'_>, cx: &TriggerCtx<'_>) -> Option<Fired> {
+/// The triggers the runtime evaluates, resolved from their names once, when an FSA is compiled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TriggerKind {
+    /// Immediate.
+    Immediate,
+    /// Never.
+    Never,
+    /// AtGoal.
+    AtGoal,
+    /// Detect.
+    Detect,
+    /// TrackTarget.
+    TrackTarget,
+    /// NotDetected.
+    NotDetected,
+    /// TargetUntrackable.
+    TargetUntrackable,
+    /// Near.
+    Near,
+    /// AwayFrom.
+    AwayFrom,
+    /// Wait.
+    Wait,
+    /// MessageSent.
+    MessageSent,
+    /// Alerted.
+    Alerted,
+    /// Notified.
+    Notified,
+    /// TaskExited.
+    TaskExited,
+    /// SubMissionReady.
+    SubMissionReady,
+    /// TestPositive.
+    TestPositive,
+    /// TestNegative.
+    TestNegative,
+    /// MovedDistance.
+    MovedDistance,
+    /// Holding.
+    Holding,
+    /// NotHolding.
+    NotHolding,
+    /// NoProgress.
+    NoProgress,
+    /// FuelLow.
+    FuelLow,
+    /// FaultDetected.
+    FaultDetected,
+    /// SurveyComplete.
+    SurveyComplete,
+    /// PathComplete.
+    PathComplete,
+}
+
+impl TriggerKind {
+    /// The kind of a catalogue trigger, if the runtime evaluates it.
+    pub fn of(name: &str) -> Option<TriggerKind> {
+        use TriggerKind as T;
+        Some(match name {
+            "Immediate" => T::Immediate,
+            "Never" => T::Never,
+            "AtGoal" => T::AtGoal,
+            "Detect" => T::Detect,
+            "TrackTarget" => T::TrackTarget,
+            "NotDetected" => T::NotDetected,
+            "TargetUntrackable" => T::TargetUntrackable,
+            "Near" => T::Near,
+            "AwayFrom" => T::AwayFrom,
+            "Wait" => T::Wait,
+            "MessageSent" => T::MessageSent,
+            "Alerted" => T::Alerted,
+            "Notified" => T::Notified,
+            "TaskExited" => T::TaskExited,
+            "SubMissionReady" => T::SubMissionReady,
+            "TestPositive" => T::TestPositive,
+            "TestNegative" => T::TestNegative,
+            "MovedDistance" => T::MovedDistance,
+            "Holding" => T::Holding,
+            "NotHolding" => T::NotHolding,
+            "NoProgress" => T::NoProgress,
+            "FuelLow" => T::FuelLow,
+            "FaultDetected" => T::FaultDetected,
+            "SurveyComplete" => T::SurveyComplete,
+            "PathComplete" => T::PathComplete,
+            _ => return None,
+        })
+    }
+}
+
+/// Whether trigger `kind` with `args` holds.
+pub fn holds(kind: TriggerKind, args: &Resolved, cx: &TriggerCtx<'_>) -> Option<Fired> {
+    use TriggerKind as T;
     let yes = |b: bool| b.then_some(Fired::Yes);
     let p = cx.p;
-    match name {
-        "Immediate" => yes(true),
-        "Never" => None,
-        "AtGoal" => {
-            let goal = args.point("Goal_Location")?;
-            yes(goal.dist(p.position) <= args.num("Goal_Tolerance"))
+    match kind {
+        T::Immediate => yes(true),
+        T::Never => None,
+        T::AtGoal => {
+            let goal = args.point?;
+            yes(goal.dist(p.position) <= args.num(P::GoalTolerance))
         }
-        "Detect" | "TrackTarget" => yes(p.nearest(&args.classes("Objects")).is_some()),
-        "NotDetected" | "TargetUntrackable" => yes(p.nearest(&args.classes("Objects")).is_none()),
-        "Near" => {
-            let d = args.num("Distance");
-            yes(p.nearest(&args.classes("Objects")).is_some_and(|o| o.position.dist(p.position) <= d))
+        T::Detect | T::TrackTarget => yes(p.nearest(&args.objects).is_some()),
+        T::NotDetected | T::TargetUntrackable => yes(p.nearest(&args.objects).is_none()),
+        T::Near => {
+            let d = args.num(P::Distance);
+            yes(p.nearest(&args.objects).is_some_and(|o| o.position.dist(p.position) <= d))
         }
-        "AwayFrom" => {
-            let d = args.num("Distance");
-            let classes = args.classes("Objects");
+        T::AwayFrom => {
+            let d = args.num(P::Distance);
+            let classes = &args.objects;
             yes(!p.objects.iter().any(|o| classes.matches(&o.class) && o.position.dist(p.position) <= d))
         }
-        "Wait" => yes(cx.now - cx.local.entered_at >= args.num("Delay") - 1e-9),
-        "MessageSent" | "Alerted" => yes(cx.local.acted),
-        "Notified" => {
+        T::Wait => yes(cx.now - cx.local.entered_at >= args.num(P::Delay) - 1e-9),
+        T::MessageSent | T::Alerted => yes(cx.local.acted),
+        T::Notified => {
             let want = args.text("notify_message");
             cx.mailbox.iter().position(|n| want.is_empty() || n.text == want).map(Fired::TakesNotice)
         }
-        "TaskExited" => yes(cx.sub_done),
-        "SubMissionReady" => yes(cx.has_sub),
-        "TestPositive" | "TestNegative" => {
-            let want = name == "TestPositive";
+        T::TaskExited => yes(cx.sub_done),
+        T::SubMissionReady => yes(cx.has_sub),
+        T::TestPositive | T::TestNegative => {
+            let want = kind == T::TestPositive;
             let tested = cx.local.tested.as_deref()?;
             yes(p.test_results.iter().any(|(id, r)| id == tested && *r == want))
         }
-        "MovedDistance" => yes(cx.local.travelled >= args.num("Distance")),
-        "Holding" => yes(p.holding.as_ref().is_some_and(|h| args.classes("Objects").matches(&h.class))),
-        "NotHolding" => yes(!p.holding.as_ref().is_some_and(|h| args.classes("Objects").matches(&h.class))),
-        "NoProgress" => {
-            let window = args.num("Delay");
+        T::MovedDistance => yes(cx.local.travelled >= args.num(P::Distance)),
+        T::Holding => yes(p.holding.as_ref().is_some_and(|h| args.objects.matches(&h.class))),
+        T::NotHolding => yes(!p.holding.as_ref().is_some_and(|h| args.objects.matches(&h.class))),
+        T::NoProgress => {
+            let window = args.num(P::Delay);
             if cx.now - cx.local.entered_at < window {
                 return None;
             }
             let then = cx.local.history.iter().rev().find(|(t, _)| *t <= cx.now - window)?;
-            yes(then.1.dist(p.position) < args.num("Distance"))
+            yes(then.1.dist(p.position) < args.num(P::Distance))
         }
-        "FuelLow" => yes(p.fuel <= args.num("fuel_fraction")),
-        "FaultDetected" => yes(!p.faults.is_empty()),
-        "SurveyComplete" => {
+        T::FuelLow => yes(p.fuel <= args.num(P::FuelFraction)),
+        T::FaultDetected => yes(!p.faults.is_empty()),
+        T::SurveyComplete | T::PathComplete => {
             yes(cx.local.waypoints.as_ref().is_some_and(|w| cx.local.next_waypoint >= w.len()))
         }
-        // CNP triggers need a Contract Net role, which the executor refuses to run without.
-        _ => None,
     }
 }

@@ -4,15 +4,16 @@
 
 use crate::geom::Vec2;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// An object a sensor sees.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Seen {
     /// Its class as missions name classes: `Mine`, `Enemy`, `Friendly_Robot`, `Vessel` ...
     /// (matched without regard to case or a plural ending, so `Mines` matches `Mine`).
-    pub class: String,
+    pub class: Arc<str>,
     /// The world's id of it.
-    pub id: String,
+    pub id: Arc<str>,
     /// Where it is.
     pub position: Vec2,
     /// How it moves (map units per second).
@@ -68,19 +69,47 @@ impl Perception {
 }
 
 /// A set of object classes as a mission names them: `Mines | Friendly_Robots`.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct ClassSet(Vec<String>);
 
 /// A class name reduced to compare: lower case, singular (`Enemies` and `enemy` are one).
 pub fn class_key(name: &str) -> String {
-    let l = name.trim().to_ascii_lowercase();
-    if let Some(stem) = l.strip_suffix("ies") {
-        format!("{stem}y")
-    } else if let Some(stem) = l.strip_suffix('s').filter(|s| !s.ends_with('s')) {
-        stem.to_string()
-    } else {
-        l
+    let (stem, y) = singular(name.trim());
+    let mut k = stem.to_ascii_lowercase();
+    if y {
+        k.push('y');
     }
+    k
+}
+
+/// A name's singular stem, and whether a `y` ends it (`Enemies` -> `Enem` + y).
+fn singular(n: &str) -> (&str, bool) {
+    let ends = |suffix: &str| {
+        n.len() > suffix.len()
+            && n.is_char_boundary(n.len() - suffix.len())
+            && n[n.len() - suffix.len()..].eq_ignore_ascii_case(suffix)
+    };
+    if ends("ies") {
+        (&n[..n.len() - 3], true)
+    } else if ends("s") && !ends("ss") {
+        (&n[..n.len() - 1], false)
+    } else {
+        (n, false)
+    }
+}
+
+/// Whether a class name reduces to `key` (a [`class_key`]), without allocating. (This runs
+/// for every object a robot sees at every tick, so it rules out lengths first.)
+pub fn class_is(name: &str, key: &str) -> bool {
+    let (n, k) = (name.len(), key.len());
+    if n != k && n != k + 1 && n != k + 2 {
+        return false;
+    }
+    let (stem, y) = singular(name);
+    let len = stem.len() + usize::from(y);
+    len == key.len()
+        && key.as_bytes()[..stem.len()].eq_ignore_ascii_case(stem.as_bytes())
+        && (!y || key.as_bytes()[stem.len()] == b'y')
 }
 
 impl ClassSet {
@@ -91,13 +120,12 @@ impl ClassSet {
 
     /// From a list of class names.
     pub fn of(names: &[&str]) -> ClassSet {
-        ClassSet(names.iter().map(|n| class_key(n)).collect())
+        ClassSet(names.iter().map(|n| class_key(n)).filter(|s| !s.is_empty()).collect())
     }
 
     /// Whether a class is in the set.
     pub fn matches(&self, class: &str) -> bool {
-        let k = class_key(class);
-        self.0.contains(&k)
+        self.0.iter().any(|k| class_is(class, k))
     }
 }
 
@@ -166,10 +194,66 @@ pub struct Notice {
     pub object: Option<(String, Vec2)>,
 }
 
+/// What the robot's mission can use from its sensors now: object classes, each with the
+/// farthest distance at which it matters (infinite: as far as the sensors reach). A body may
+/// leave out of a perception everything else; the executor never looks at it.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Interest(Vec<(String, f64)>);
+
+impl Interest {
+    /// Empties it, keeping its memory.
+    pub fn rebuild(mut old: Interest) -> Interest {
+        old.0.clear();
+        old
+    }
+
+    /// Adds a class set, wanted within `radius`.
+    pub fn add(&mut self, classes: &ClassSet, radius: f64) {
+        for k in &classes.0 {
+            match self.0.iter_mut().find(|(c, _)| c == k) {
+                Some((_, r)) => *r = r.max(radius),
+                None => self.0.push((k.clone(), radius)),
+            }
+        }
+    }
+
+    /// Adds everything another interest wants.
+    pub fn merge(&mut self, other: &Interest) {
+        for (k, r) in &other.0 {
+            match self.0.iter_mut().find(|(c, _)| c == k) {
+                Some((_, mine)) => *mine = mine.max(*r),
+                None => self.0.push((k.clone(), *r)),
+            }
+        }
+    }
+
+    /// How far out a class matters, if it matters at all.
+    pub fn radius(&self, class: &str) -> Option<f64> {
+        self.0.iter().filter(|(k, _)| class_is(class, k)).map(|(_, r)| *r).reduce(f64::max)
+    }
+
+    /// An interest in every class, as far as the sensors reach (for bodies and tests that
+    /// want to report everything).
+    pub fn everything() -> Interest {
+        Interest(vec![("*".into(), f64::INFINITY)])
+    }
+
+    /// Whether it wants everything.
+    pub fn is_everything(&self) -> bool {
+        self.0.iter().any(|(k, _)| k == "*")
+    }
+
+    /// How far out a class matters, where `everything()` matters everywhere.
+    pub fn reach(&self, class: &str) -> Option<f64> {
+        if self.is_everything() { Some(f64::INFINITY) } else { self.radius(class) }
+    }
+}
+
 /// The robot's body: perception in, commands out.
 pub trait Body {
-    /// What the robot perceives now.
-    fn perceive(&mut self) -> Perception;
+    /// Fills `into` with what the robot perceives now (clearing what it held), at least the
+    /// object classes `interest` names within their distances.
+    fn perceive(&mut self, interest: &Interest, into: &mut Perception);
     /// Carries out a command.
     fn act(&mut self, command: &Command);
 }
@@ -195,5 +279,7 @@ mod tests {
         assert!(ClassSet::parse("Enemies").matches("Enemy"));
         assert_eq!(class_key("Chemical_Agent"), "chemical_agent");
         assert_eq!(class_key("Glass"), "glass", "a double s is no plural");
+        assert!(class_is("ENEMIES", "enemy") && class_is("Mine", "mine") && !class_is("Mines", "min"));
+        assert!(!class_is("s", "") && class_is("Sonar_Buoys", "sonar_buoy"));
     }
 }

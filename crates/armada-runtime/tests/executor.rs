@@ -5,7 +5,7 @@
 
 use armada_mission::cdl;
 use armada_mission::fsa::Mission;
-use armada_runtime::world::{Action, Body, Command, Comms, Fault, Notice, Perception, Seen};
+use armada_runtime::world::{Action, Body, Command, Comms, Fault, Interest, Notice, Perception, Seen};
 use armada_runtime::{Event, Executor, RuntimeError, Vec2};
 
 /// A point-mass robot and the objects around it.
@@ -54,11 +54,11 @@ impl TestWorld {
 }
 
 impl Body for TestWorld {
-    fn perceive(&mut self) -> Perception {
+    fn perceive(&mut self, _interest: &Interest, into: &mut Perception) {
         let mut objects: Vec<Seen> =
             self.objects.iter().filter(|o| o.position.dist(self.pos) <= self.sense_range).cloned().collect();
         objects.sort_by(|a, b| a.position.dist(self.pos).total_cmp(&b.position.dist(self.pos)));
-        Perception {
+        *into = Perception {
             dt: self.dt,
             position: self.pos,
             heading: self.heading,
@@ -69,7 +69,7 @@ impl Body for TestWorld {
             holding: None,
             test_results: vec![],
             faults: self.faults.clone(),
-        }
+        };
     }
 
     fn act(&mut self, command: &Command) {
@@ -564,4 +564,17 @@ params = { Delay = 1.0 }
     let (entered, t) = run(&mut exec, &mut world, &mut radio, 60.0);
     assert_eq!(entered.last().map(String::as_str), Some("Done"), "{entered:?}");
     assert!(t < 20.0, "{t}");
+}
+
+#[test]
+fn follow_waypoints_visits_them_in_order_and_path_complete_fires() {
+    let m = one_step(
+        "behavior = \"FollowWaypoints\"\nparams = { Waypoints = [[10, 0], [10, 10], [0, 10]], Goal_Tolerance = 1.0 }",
+        "PathComplete",
+        "",
+    );
+    let mut world = TestWorld::at(0.0, 0.0);
+    let t = leaves_at(&m, &mut world, &mut Radio::default(), 20.0).unwrap();
+    assert!(world.pos.dist(Vec2::new(0.0, 10.0)) <= 1.0, "{:?}", world.pos);
+    assert!((5.5..6.5).contains(&t), "three legs of 10 at 5 per second: {t}");
 }

@@ -10,6 +10,7 @@
 //! in with their files already read (through a loader the caller passes), time is the
 //! world's own, and randomness comes from a ChaCha generator seeded by the caller.
 
+pub mod grid;
 pub mod map;
 pub mod scenario;
 pub mod sensors;

@@ -6,14 +6,16 @@
 //! never off the map), burning fuel by distance; its actions act on the world; tasks are
 //! checked. Everything is seeded: same scenario and seed, same run, byte for byte.
 
+use crate::grid::Grid;
 use crate::scenario::{Scenario, TaskGoal};
 use crate::sensors::{self, Kind, NAKED_EYE, REACH};
 use armada_mission::team::{Sensor, VehicleType};
-use armada_runtime::world::{Action, Body, Command, Comms, Fault, Notice, Perception, Seen};
-use armada_runtime::{Event, Executor, RuntimeError, Vec2};
+use armada_runtime::world::{Action, Body, Command, Comms, Fault, Interest, Notice, Perception, Seen};
+use armada_runtime::{Compiler, Event, Executor, RuntimeError, Vec2};
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
 use serde::Serialize;
+use std::sync::Arc;
 
 /// How far a robot knows its teammates' positions (their radios' position reports).
 pub const TEAM_PICTURE: f64 = 300.0;
@@ -55,7 +57,7 @@ pub enum Status {
 /// A robot in the world.
 pub struct SimRobot {
     /// Its id.
-    pub id: String,
+    pub id: Arc<str>,
     /// Its vehicle type.
     pub vehicle: VehicleType,
     /// Where it is.
@@ -81,7 +83,8 @@ pub struct SimRobot {
     pub fuel_used: f64,
     holding: Option<usize>,
     work: Option<(usize, f64)>,
-    exec: Option<Executor>,
+    /// Boxed: it comes out of the robot for every tick, and a box moves as one pointer.
+    exec: Option<Box<Executor>>,
     inbox: Vec<Notice>,
     tests: Vec<(String, bool)>,
 }
@@ -105,9 +108,9 @@ impl SimRobot {
 #[derive(Debug, Clone)]
 pub struct Vessel {
     /// Its id.
-    pub id: String,
+    pub id: Arc<str>,
     /// Its class.
-    pub class: String,
+    pub class: Arc<str>,
     /// Where it is.
     pub position: Vec2,
     /// Its velocity.
@@ -125,7 +128,7 @@ pub struct Vessel {
 #[derive(Debug, Clone)]
 pub struct Mine {
     /// Its id.
-    pub id: String,
+    pub id: Arc<str>,
     /// Where it is.
     pub position: Vec2,
     /// Whether it has been neutralised.
@@ -136,9 +139,9 @@ pub struct Mine {
 #[derive(Debug, Clone)]
 pub struct Object {
     /// Its id.
-    pub id: String,
+    pub id: Arc<str>,
     /// Its class.
-    pub class: String,
+    pub class: Arc<str>,
     /// Where it is.
     pub position: Vec2,
     /// Who holds it.
@@ -306,20 +309,27 @@ pub struct World {
     messages_lost: usize,
     terminated: bool,
     fault_next: usize,
+    /// The robots by cell, rebuilt every step.
+    robot_grid: Grid,
+    /// The mines by cell (they do not move).
+    mine_grid: Grid,
+    mine_class: Arc<str>,
+    robot_class: Arc<str>,
 }
 
-/// A robot's body for one tick: its perception in, its command out.
-struct TickBody {
-    perception: Option<Perception>,
+/// A robot's body for one tick: the world it perceives, the command it gives.
+struct WorldBody<'w> {
+    world: &'w World,
+    robot: usize,
     command: Command,
 }
 
-impl Body for TickBody {
-    fn perceive(&mut self) -> Perception {
-        self.perception.take().unwrap_or_default()
+impl Body for WorldBody<'_> {
+    fn perceive(&mut self, interest: &Interest, into: &mut Perception) {
+        self.world.perceive_into(self.robot, interest, into);
     }
     fn act(&mut self, command: &Command) {
-        self.command = command.clone();
+        self.command.clone_from(command);
     }
 }
 
@@ -346,16 +356,17 @@ impl World {
     /// Builds the world of a scenario, its randomness seeded by `seed`.
     pub fn new(scenario: Scenario, seed: u64) -> Result<World, SimError> {
         let mut robots = Vec::new();
+        let mut compiler = Compiler::new(&scenario.mission);
         for (i, r) in scenario.team.robots.iter().enumerate() {
             let exec = match scenario.mission.robot(&r.id) {
                 Some(_) => {
                     let robot_seed = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(i as u64 + 1);
-                    Some(Executor::new(&scenario.mission, &r.id, robot_seed)?)
+                    Some(Box::new(compiler.executor(&r.id, robot_seed)?))
                 }
                 None => None,
             };
             robots.push(SimRobot {
-                id: r.id.clone(),
+                id: r.id.as_str().into(),
                 vehicle: r.vehicle,
                 position: Vec2::from_point(r.position),
                 heading: 0.0,
@@ -380,8 +391,8 @@ impl World {
             .vessels
             .iter()
             .map(|v| Vessel {
-                id: v.id.clone(),
-                class: v.class.clone(),
+                id: v.id.as_str().into(),
+                class: v.class.as_str().into(),
                 position: Vec2::from_point(v.route[0]),
                 velocity: Vec2::ZERO,
                 route: v.route.iter().map(|p| Vec2::from_point(*p)).collect(),
@@ -395,14 +406,18 @@ impl World {
         let mines = scenario
             .mines
             .iter()
-            .map(|m| Mine { id: m.id.clone(), position: Vec2::from_point(m.position), neutralized: false })
+            .map(|m| Mine {
+                id: m.id.as_str().into(),
+                position: Vec2::from_point(m.position),
+                neutralized: false,
+            })
             .collect();
         let objects = scenario
             .objects
             .iter()
             .map(|o| Object {
-                id: o.id.clone(),
-                class: o.class.clone(),
+                id: o.id.as_str().into(),
+                class: o.class.as_str().into(),
                 position: Vec2::from_point(o.position),
                 held_by: None,
                 disposed: false,
@@ -423,7 +438,17 @@ impl World {
         faults.sort_by(|a, b| a.at.total_cmp(&b.at).then_with(|| a.robot.cmp(&b.robot)));
         let mut scenario = scenario;
         scenario.faults = faults;
+        let map = &scenario.map;
+        let robot_grid = Grid::new(map.origin, map.width, map.height, 100.0);
+        let mut mine_grid = Grid::new(map.origin, map.width, map.height, 100.0);
+        for (i, m) in scenario.mines.iter().enumerate() {
+            mine_grid.insert(i, Vec2::from_point(m.position));
+        }
         Ok(World {
+            robot_grid,
+            mine_grid,
+            mine_class: "Mine".into(),
+            robot_class: "Friendly_Robot".into(),
             scenario,
             time: 0.0,
             robots,
@@ -477,7 +502,8 @@ impl World {
             }
             let (robot, kind) = (f.robot.clone(), f.kind.clone());
             self.fault_next += 1;
-            if let (Some(i), Ok(fault)) = (self.robots.iter().position(|r| r.id == robot), parse_fault(&kind))
+            if let (Some(i), Ok(fault)) =
+                (self.robots.iter().position(|r| *r.id == *robot), parse_fault(&kind))
             {
                 self.strike(i, fault, trace);
             }
@@ -511,28 +537,39 @@ impl World {
             }
         }
         self.in_flight = waiting;
+        self.robot_grid.clear();
+        for (i, r) in self.robots.iter().enumerate() {
+            if !matches!(r.status, Status::Lost { .. }) {
+                self.robot_grid.insert(i, r.position);
+            }
+        }
         // Every active robot thinks, on the same picture of the world.
         let mut commands: Vec<Option<(Command, Vec<Notice>)>> = Vec::with_capacity(self.robots.len());
         for i in 0..self.robots.len() {
-            if self.robots[i].status != Status::Active || self.robots[i].exec.is_none() {
+            // The executor comes out of the robot for its tick, so the body can look at the
+            // whole world while the executor changes.
+            if self.robots[i].status != Status::Active {
                 commands.push(None);
                 continue;
             }
-            let perception = self.perceive(i);
-            let r = &mut self.robots[i];
-            let mut body = TickBody { perception: Some(perception), command: Command::default() };
-            let mut radio = TickRadio { inbox: std::mem::take(&mut r.inbox), outbox: Vec::new() };
-            let events = match &mut r.exec {
-                Some(exec) => exec.tick(now, &mut body, &mut radio),
-                None => Vec::new(),
+            let Some(mut exec) = self.robots[i].exec.take() else {
+                commands.push(None);
+                continue;
             };
+            let inbox = std::mem::take(&mut self.robots[i].inbox);
+            let mut radio = TickRadio { inbox, outbox: Vec::new() };
+            let mut body = WorldBody { world: &*self, robot: i, command: Command::default() };
+            let events = exec.tick(now, &mut body, &mut radio);
+            let command = std::mem::take(&mut body.command);
+            let r = &mut self.robots[i];
             for e in events {
-                trace.push(TraceRecord::Robot { t: now, robot: r.id.clone(), event: e });
+                trace.push(TraceRecord::Robot { t: now, robot: r.id.to_string(), event: e });
             }
-            if r.exec.as_ref().is_some_and(Executor::is_finished) {
+            if exec.is_finished() {
                 r.status = Status::Finished;
             }
-            commands.push(Some((body.command, radio.outbox)));
+            r.exec = Some(exec);
+            commands.push(Some((command, radio.outbox)));
         }
         for (i, c) in commands.into_iter().enumerate() {
             if let Some((command, outbox)) = c {
@@ -548,7 +585,7 @@ impl World {
             for r in &self.robots {
                 trace.push(TraceRecord::Pose {
                     t: self.time,
-                    robot: r.id.clone(),
+                    robot: r.id.to_string(),
                     x: r.position.x,
                     y: r.position.y,
                     heading: r.heading,
@@ -592,24 +629,31 @@ impl World {
         }
     }
 
-    /// What robot `i` perceives now.
-    fn perceive(&self, i: usize) -> Perception {
+    /// What robot `i` perceives now, of what its mission can use (`interest`), into `p`.
+    fn perceive_into(&self, i: usize, interest: &Interest, p: &mut Perception) {
         let r = &self.robots[i];
-        let mut objects = Vec::new();
-        let mine_reach = sensors::reach(&r.sensors, Kind::Mine).max(NAKED_EYE);
-        for m in self.mines.iter().filter(|m| !m.neutralized) {
-            if m.position.dist(r.position) <= mine_reach {
-                objects.push(Seen {
-                    class: "Mine".into(),
-                    id: m.id.clone(),
-                    position: m.position,
-                    velocity: Vec2::ZERO,
-                });
-            }
+        let pos = r.position;
+        let objects = &mut p.objects;
+        objects.clear();
+        if let Some(want) = interest.reach(&self.mine_class) {
+            let reach = sensors::reach(&r.sensors, Kind::Mine).max(NAKED_EYE).min(want);
+            self.mine_grid.near(pos, reach, |k| {
+                let m = &self.mines[k];
+                if !m.neutralized && m.position.dist2(pos) <= reach * reach {
+                    objects.push(Seen {
+                        class: self.mine_class.clone(),
+                        id: m.id.clone(),
+                        position: m.position,
+                        velocity: Vec2::ZERO,
+                    });
+                }
+            });
         }
         let vessel_reach = sensors::reach(&r.sensors, Kind::Vessel).max(NAKED_EYE * 4.0);
         for v in &self.vessels {
-            if v.position.dist(r.position) <= vessel_reach {
+            let Some(want) = interest.reach(&v.class) else { continue };
+            let reach = vessel_reach.min(want);
+            if v.position.dist2(pos) <= reach * reach {
                 objects.push(Seen {
                     class: v.class.clone(),
                     id: v.id.clone(),
@@ -620,7 +664,9 @@ impl World {
         }
         let object_reach = sensors::reach(&r.sensors, Kind::Object).max(NAKED_EYE);
         for o in self.objects.iter().filter(|o| !o.disposed && o.held_by.is_none()) {
-            if o.position.dist(r.position) <= object_reach {
+            let Some(want) = interest.reach(&o.class) else { continue };
+            let reach = object_reach.min(want);
+            if o.position.dist2(pos) <= reach * reach {
                 objects.push(Seen {
                     class: o.class.clone(),
                     id: o.id.clone(),
@@ -633,31 +679,39 @@ impl World {
             Some(c) => c.min(TEAM_PICTURE),
             None => TEAM_PICTURE,
         };
-        let mut obstacles = Vec::new();
-        for (j, o) in self.robots.iter().enumerate() {
-            if j == i || matches!(o.status, Status::Lost { .. }) {
-                continue;
+        let picture = if r.radio_ok() {
+            interest.reach(&self.robot_class).map_or(0.0, |w| w.min(picture))
+        } else {
+            0.0
+        };
+        let obstacles = &mut p.obstacles;
+        obstacles.clear();
+        self.robot_grid.near(pos, picture.max(OBSTACLE_RANGE), |j| {
+            let o = &self.robots[j];
+            if j == i {
+                return;
             }
-            let d = o.position.dist(r.position);
-            if d <= picture && r.radio_ok() && o.radio_ok() {
+            let d2 = o.position.dist2(pos);
+            if d2 <= picture * picture && o.radio_ok() {
                 objects.push(Seen {
-                    class: "Friendly_Robot".into(),
+                    class: self.robot_class.clone(),
                     id: o.id.clone(),
                     position: o.position,
                     velocity: Vec2::ZERO,
                 });
             }
             let same_medium = (o.vehicle == VehicleType::Uav) == (r.vehicle == VehicleType::Uav);
-            if same_medium && d <= OBSTACLE_RANGE {
+            if same_medium && d2 <= OBSTACLE_RANGE * OBSTACLE_RANGE {
                 obstacles.push((o.position, 1.0));
             }
-        }
+        });
+        // Nearest first, ties by id, so the order never depends on the grid.
         objects.sort_by(|a, b| {
-            a.position.dist(r.position).total_cmp(&b.position.dist(r.position)).then_with(|| a.id.cmp(&b.id))
+            a.position.dist2(pos).total_cmp(&b.position.dist2(pos)).then_with(|| a.id.cmp(&b.id))
         });
         if r.vehicle != VehicleType::Uav {
             for land in &self.scenario.map.land {
-                let (q, d) = land.nearest_edge(r.position);
+                let (q, d) = land.nearest_edge(pos);
                 if d <= OBSTACLE_RANGE {
                     obstacles.push((q, 0.0));
                 }
@@ -665,31 +719,26 @@ impl World {
         }
         let m = &self.scenario.map;
         for q in [
-            Vec2::new(m.origin.x, r.position.y),
-            Vec2::new(m.origin.x + m.width, r.position.y),
-            Vec2::new(r.position.x, m.origin.y),
-            Vec2::new(r.position.x, m.origin.y + m.height),
+            Vec2::new(m.origin.x, pos.y),
+            Vec2::new(m.origin.x + m.width, pos.y),
+            Vec2::new(pos.x, m.origin.y),
+            Vec2::new(pos.x, m.origin.y + m.height),
         ] {
-            if q.dist(r.position) <= OBSTACLE_RANGE {
+            if q.dist2(pos) <= OBSTACLE_RANGE * OBSTACLE_RANGE {
                 obstacles.push((q, 0.0));
             }
         }
-        let holding = r.holding.map(|o| {
+        p.holding = r.holding.map(|o| {
             let o = &self.objects[o];
-            Seen { class: o.class.clone(), id: o.id.clone(), position: r.position, velocity: Vec2::ZERO }
+            Seen { class: o.class.clone(), id: o.id.clone(), position: pos, velocity: Vec2::ZERO }
         });
-        Perception {
-            dt: self.scenario.dt,
-            position: r.position,
-            heading: r.heading,
-            max_speed: if r.drive_ok() && r.work.is_none() { r.max_speed } else { 0.0 },
-            fuel: r.fuel,
-            objects,
-            obstacles,
-            holding,
-            test_results: r.tests.clone(),
-            faults: r.faults.clone(),
-        }
+        p.dt = self.scenario.dt;
+        p.position = pos;
+        p.heading = r.heading;
+        p.max_speed = if r.drive_ok() && r.work.is_none() { r.max_speed } else { 0.0 };
+        p.fuel = r.fuel;
+        p.test_results.clone_from(&r.tests);
+        p.faults.clone_from(&r.faults);
     }
 
     fn can_be_at(&self, i: usize, p: Vec2) -> bool {
@@ -760,7 +809,7 @@ impl World {
                     if let Some(m) = self
                         .mines
                         .iter()
-                        .position(|m| &m.id == object && !m.neutralized && m.position.dist(pos) <= REACH)
+                        .position(|m| *m.id == **object && !m.neutralized && m.position.dist(pos) <= REACH)
                     {
                         if *duration <= 0.0 {
                             self.mines[m].neutralized = true;
@@ -777,7 +826,7 @@ impl World {
                     let pos = self.robots[i].position;
                     if self.robots[i].holding.is_none() {
                         if let Some(o) = self.objects.iter().position(|o| {
-                            &o.id == object
+                            *o.id == **object
                                 && o.held_by.is_none()
                                 && !o.disposed
                                 && o.position.dist(pos) <= REACH
@@ -812,12 +861,12 @@ impl World {
                     let result = self
                         .objects
                         .iter()
-                        .find(|o| &o.id == object && o.position.dist(pos) <= REACH)
+                        .find(|o| *o.id == **object && o.position.dist(pos) <= REACH)
                         .map(|o| o.tests_positive)
                         .or_else(|| {
                             self.mines
                                 .iter()
-                                .any(|m| &m.id == object && m.position.dist(pos) <= REACH)
+                                .any(|m| *m.id == **object && m.position.dist(pos) <= REACH)
                                 .then_some(true)
                         });
                     if let Some(r) = result {
@@ -849,7 +898,14 @@ impl World {
             return;
         }
         let latency = self.scenario.comms.latency;
-        for j in 0..self.robots.len() {
+        let mut receivers: Vec<usize> = Vec::new();
+        match range {
+            Some(c) => self.robot_grid.near(pos, c, |j| receivers.push(j)),
+            None => receivers.extend(0..self.robots.len()),
+        }
+        // In robot order, so the draws of the loss model do not depend on the grid.
+        receivers.sort_unstable();
+        for j in receivers {
             if j == from || self.robots[j].status != Status::Active || !self.robots[j].radio_ok() {
                 continue;
             }
@@ -879,11 +935,11 @@ impl World {
             };
             let done: Option<usize> = match self.tasks[t].goal.clone() {
                 TaskGoal::Neutralize { mine } => {
-                    let m = self.mines.iter().find(|m| m.id == mine);
+                    let m = self.mines.iter().find(|m| *m.id == *mine);
                     m.filter(|m| m.neutralized).and_then(|m| near(self, m.position, REACH * 2.0).or(Some(0)))
                 }
                 TaskGoal::Intercept { vessel, distance } => {
-                    let v = self.vessels.iter().position(|v| v.id == vessel);
+                    let v = self.vessels.iter().position(|v| *v.id == *vessel);
                     match v.and_then(|v| near(self, self.vessels[v].position, distance).map(|r| (v, r))) {
                         Some((v, r)) => {
                             self.vessels[v].stopped = true;
@@ -897,9 +953,9 @@ impl World {
                     let p = self
                         .vessels
                         .iter()
-                        .find(|v| v.id == vessel)
+                        .find(|v| *v.id == *vessel)
                         .map(|v| v.position)
-                        .or_else(|| self.objects.iter().find(|o| o.id == vessel).map(|o| o.position));
+                        .or_else(|| self.objects.iter().find(|o| *o.id == *vessel).map(|o| o.position));
                     match p.and_then(|p| near(self, p, distance)) {
                         Some(r) => {
                             let since = match self.tasks[t].held_since {
@@ -921,13 +977,13 @@ impl World {
                     let p = Vec2::from_point(point);
                     match robot {
                         Some(id) => {
-                            self.robots.iter().position(|r| r.id == id && r.position.dist(p) <= radius)
+                            self.robots.iter().position(|r| *r.id == *id && r.position.dist(p) <= radius)
                         }
                         None => near(self, p, radius),
                     }
                 }
                 TaskGoal::Dispose { object } => {
-                    let o = self.objects.iter().find(|o| o.id == object);
+                    let o = self.objects.iter().find(|o| *o.id == *object);
                     o.filter(|o| o.disposed).map(|o| near(self, o.position, REACH).unwrap_or(0))
                 }
             };
@@ -937,7 +993,7 @@ impl World {
                     t: now,
                     what: format!("task done: {} by {}", self.tasks[t].id, robot),
                 });
-                self.tasks[t].status = TaskStatus::Done { at: now, robot };
+                self.tasks[t].status = TaskStatus::Done { at: now, robot: robot.to_string() };
             }
         }
     }
@@ -978,7 +1034,7 @@ impl World {
                 .robots
                 .iter()
                 .map(|r| RobotOutcome {
-                    id: r.id.clone(),
+                    id: r.id.to_string(),
                     distance: r.distance,
                     fuel_used: r.fuel_used,
                     fuel_left: r.fuel,

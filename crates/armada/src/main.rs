@@ -30,6 +30,8 @@ enum Command {
     Primitives(cmd::primitives::Args),
     /// Rehearse a scenario in the simulator and report how it went.
     Simulate(cmd::simulate::Args),
+    /// The CBR case library: list, show, add, remove, import, export, query and rate cases.
+    Cases(cmd::cases::Args),
 }
 
 fn run(cli: Cli) -> Result<(), Failure> {
@@ -39,6 +41,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Import(args) => cmd::import::run(args),
         Command::Primitives(args) => cmd::primitives::run(args),
         Command::Simulate(args) => cmd::simulate::run(args),
+        Command::Cases(args) => cmd::cases::run(args),
     }
 }
 

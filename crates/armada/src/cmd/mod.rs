@@ -1,5 +1,6 @@
 //! One module per subcommand: its arguments and what it does.
 
+pub mod cases;
 pub mod export;
 pub mod import;
 pub mod primitives;

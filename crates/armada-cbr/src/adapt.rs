@@ -1,0 +1,608 @@
+//! Adaptation: a retrieved case made to fit the request (the paper's section II-A and IV).
+//!
+//! - The task's coordinates go to the case's `task_location` slots (and a `task_area` is moved
+//!   to be centred on them), its via points to `waypoints` slots, each robot's deployment point
+//!   to `deployment` slots, the target to `target` slots.
+//! - Globals: `MaxVelocity` becomes each robot's drive cap, and the cruising and cautious
+//!   speeds scale with it; `Aggressiveness`, against the value the case was written for (its
+//!   own global, else the catalogue's default 0.5), scales the goal-seeking gains up and the
+//!   obstacle-avoidance gains and stand-off distances down, within each parameter's range.
+//! - Robots: the case's robot FSAs go to the robots given, by id. A single-robot case is
+//!   duplicated for more robots, each copy's states suffixed `_1`, `_2` ...; a case with more
+//!   robot FSAs than robots is trimmed.
+//!
+//! Every change is recorded, with its place, old and new value and reason. Pure.
+
+use crate::case::{Case, ElementRef, FsaRef, SlotKind};
+use armada_mission::catalogue::{ParamType, catalogue};
+use armada_mission::fsa::{Fsa, Mission, Params, RobotMission};
+use armada_mission::request::{Request, Task};
+use armada_mission::validate::{Place, PlacePart, check_value};
+use armada_mission::value::{Point, Value, fmt_number};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fmt;
+
+/// Gains that pull a robot toward its goal: scaled up with aggressiveness.
+pub const GOAL_GAINS: &[&str] = &[
+    "move_to_location_gain",
+    "move_to_object_gain",
+    "move_forward_gain",
+    "intercept_gain",
+    "follow_gain",
+    "survey_gain",
+];
+/// Gains and distances of caution: scaled down with aggressiveness.
+pub const CAUTION_PARAMS: &[&str] = &["avoid_obstacle_gain", "stand_off"];
+
+/// A robot a case is adapted for.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RobotSlot {
+    /// The robot's id (the team file's).
+    pub id: String,
+    /// Where it is deployed, for cases with a deployment slot.
+    pub deployment: Option<Point>,
+}
+
+impl RobotSlot {
+    /// A robot without a deployment point.
+    pub fn new(id: impl Into<String>) -> RobotSlot {
+        RobotSlot { id: id.into(), deployment: None }
+    }
+
+    /// A robot deployed at a point.
+    pub fn at(id: impl Into<String>, deployment: Point) -> RobotSlot {
+        RobotSlot { id: id.into(), deployment: Some(deployment) }
+    }
+}
+
+/// What a case is adapted to.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct Adaptation {
+    /// The adapted mission's name (default: the case's mission name).
+    pub mission_name: Option<String>,
+    /// The task's map location.
+    pub task_location: Option<Point>,
+    /// The task's via points (none: the case's are kept).
+    pub waypoints: Vec<Point>,
+    /// The object class of the target (`Vessels`, `Mines` ...).
+    pub target: Option<String>,
+    /// The MaxVelocity global.
+    pub max_velocity: Option<f64>,
+    /// The Aggressiveness global.
+    pub aggressiveness: Option<f64>,
+    /// The robots, in order (none: the case's robots, ids kept).
+    pub robots: Vec<RobotSlot>,
+}
+
+impl Adaptation {
+    /// The adaptation for a task of a request: its location and via points, the request's
+    /// MaxVelocity and Aggressiveness, and the robots given.
+    pub fn for_task(request: &Request, task: &Task, robots: Vec<RobotSlot>) -> Adaptation {
+        Adaptation {
+            mission_name: None,
+            task_location: task.location,
+            waypoints: task.via.clone(),
+            target: None,
+            robots,
+            ..Adaptation::default()
+        }
+        .with_globals_of(request)
+    }
+
+    /// This adaptation with the request's MaxVelocity and Aggressiveness globals.
+    pub fn with_globals_of(mut self, request: &Request) -> Adaptation {
+        self.max_velocity =
+            request.global("MaxVelocity").and_then(|f| f.value.number()).or(self.max_velocity);
+        self.aggressiveness =
+            request.global("Aggressiveness").and_then(|f| f.value.number()).or(self.aggressiveness);
+        self
+    }
+}
+
+/// One change adaptation made.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Change {
+    /// Where.
+    pub place: Place,
+    /// The value before (none when there was none, or for a robot added).
+    pub from: Option<String>,
+    /// The value after (none for something dropped).
+    pub to: Option<String>,
+    /// Why.
+    pub reason: String,
+}
+
+impl fmt::Display for Change {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if !self.place.0.is_empty() {
+            write!(f, "{}: ", self.place)?;
+        }
+        match (&self.from, &self.to) {
+            (Some(a), Some(b)) => write!(f, "{a} -> {b}")?,
+            (None, Some(b)) => write!(f, "set to {b}")?,
+            (Some(a), None) => write!(f, "{a} dropped")?,
+            (None, None) => {}
+        }
+        write!(f, " ({})", self.reason)
+    }
+}
+
+/// An adapted case.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Adapted {
+    /// The case it came from.
+    pub case_id: String,
+    /// The adapted mission.
+    pub mission: Mission,
+    /// Every change made, in order.
+    pub changes: Vec<Change>,
+    /// What could not be adapted and was kept as the case has it (a slot with nothing given
+    /// for it).
+    pub notes: Vec<String>,
+}
+
+/// Why a case could not be adapted.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum AdaptError {
+    /// A value of the adaptation is wrong.
+    #[error("{field}: {message}")]
+    BadInput {
+        /// Which value.
+        field: String,
+        /// What was expected and found.
+        message: String,
+    },
+    /// The case itself cannot be adapted (a slot names nothing).
+    #[error("case \"{case}\": {message}")]
+    BadCase {
+        /// The case's id.
+        case: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+fn bad(field: &str, message: impl Into<String>) -> AdaptError {
+    AdaptError::BadInput { field: field.to_string(), message: message.into() }
+}
+
+fn check_point(field: &str, p: &Point) -> Result<(), AdaptError> {
+    if p.iter().all(|c| c.is_finite()) {
+        Ok(())
+    } else {
+        Err(bad(field, "expected a point of finite numbers"))
+    }
+}
+
+fn check_inputs(a: &Adaptation) -> Result<(), AdaptError> {
+    if let Some(p) = &a.task_location {
+        check_point("task_location", p)?;
+    }
+    for p in &a.waypoints {
+        check_point("waypoints", p)?;
+    }
+    let cat = catalogue();
+    for (name, v) in [("MaxVelocity", a.max_velocity), ("Aggressiveness", a.aggressiveness)] {
+        if let (Some(v), Some(spec)) = (v, cat.global(name)) {
+            check_value(spec, &Value::Float(v)).map_err(|e| bad(name, e))?;
+        }
+    }
+    if let Some(t) = &a.target {
+        let spec = cat.behavior("MoveToward").and_then(|b| b.param("Objects"));
+        if let Some(spec) = spec {
+            check_value(spec, &Value::Text(t.clone())).map_err(|e| bad("target", e))?;
+        }
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for r in &a.robots {
+        if r.id.trim().is_empty() {
+            return Err(bad("robots", "a robot has an empty id"));
+        }
+        if !seen.insert(r.id.as_str()) {
+            return Err(bad("robots", format!("the robot id \"{}\" is given twice", r.id)));
+        }
+        if let Some(p) = &r.deployment {
+            check_point(&format!("robot \"{}\" deployment", r.id), p)?;
+        }
+    }
+    Ok(())
+}
+
+/// Rounds away the noise of scaling (`2.5 * 1.2 = 3.0000000000000004`).
+fn round(x: f64) -> f64 {
+    (x * 1e9).round() / 1e9
+}
+
+fn points_value(points: &[Point]) -> Value {
+    Value::List(points.iter().map(|p| Value::point(*p)).collect())
+}
+
+fn fsa_place(mission: &Mission, at: &FsaRef) -> Place {
+    match at {
+        FsaRef::Robot(i) => Place(vec![PlacePart::Robot { id: mission.robots[*i].id.clone() }]),
+        FsaRef::Sub(name) => Place(vec![PlacePart::SubFsa { name: name.clone() }]),
+    }
+}
+
+fn element_place(fsa: &Fsa, el: ElementRef) -> PlacePart {
+    match el {
+        ElementRef::State(i) => {
+            PlacePart::State { id: fsa.states[i].id.clone(), behavior: fsa.states[i].behavior.clone() }
+        }
+        ElementRef::Transition(i) => {
+            let t = &fsa.transitions[i];
+            PlacePart::Transition {
+                number: i + 1,
+                from: t.from.clone(),
+                trigger: t.trigger.clone(),
+                to: t.to.clone(),
+            }
+        }
+    }
+}
+
+fn params_mut(fsa: &mut Fsa, el: ElementRef) -> &mut Params {
+    match el {
+        ElementRef::State(i) => &mut fsa.states[i].params,
+        ElementRef::Transition(i) => &mut fsa.transitions[i].params,
+    }
+}
+
+fn fsa_mut<'a>(mission: &'a mut Mission, at: &FsaRef) -> Option<&'a mut Fsa> {
+    match at {
+        FsaRef::Robot(i) => mission.robots.get_mut(*i).map(|r| &mut r.fsa),
+        FsaRef::Sub(name) => mission.sub_fsas.get_mut(name),
+    }
+}
+
+/// Suffixes every state id of an FSA (and the references to them).
+fn suffix_states(fsa: &mut Fsa, suffix: &str) {
+    let rename = |id: &str| format!("{id}{suffix}");
+    fsa.start = rename(&fsa.start);
+    for s in &mut fsa.states {
+        s.id = rename(&s.id);
+    }
+    for t in &mut fsa.transitions {
+        t.from = rename(&t.from);
+        t.to = rename(&t.to);
+    }
+}
+
+struct Recorder {
+    changes: Vec<Change>,
+}
+
+impl Recorder {
+    /// Sets a parameter, recording the change if the value differs.
+    fn set(&mut self, params: &mut Params, place: Place, name: &str, value: Value, reason: &str) {
+        let old = params.get(name).cloned();
+        if old.as_ref() == Some(&value) {
+            return;
+        }
+        self.changes.push(Change {
+            place: place.with(PlacePart::Param { name: name.to_string() }),
+            from: old.map(|v| v.to_string()),
+            to: Some(value.to_string()),
+            reason: reason.to_string(),
+        });
+        params.insert(name.to_string(), value);
+    }
+
+    /// Sets a global parameter of the mission, recording the change if the value differs.
+    fn global(&mut self, globals: &mut Params, name: &str, value: Value, reason: &str) {
+        let old = globals.get(name).cloned();
+        if old.as_ref() == Some(&value) {
+            return;
+        }
+        self.changes.push(Change {
+            place: Place(vec![PlacePart::Global { name: name.to_string() }]),
+            from: old.map(|v| v.to_string()),
+            to: Some(value.to_string()),
+            reason: reason.to_string(),
+        });
+        globals.insert(name.to_string(), value);
+    }
+
+    fn note(&mut self, place: Place, from: Option<String>, to: Option<String>, reason: String) {
+        self.changes.push(Change { place, from, to, reason });
+    }
+}
+
+/// Adapts a case. The result's mission is the case's template with every slot filled, the
+/// globals applied and the robots set; [`Adapted::changes`] says what changed.
+pub fn adapt(case: &Case, a: &Adaptation) -> Result<Adapted, AdaptError> {
+    check_inputs(a)?;
+    let template = &case.mission;
+    let mut slots = Vec::with_capacity(case.slots.len());
+    for (i, slot) in case.slots.iter().enumerate() {
+        let (at, el) = slot.resolve(template).map_err(|e| AdaptError::BadCase {
+            case: case.id.clone(),
+            message: format!("slot {}: {e}", i + 1),
+        })?;
+        slots.push((slot, at, el));
+    }
+    let mut rec = Recorder { changes: Vec::new() };
+    let mut notes = Vec::new();
+    let mut mission = template.clone();
+    if let Some(name) = &a.mission_name {
+        if *name != mission.name {
+            rec.note(
+                Place(vec![PlacePart::Field { name: "name".into() }]),
+                Some(format!("{:?}", mission.name)),
+                Some(format!("{name:?}")),
+                "the mission's name".into(),
+            );
+            mission.name = name.clone();
+        }
+    }
+
+    // Robots: which template FSA each robot of the result runs.
+    let m = template.robots.len();
+    let mut template_of: Vec<usize> = (0..m).collect();
+    if !a.robots.is_empty() {
+        if m == 0 {
+            return Err(AdaptError::BadCase {
+                case: case.id.clone(),
+                message: "the case has no robot FSA to give to the robots".into(),
+            });
+        }
+        let n = a.robots.len();
+        template_of = (0..n).map(|k| if m == 1 { 0 } else { k % m }).collect();
+        let uses = |t: usize| template_of.iter().filter(|x| **x == t).count();
+        let mut copies: BTreeMap<usize, usize> = BTreeMap::new();
+        let mut robots = Vec::with_capacity(n);
+        for (k, slot) in a.robots.iter().enumerate() {
+            let t = template_of[k];
+            let tr = &template.robots[t];
+            let mut rm = RobotMission { id: slot.id.clone(), ..tr.clone() };
+            let copy = copies.entry(t).or_default();
+            *copy += 1;
+            let place = Place(vec![PlacePart::Robot { id: slot.id.clone() }]);
+            if uses(t) > 1 {
+                let suffix = format!("_{copy}");
+                suffix_states(&mut rm.fsa, &suffix);
+                rec.note(
+                    place,
+                    Some(format!("robot FSA \"{}\"", tr.id)),
+                    Some(format!("copy {copy}, states suffixed {suffix}")),
+                    format!(
+                        "the case has {m} robot FSA{}, the task {n} robots: duplicated",
+                        if m == 1 { "" } else { "s" }
+                    ),
+                );
+            } else if tr.id != slot.id {
+                rec.note(
+                    place,
+                    Some(format!("robot \"{}\"", tr.id)),
+                    Some(format!("robot \"{}\"", slot.id)),
+                    "the robot given".into(),
+                );
+            }
+            robots.push(rm);
+        }
+        for dropped in template.robots.iter().skip(n) {
+            rec.note(
+                Place(vec![PlacePart::Robot { id: dropped.id.clone() }]),
+                Some(format!("robot FSA \"{}\"", dropped.id)),
+                None,
+                format!("the case has {m} robot FSAs, the task {n} robots: trimmed"),
+            );
+        }
+        mission.robots = robots;
+    }
+
+    // Slots.
+    for (slot, at, el) in &slots {
+        let targets: Vec<FsaRef> = match at {
+            FsaRef::Robot(t) => {
+                (0..mission.robots.len()).filter(|k| template_of[*k] == *t).map(FsaRef::Robot).collect()
+            }
+            FsaRef::Sub(name) => vec![FsaRef::Sub(name.clone())],
+        };
+        for target in targets {
+            let robot = match &target {
+                FsaRef::Robot(k) => a.robots.get(*k),
+                FsaRef::Sub(_) => a.robots.first(),
+            };
+            let place = fsa_place(&mission, &target);
+            let Some(fsa) = fsa_mut(&mut mission, &target) else { continue };
+            let place = place.with(element_place(fsa, *el));
+            let params = params_mut(fsa, *el);
+            let (value, reason) = match slot.fill {
+                SlotKind::TaskLocation => (a.task_location.map(Value::point), "the task's location"),
+                SlotKind::Deployment => {
+                    (robot.and_then(|r| r.deployment).map(Value::point), "the robot's deployment point")
+                }
+                SlotKind::Waypoints => {
+                    ((!a.waypoints.is_empty()).then(|| points_value(&a.waypoints)), "the task's via points")
+                }
+                SlotKind::TaskArea => (
+                    a.task_location.and_then(|c| params.get(&slot.param).and_then(|v| centred(v, c))),
+                    "the case's area, centred on the task's location",
+                ),
+                SlotKind::Target => (a.target.clone().map(Value::Text), "the task's target"),
+            };
+            match value {
+                Some(v) => rec.set(params, place, &slot.param, v, reason),
+                // A case names a likely target; keeping it is no surprise worth a note.
+                None if slot.fill == SlotKind::Target => {}
+                None => {
+                    let kept = params.get(&slot.param).map(|v| v.to_string()).unwrap_or_default();
+                    notes.push(format!(
+                        "{}: no {} given; the case's {kept} is kept",
+                        place.with(PlacePart::Param { name: slot.param.clone() }),
+                        slot.fill.name().replace('_', " ")
+                    ));
+                }
+            }
+        }
+    }
+
+    // MaxVelocity: each drive's cap, and its other speeds in proportion.
+    let cat = catalogue();
+    if let Some(v) = a.max_velocity {
+        let default = |name: &str, fallback: f64| {
+            cat.actuator_setting(name)
+                .and_then(|s| s.default.as_ref())
+                .and_then(Value::as_f64)
+                .unwrap_or(fallback)
+        };
+        for r in &mut mission.robots {
+            let place = Place(vec![PlacePart::Robot { id: r.id.clone() }]);
+            let old_max =
+                r.actuator.get("max_vel").and_then(Value::as_f64).unwrap_or_else(|| default("max_vel", 5.0));
+            let ratio = if old_max > 0.0 { v / old_max } else { 1.0 };
+            rec.set(
+                &mut r.actuator,
+                place.clone(),
+                "max_vel",
+                Value::Float(v),
+                &format!("MaxVelocity {}", fmt_number(v)),
+            );
+            for (name, fallback) in [("base_vel", 2.5), ("cautious_vel", 0.5)] {
+                let old =
+                    r.actuator.get(name).and_then(Value::as_f64).unwrap_or_else(|| default(name, fallback));
+                let new = round(old * ratio);
+                rec.set(
+                    &mut r.actuator,
+                    place.clone(),
+                    name,
+                    Value::Float(new),
+                    &format!("MaxVelocity {}: scaled by {}", fmt_number(v), fmt_number(round(ratio))),
+                );
+            }
+        }
+        rec.global(&mut mission.globals, "MaxVelocity", Value::Float(v), "the request's MaxVelocity");
+    }
+
+    // Aggressiveness: goal-seeking against caution, relative to what the case was written for.
+    if let Some(agg) = a.aggressiveness {
+        let written = template.globals.get("Aggressiveness").and_then(Value::as_f64).unwrap_or_else(|| {
+            cat.global("Aggressiveness")
+                .and_then(|s| s.default.as_ref())
+                .and_then(Value::as_f64)
+                .unwrap_or(0.5)
+        });
+        let k = if written > 0.0 { agg / written } else { 1.0 };
+        if k != 1.0 {
+            let reason_up = format!(
+                "Aggressiveness {} against {}: goal gains x{}",
+                fmt_number(agg),
+                fmt_number(written),
+                fmt_number(round(k))
+            );
+            let reason_down = format!(
+                "Aggressiveness {} against {}: caution /{}",
+                fmt_number(agg),
+                fmt_number(written),
+                fmt_number(round(k))
+            );
+            let owners: Vec<FsaRef> = (0..mission.robots.len())
+                .map(FsaRef::Robot)
+                .chain(mission.sub_fsas.keys().cloned().map(FsaRef::Sub))
+                .collect();
+            for owner in owners {
+                let base = fsa_place(&mission, &owner);
+                let Some(fsa) = fsa_mut(&mut mission, &owner) else { continue };
+                for s in &mut fsa.states {
+                    let Some(prim) = cat.behavior(&s.behavior) else { continue };
+                    let place =
+                        base.with(PlacePart::State { id: s.id.clone(), behavior: s.behavior.clone() });
+                    for spec in &prim.params {
+                        let up = GOAL_GAINS.contains(&spec.name.as_str());
+                        let down = CAUTION_PARAMS.contains(&spec.name.as_str());
+                        if !up && !down {
+                            continue;
+                        }
+                        let Some(old) =
+                            s.params.get(&spec.name).or(spec.default.as_ref()).and_then(Value::as_f64)
+                        else {
+                            continue;
+                        };
+                        let scaled = if up { old * k } else { old / k };
+                        let scaled = match spec.ty {
+                            ParamType::Number { min, max } => scaled.clamp(min, max),
+                            _ => scaled,
+                        };
+                        let reason = if up { &reason_up } else { &reason_down };
+                        rec.set(
+                            &mut s.params,
+                            place.clone(),
+                            &spec.name,
+                            Value::Float(round(scaled)),
+                            reason,
+                        );
+                    }
+                }
+            }
+        }
+        rec.global(&mut mission.globals, "Aggressiveness", Value::Float(agg), "the request's Aggressiveness");
+    }
+
+    if !a.robots.is_empty() || mission.globals.contains_key("NumberOfRobots") {
+        let n = mission.robots.len() as i64;
+        rec.global(
+            &mut mission.globals,
+            "NumberOfRobots",
+            Value::Int(n),
+            "the robots of the adapted mission",
+        );
+    }
+    Ok(Adapted { case_id: case.id.clone(), mission, changes: rec.changes, notes })
+}
+
+/// The polygon moved so that its centre (the mean of its corners) is `c`.
+fn centred(area: &Value, c: Point) -> Option<Value> {
+    let Value::List(items) = area else { return None };
+    let pts: Option<Vec<Point>> = items.iter().map(Value::as_point).collect();
+    let pts = pts?;
+    if pts.is_empty() {
+        return None;
+    }
+    let n = pts.len() as f64;
+    let (mx, my) = (pts.iter().map(|p| p[0]).sum::<f64>() / n, pts.iter().map(|p| p[1]).sum::<f64>() / n);
+    let moved: Vec<Point> = pts.iter().map(|p| [round(p[0] - mx + c[0]), round(p[1] - my + c[1])]).collect();
+    Some(points_value(&moved))
+}
+
+/// Assembles a runtime-CNP mission (the paper's section IV-B): the leader case for the first
+/// robot of `a.robots`, and the bidder case for each of the others, each adapted on its own so
+/// that every bidder's FSA is the same but for its deployment point. Sub-FSAs are shared.
+pub fn adapt_runtime(leader: &Case, bidder: &Case, a: &Adaptation) -> Result<Adapted, AdaptError> {
+    let Some((lead, bidders)) = a.robots.split_first() else {
+        return Err(bad("robots", "a runtime mission needs a leader robot (the first) and bidders"));
+    };
+    let one = |robot: &RobotSlot| Adaptation { robots: vec![robot.clone()], ..a.clone() };
+    let mut out = adapt(leader, &one(lead))?;
+    out.case_id = format!("{}+{}", leader.id, bidder.id);
+    for robot in bidders {
+        let b = adapt(bidder, &one(robot))?;
+        for (name, fsa) in b.mission.sub_fsas {
+            match out.mission.sub_fsas.get(&name) {
+                Some(existing) if *existing != fsa => {
+                    return Err(AdaptError::BadCase {
+                        case: bidder.id.clone(),
+                        message: format!(
+                            "its sub-FSA \"{name}\" differs from the leader case's of the same name"
+                        ),
+                    });
+                }
+                Some(_) => {}
+                None => {
+                    out.mission.sub_fsas.insert(name, fsa);
+                }
+            }
+        }
+        out.mission.robots.extend(b.mission.robots);
+        out.changes.extend(
+            b.changes.into_iter().filter(|c| !matches!(c.place.0.first(), Some(PlacePart::Global { .. }))),
+        );
+        out.notes.extend(b.notes);
+    }
+    let n = out.mission.robots.len() as i64;
+    let mut rec = Recorder { changes: std::mem::take(&mut out.changes) };
+    rec.global(&mut out.mission.globals, "NumberOfRobots", Value::Int(n), "the leader and its bidders");
+    out.changes = rec.changes;
+    Ok(out)
+}

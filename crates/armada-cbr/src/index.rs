@@ -1,0 +1,969 @@
+//! The case index and retrieval: MissionLab's memory manager, a decision tree (the paper's
+//! Fig. 9) over the library's cases.
+//!
+//! **The tree.** Under a root per case kind, each level branches on one feature of
+//! [`features::LEVELS`], in priority order (task type, mission type, environment, stealth,
+//! robot count, sensors ...); a branch is a value (or "any", or "the case does not say"), and
+//! the cases sit at the leaves (a leaf holds up to [`BUCKET`] cases, which may differ in the
+//! levels below it and in features that are no level).
+//!
+//! **Similarity.** For a query asking features `Q`, a case's similarity is
+//! `sum(w_f * s_f) / sum(w_f)` over `f` in `Q`, where `w_f` is the case's weight of `f` and
+//! `s_f` is 1 for equal symbols, [`ANY_SIMILARITY`] for a case value of "any", 0 for different
+//! symbols or a feature the case does not have, and `1 - |a - b| / span` for numbers. Its **score** is the
+//! similarity times its rating's factor ([`Rating::factor`]), rounded to [`SCORE_QUANTUM`] so
+//! that equal scores are exactly equal. Results are ranked by score, then by id, so retrieval
+//! is deterministic.
+//!
+//! **The walk.** Retrieval walks the tree from the kind's root, taking first the branch whose
+//! value the query asks for; where no branch has that value it takes the nearest one (the
+//! closest number, or the branch whose best case can score highest) and, once it has N
+//! results, backtracks to the nearest untried branches, so a close case is found where no
+//! exact one exists (locality). Every subtree carries an upper bound on the scores of its
+//! cases and its smallest id; a branch that can neither beat the N-th score found nor tie it
+//! with a smaller id is never entered. The answer is
+//! therefore exactly the top N of a linear scan over all cases
+//! ([`CaseIndex::retrieve_by_scan`]), only faster.
+//!
+//! Pure: no IO, no clock. The tree is rebuilt (lazily, on the next query) after a change.
+
+use crate::case::{Case, CaseKind, IndexValue, Rating};
+use crate::features;
+use crate::query::Query;
+use serde::Serialize;
+use std::cmp::Ordering;
+use std::collections::{BTreeMap, BinaryHeap};
+use std::sync::OnceLock;
+
+/// The most cases a leaf holds before the tree branches further.
+pub const BUCKET: usize = 4;
+
+/// Scores are whole multiples of this: rounding them makes ties exact, so the tree walk and
+/// the scan break them the same way (by id).
+pub const SCORE_QUANTUM: f64 = 1e-9;
+
+/// Nodes with at most this many children sort them without allocating.
+const SMALL: usize = 32;
+
+/// Slack added to a bound before rounding, far above the rounding error of computing it and
+/// far below [`SCORE_QUANTUM`].
+const SLACK: f64 = 1e-12;
+
+fn quantize(x: f64) -> u64 {
+    (x.max(0.0) / SCORE_QUANTUM).round() as u64
+}
+
+/// The similarity of a case value "any" to whatever is asked: a little below an exact match,
+/// so that of two cases alike in all else the one made for the value asked ranks first.
+pub const ANY_SIMILARITY: f64 = 0.95;
+
+/// What the index knows of a case: enough to retrieve it, not its FSA.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IndexEntry {
+    /// The case's id.
+    pub id: String,
+    /// Its name.
+    pub name: String,
+    /// Its kind.
+    pub kind: CaseKind,
+    /// Its index features.
+    pub index: BTreeMap<String, IndexValue>,
+    /// Its own feature weights.
+    pub weights: BTreeMap<String, f64>,
+    /// Its rating.
+    pub rating: Rating,
+}
+
+impl From<&Case> for IndexEntry {
+    fn from(c: &Case) -> Self {
+        IndexEntry {
+            id: c.id.clone(),
+            name: c.name.clone(),
+            kind: c.kind,
+            index: c.index.clone(),
+            weights: c.weights.clone(),
+            rating: c.rating,
+        }
+    }
+}
+
+/// A feature of a result: what was asked, what the case has, how similar they are.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FeatureMatch {
+    /// The feature.
+    pub feature: String,
+    /// The value asked for.
+    pub asked: String,
+    /// The case's value; none when the case does not say.
+    pub found: Option<String>,
+    /// From 0 to 1.
+    pub similarity: f64,
+    /// The feature's weight in this case.
+    pub weight: f64,
+}
+
+/// How the walk reached a result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "branch", rename_all = "snake_case")]
+pub enum Branch {
+    /// Along the query's values all the way: every feature asked matched.
+    Exact,
+    /// The walk left the query's values at this feature (the first, in the tree's priority
+    /// order, that did not match) and took the nearest branch.
+    Nearest {
+        /// The feature.
+        at: String,
+    },
+}
+
+/// One retrieved case.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Match {
+    /// Its place in the ranking, from 1.
+    pub rank: usize,
+    /// The case's id.
+    pub case_id: String,
+    /// Its name.
+    pub name: String,
+    /// Its kind.
+    pub kind: CaseKind,
+    /// Similarity times the rating's factor: what the ranking orders by.
+    pub score: f64,
+    /// The weighted similarity, from 0 to 1.
+    pub similarity: f64,
+    /// The case's rating.
+    pub rating: Rating,
+    /// How the walk reached it.
+    #[serde(flatten)]
+    pub branch: Branch,
+    /// The features asked that it matches (equal, or "any").
+    pub matched: Vec<FeatureMatch>,
+    /// The features asked that it does not match, or only partly.
+    pub unmatched: Vec<FeatureMatch>,
+}
+
+// --- Interned, compact case data ----------------------------------------------------------
+
+/// A value as the index holds it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Val {
+    /// The case does not have the feature.
+    Absent,
+    Any,
+    Num(f64),
+    Sym(u32),
+}
+
+impl Val {
+    fn sort_key(&self) -> (u8, f64, u32) {
+        match *self {
+            Val::Absent => (0, 0.0, 0),
+            Val::Any => (1, 0.0, 0),
+            Val::Num(x) => (2, x, 0),
+            Val::Sym(s) => (3, 0.0, s),
+        }
+    }
+
+    fn cmp(&self, other: &Val) -> Ordering {
+        let (a, b) = (self.sort_key(), other.sort_key());
+        a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2))
+    }
+}
+
+/// A query value as the index holds it.
+#[derive(Debug, Clone, Copy)]
+enum QVal {
+    Num(f64),
+    /// A symbol; none when no case has it (it can then match only "any").
+    Sym(Option<u32>),
+}
+
+#[derive(Debug, Clone)]
+struct Entry {
+    id: String,
+    name: String,
+    kind: CaseKind,
+    /// Sorted by feature id.
+    vals: Box<[(u16, Val)]>,
+    /// Sorted by feature id; usually empty.
+    weights: Box<[(u16, f64)]>,
+    rating: Rating,
+    /// `rating.factor()`.
+    factor: f64,
+    /// How far its weights exceed the defaults, summed: bounds its total weight.
+    excess: f64,
+}
+
+impl Entry {
+    fn val(&self, fid: u16) -> Val {
+        match self.vals.binary_search_by_key(&fid, |(f, _)| *f) {
+            Ok(i) => self.vals[i].1,
+            Err(_) => Val::Absent,
+        }
+    }
+
+    fn weight(&self, fid: u16, default: f64) -> f64 {
+        if self.weights.is_empty() {
+            return default;
+        }
+        match self.weights.binary_search_by_key(&fid, |(f, _)| *f) {
+            Ok(i) => self.weights[i].1,
+            Err(_) => default,
+        }
+    }
+}
+
+/// One feature of a compiled query.
+#[derive(Debug, Clone)]
+struct QFeature {
+    name: String,
+    /// The value asked, as text.
+    asked: String,
+    /// None when no case has the feature.
+    fid: Option<u16>,
+    val: QVal,
+    span: Option<f64>,
+    default_w: f64,
+    /// Its place in [`features::LEVELS`], for ordering explanations.
+    order: usize,
+}
+
+#[derive(Debug, Clone)]
+struct CQuery {
+    kind: Option<CaseKind>,
+    features: Vec<QFeature>,
+    /// The query's features that are tree levels: (level, index into `features`).
+    levels: Vec<(usize, usize)>,
+    /// The sum of the default weights of the features asked.
+    w_default: f64,
+}
+
+fn similarity(q: &QFeature, v: Val) -> f64 {
+    match (v, q.val) {
+        (Val::Absent, _) => 0.0,
+        (Val::Any, _) => ANY_SIMILARITY,
+        (Val::Num(x), QVal::Num(y)) => features::number_similarity(q.span, x, y),
+        (Val::Sym(a), QVal::Sym(Some(b))) => f64::from(u8::from(a == b)),
+        _ => 0.0,
+    }
+}
+
+/// Similarity and score (in quanta) of an entry: the one function both the tree and the scan
+/// use.
+fn score(q: &CQuery, e: &Entry) -> (f64, u64) {
+    let (mut num, mut den) = (0.0, 0.0);
+    for f in &q.features {
+        let (w, s) = match f.fid {
+            Some(fid) => (e.weight(fid, f.default_w), similarity(f, e.val(fid))),
+            None => (f.default_w, 0.0),
+        };
+        num += w * s;
+        den += w;
+    }
+    let sim = if den > 0.0 { num / den } else { 1.0 };
+    (sim, quantize(sim * e.factor))
+}
+
+// --- The tree -----------------------------------------------------------------------------
+
+#[derive(Debug, Clone)]
+struct Node {
+    /// The level its children branch on (for a leaf: the level below the last decided).
+    level: u8,
+    first_child: u32,
+    n_children: u32,
+    first_case: u32,
+    n_cases: u32,
+    /// The greatest weight excess over the subtree's cases.
+    max_excess: f64,
+    /// The greatest rating factor over the subtree's cases.
+    max_factor: f64,
+    /// The smallest id rank over the subtree's cases.
+    min_rank: u32,
+}
+
+#[derive(Debug, Default)]
+struct Tree {
+    nodes: Vec<Node>,
+    /// Slab positions of the leaves' cases.
+    leaf_cases: Vec<u32>,
+    /// The root of each kind's tree.
+    roots: Vec<(CaseKind, u32)>,
+    /// The feature id of each level (none when no case has it).
+    level_fids: Vec<Option<u16>>,
+    /// A slab position's rank in id order.
+    rank: Vec<u32>,
+    /// For each node, for each level, which values its cases have there.
+    summaries: Vec<Summary>,
+}
+
+/// Which values of one feature the cases of a subtree have: what bounds how well any of them
+/// can match a query there.
+#[derive(Debug, Clone, Copy)]
+struct Summary {
+    /// Bit 0: some case does not have the feature; 1: some has "any"; 2: some has a number;
+    /// 3 + (symbol id mod 61): some has that symbol (a symbol's bit may be shared).
+    mask: u64,
+    /// The least and greatest numbers.
+    min: f64,
+    max: f64,
+    /// The least weight its cases give the feature.
+    min_w: f64,
+}
+
+const HAS_ABSENT: u64 = 1;
+const HAS_ANY: u64 = 1 << 1;
+const HAS_NUMBER: u64 = 1 << 2;
+
+fn symbol_bit(id: u32) -> u64 {
+    1 << (3 + id % 61)
+}
+
+impl Summary {
+    const EMPTY: Summary =
+        Summary { mask: 0, min: f64::INFINITY, max: f64::NEG_INFINITY, min_w: f64::INFINITY };
+
+    fn add(&mut self, v: Val, w: f64) {
+        self.min_w = self.min_w.min(w);
+        match v {
+            Val::Absent => self.mask |= HAS_ABSENT,
+            Val::Any => self.mask |= HAS_ANY,
+            Val::Num(x) => {
+                self.mask |= HAS_NUMBER;
+                self.min = self.min.min(x);
+                self.max = self.max.max(x);
+            }
+            Val::Sym(id) => self.mask |= symbol_bit(id),
+        }
+    }
+
+    /// The best similarity to the query's value any case here can have.
+    fn best(&self, q: &QFeature) -> f64 {
+        let any = if self.mask & HAS_ANY != 0 { ANY_SIMILARITY } else { 0.0 };
+        let own = match q.val {
+            QVal::Sym(Some(id)) if self.mask & symbol_bit(id) != 0 => 1.0,
+            QVal::Sym(_) => 0.0,
+            QVal::Num(x) if self.mask & HAS_NUMBER != 0 => match q.span {
+                // Similarity falls with distance: the nearest end of the range is the best.
+                Some(_) => features::number_similarity(q.span, x, x.clamp(self.min, self.max)),
+                // Relative similarity need not fall with distance from the range: no bound.
+                None => 1.0,
+            },
+            QVal::Num(_) => 0.0,
+        };
+        own.max(any)
+    }
+}
+
+/// The case index: every case's index entry and the decision tree over them.
+#[derive(Debug, Default)]
+pub struct CaseIndex {
+    feature_ids: BTreeMap<String, u16>,
+    feature_names: Vec<String>,
+    symbol_ids: BTreeMap<String, u32>,
+    symbol_names: Vec<String>,
+    /// Cases by slab position.
+    slab: Vec<Option<Entry>>,
+    free: Vec<u32>,
+    /// id -> slab position, in id order.
+    by_id: BTreeMap<String, u32>,
+    tree: OnceLock<Tree>,
+}
+
+impl Clone for CaseIndex {
+    fn clone(&self) -> Self {
+        CaseIndex {
+            feature_ids: self.feature_ids.clone(),
+            feature_names: self.feature_names.clone(),
+            symbol_ids: self.symbol_ids.clone(),
+            symbol_names: self.symbol_names.clone(),
+            slab: self.slab.clone(),
+            free: self.free.clone(),
+            by_id: self.by_id.clone(),
+            tree: OnceLock::new(),
+        }
+    }
+}
+
+/// Errors of changing the index.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum IndexError {
+    /// More distinct feature names than the index holds.
+    #[error("the library has more than {} distinct feature names; the index holds no more", u16::MAX)]
+    TooManyFeatures,
+}
+
+impl CaseIndex {
+    /// An empty index.
+    pub fn new() -> CaseIndex {
+        CaseIndex::default()
+    }
+
+    /// How many cases it holds.
+    pub fn len(&self) -> usize {
+        self.by_id.len()
+    }
+
+    /// Whether it holds none.
+    pub fn is_empty(&self) -> bool {
+        self.by_id.is_empty()
+    }
+
+    /// Whether it holds a case of that id.
+    pub fn contains(&self, id: &str) -> bool {
+        self.by_id.contains_key(id)
+    }
+
+    /// The ids, in order.
+    pub fn ids(&self) -> impl Iterator<Item = &str> {
+        self.by_id.keys().map(String::as_str)
+    }
+
+    /// Every feature name the library's cases have used.
+    pub fn feature_names(&self) -> impl Iterator<Item = &str> {
+        self.feature_ids.keys().map(String::as_str)
+    }
+
+    /// The entry of a case, rebuilt from the index.
+    pub fn get(&self, id: &str) -> Option<IndexEntry> {
+        let e = self.slab[*self.by_id.get(id)? as usize].as_ref()?;
+        Some(IndexEntry {
+            id: e.id.clone(),
+            name: e.name.clone(),
+            kind: e.kind,
+            index: e
+                .vals
+                .iter()
+                .map(|(f, v)| (self.feature_names[*f as usize].clone(), self.value(*v)))
+                .collect(),
+            weights: e.weights.iter().map(|(f, w)| (self.feature_names[*f as usize].clone(), *w)).collect(),
+            rating: e.rating,
+        })
+    }
+
+    fn value(&self, v: Val) -> IndexValue {
+        match v {
+            Val::Absent | Val::Any => IndexValue::Any,
+            Val::Num(x) => IndexValue::Number(x),
+            Val::Sym(s) => IndexValue::Symbol(self.symbol_names[s as usize].clone()),
+        }
+    }
+
+    fn value_text(&self, v: Val) -> Option<String> {
+        match v {
+            Val::Absent => None,
+            other => Some(self.value(other).to_string()),
+        }
+    }
+
+    fn feature_id(&mut self, name: &str) -> Result<u16, IndexError> {
+        if let Some(id) = self.feature_ids.get(name) {
+            return Ok(*id);
+        }
+        let id = u16::try_from(self.feature_names.len()).map_err(|_| IndexError::TooManyFeatures)?;
+        self.feature_ids.insert(name.to_string(), id);
+        self.feature_names.push(name.to_string());
+        Ok(id)
+    }
+
+    fn symbol_id(&mut self, name: &str) -> u32 {
+        if let Some(id) = self.symbol_ids.get(name) {
+            return *id;
+        }
+        let id = self.symbol_names.len() as u32;
+        self.symbol_ids.insert(name.to_string(), id);
+        self.symbol_names.push(name.to_string());
+        id
+    }
+
+    /// Adds a case's entry, or replaces the entry of the same id.
+    pub fn insert(&mut self, entry: IndexEntry) -> Result<(), IndexError> {
+        let mut vals = Vec::with_capacity(entry.index.len());
+        for (name, v) in &entry.index {
+            let fid = self.feature_id(name)?;
+            let val = match v {
+                IndexValue::Any => Val::Any,
+                IndexValue::Number(x) => Val::Num(*x),
+                IndexValue::Symbol(s) => Val::Sym(self.symbol_id(s)),
+            };
+            vals.push((fid, val));
+        }
+        vals.sort_by_key(|(f, _)| *f);
+        let mut weights = Vec::with_capacity(entry.weights.len());
+        let mut excess = 0.0;
+        for (name, w) in &entry.weights {
+            weights.push((self.feature_id(name)?, *w));
+            let default = features::default_weight(name);
+            excess += (w - default).max(0.0);
+        }
+        weights.sort_by_key(|(f, _)| *f);
+        let e = Entry {
+            id: entry.id.clone(),
+            name: entry.name,
+            kind: entry.kind,
+            vals: vals.into(),
+            weights: weights.into(),
+            rating: entry.rating,
+            factor: entry.rating.factor(),
+            excess,
+        };
+        match self.by_id.get(&entry.id) {
+            Some(pos) => self.slab[*pos as usize] = Some(e),
+            None => {
+                let pos = match self.free.pop() {
+                    Some(p) => {
+                        self.slab[p as usize] = Some(e);
+                        p
+                    }
+                    None => {
+                        self.slab.push(Some(e));
+                        (self.slab.len() - 1) as u32
+                    }
+                };
+                self.by_id.insert(entry.id, pos);
+            }
+        }
+        self.tree = OnceLock::new();
+        Ok(())
+    }
+
+    /// Removes a case's entry; whether it was there.
+    pub fn remove(&mut self, id: &str) -> bool {
+        match self.by_id.remove(id) {
+            Some(pos) => {
+                self.slab[pos as usize] = None;
+                self.free.push(pos);
+                self.tree = OnceLock::new();
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Sets a case's rating; whether it is there.
+    pub fn set_rating(&mut self, id: &str, rating: Rating) -> bool {
+        let Some(pos) = self.by_id.get(id) else { return false };
+        if let Some(e) = self.slab[*pos as usize].as_mut() {
+            e.rating = rating;
+            e.factor = rating.factor();
+        }
+        self.tree = OnceLock::new();
+        true
+    }
+
+    /// Builds the decision tree now (it is otherwise built by the first query after a change).
+    pub fn build(&self) {
+        let _ = self.tree();
+    }
+
+    fn tree(&self) -> &Tree {
+        self.tree.get_or_init(|| self.build_tree())
+    }
+
+    fn build_tree(&self) -> Tree {
+        let mut tree = Tree {
+            level_fids: features::LEVELS.iter().map(|l| self.feature_ids.get(*l).copied()).collect(),
+            rank: vec![u32::MAX; self.slab.len()],
+            ..Tree::default()
+        };
+        for (r, pos) in self.by_id.values().enumerate() {
+            tree.rank[*pos as usize] = r as u32;
+        }
+        for kind in CaseKind::ALL {
+            let mut cases: Vec<u32> = self
+                .by_id
+                .values()
+                .copied()
+                .filter(|p| self.slab[*p as usize].as_ref().is_some_and(|e| e.kind == kind))
+                .collect();
+            if cases.is_empty() {
+                continue;
+            }
+            let root = self.push_node(&mut tree, 0, &cases);
+            self.build_node(&mut tree, root, &mut cases, 0);
+            tree.roots.push((kind, root));
+        }
+        tree
+    }
+
+    fn entry(&self, pos: u32) -> &Entry {
+        // Every slab position the tree or by_id holds is occupied: positions are freed only
+        // by `remove`, which takes them out of by_id and drops the tree.
+        #[allow(clippy::expect_used)]
+        self.slab[pos as usize].as_ref().expect("an indexed slab position is occupied")
+    }
+
+    /// Pushes a node over `cases` (its children and cases are set by `build_node`), with its
+    /// summaries.
+    fn push_node(&self, tree: &mut Tree, level: usize, cases: &[u32]) -> u32 {
+        let (mut max_excess, mut max_factor, mut min_rank) = (0.0f64, 0.0f64, u32::MAX);
+        let mut summaries = vec![Summary::EMPTY; features::LEVELS.len()];
+        for p in cases {
+            let e = self.entry(*p);
+            max_excess = max_excess.max(e.excess);
+            max_factor = max_factor.max(e.factor);
+            min_rank = min_rank.min(tree.rank[*p as usize]);
+            for (l, fid) in tree.level_fids.iter().enumerate() {
+                let default = features::default_weight(features::LEVELS[l]);
+                match fid {
+                    Some(f) => summaries[l].add(e.val(*f), e.weight(*f, default)),
+                    None => summaries[l].add(Val::Absent, default),
+                }
+            }
+        }
+        tree.nodes.push(Node {
+            level: level as u8,
+            first_child: 0,
+            n_children: 0,
+            first_case: 0,
+            n_cases: 0,
+            max_excess,
+            max_factor,
+            min_rank,
+        });
+        tree.summaries.extend(summaries);
+        (tree.nodes.len() - 1) as u32
+    }
+
+    /// Fills in node `at` (already pushed, its stats set) over `cases`, whose values of the
+    /// levels above `level` are all the same.
+    fn build_node(&self, tree: &mut Tree, at: u32, cases: &mut [u32], level: usize) {
+        if cases.len() <= BUCKET || level >= features::LEVELS.len() {
+            let node = &mut tree.nodes[at as usize];
+            node.level = level as u8;
+            node.first_case = tree.leaf_cases.len() as u32;
+            node.n_cases = cases.len() as u32;
+            tree.leaf_cases.extend_from_slice(cases);
+            return;
+        }
+        let fid = tree.level_fids[level];
+        let val_of = |p: u32| fid.map_or(Val::Absent, |f| self.entry(p).val(f));
+        // Sort by this level's value, then by id order, so groups come out deterministic.
+        cases.sort_by(|a, b| {
+            val_of(*a).cmp(&val_of(*b)).then(tree.rank[*a as usize].cmp(&tree.rank[*b as usize]))
+        });
+        let mut groups: Vec<(Val, usize, usize)> = Vec::new();
+        let mut start = 0;
+        for i in 1..=cases.len() {
+            if i == cases.len() || val_of(cases[i]).cmp(&val_of(cases[start])) != Ordering::Equal {
+                groups.push((val_of(cases[start]), start, i));
+                start = i;
+            }
+        }
+        let first_child = tree.nodes.len() as u32;
+        for (_, s, e) in &groups {
+            self.push_node(tree, level + 1, &cases[*s..*e]);
+        }
+        {
+            let node = &mut tree.nodes[at as usize];
+            node.level = level as u8;
+            node.first_child = first_child;
+            node.n_children = groups.len() as u32;
+        }
+        for (i, (_, s, e)) in groups.iter().enumerate() {
+            self.build_node(tree, first_child + i as u32, &mut cases[*s..*e], level + 1);
+        }
+    }
+
+    fn compile(&self, q: &Query) -> CQuery {
+        let mut features_out = Vec::with_capacity(q.features.len());
+        for (name, v) in &q.features {
+            let val = match v {
+                IndexValue::Any => continue,
+                IndexValue::Number(x) => QVal::Num(*x),
+                IndexValue::Symbol(s) => QVal::Sym(self.symbol_ids.get(s).copied()),
+            };
+            features_out.push(QFeature {
+                name: name.clone(),
+                asked: v.to_string(),
+                fid: self.feature_ids.get(name).copied(),
+                val,
+                span: features::numeric_span(name),
+                default_w: features::default_weight(name),
+                order: features::LEVELS.iter().position(|l| l == name).unwrap_or(features::LEVELS.len()),
+            });
+        }
+        let levels = features::LEVELS
+            .iter()
+            .enumerate()
+            .filter_map(|(l, name)| features_out.iter().position(|f| f.name == *name).map(|i| (l, i)))
+            .collect();
+        let w_default = features_out.iter().map(|f| f.default_w).sum();
+        CQuery { kind: q.kind, features: features_out, levels, w_default }
+    }
+
+    /// The best `n` cases for a query, best first, found by walking the decision tree.
+    pub fn retrieve(&self, query: &Query, n: usize) -> Vec<Match> {
+        if n == 0 {
+            return Vec::new();
+        }
+        let q = self.compile(query);
+        let tree = self.tree();
+        let mut search = Search { index: self, tree, q: &q, n, best: BinaryHeap::new(), visited: 0 };
+        let mut roots: Vec<(u64, u32, u32)> = tree
+            .roots
+            .iter()
+            .filter(|(k, _)| q.kind.is_none_or(|want| want == *k))
+            .map(|(_, r)| {
+                let node = &tree.nodes[*r as usize];
+                (search.bound(*r), node.min_rank, *r)
+            })
+            .collect();
+        roots.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+        for (b, _, r) in roots {
+            search.visit(r, b);
+        }
+        let found: Vec<Cand> = search.best.into_sorted_vec();
+        found.iter().enumerate().map(|(i, c)| self.explain(&q, c.pos, i + 1)).collect()
+    }
+
+    /// The best `n` cases for a query by scoring every case: the reference the tree walk must
+    /// agree with, result for result.
+    pub fn retrieve_by_scan(&self, query: &Query, n: usize) -> Vec<Match> {
+        let q = self.compile(query);
+        let mut all: Vec<Cand> = self
+            .by_id
+            .values()
+            .enumerate()
+            .filter_map(|(rank, pos)| {
+                let e = self.entry(*pos);
+                q.kind.is_none_or(|k| k == e.kind).then(|| Cand {
+                    score: score(&q, e).1,
+                    rank: rank as u32,
+                    pos: *pos,
+                })
+            })
+            .collect();
+        all.sort();
+        all.truncate(n);
+        all.iter().enumerate().map(|(i, c)| self.explain(&q, c.pos, i + 1)).collect()
+    }
+
+    /// How many tree nodes a query visits (for the benchmark's report).
+    pub fn nodes_visited(&self, query: &Query, n: usize) -> usize {
+        let q = self.compile(query);
+        let tree = self.tree();
+        let mut search =
+            Search { index: self, tree, q: &q, n: n.max(1), best: BinaryHeap::new(), visited: 0 };
+        for (k, r) in &tree.roots {
+            if q.kind.is_none_or(|want| want == *k) {
+                let b = search.bound(*r);
+                search.visit(*r, b);
+            }
+        }
+        search.visited
+    }
+
+    /// The tree's size: (nodes, leaves).
+    pub fn tree_size(&self) -> (usize, usize) {
+        let t = self.tree();
+        (t.nodes.len(), t.nodes.iter().filter(|n| n.n_children == 0).count())
+    }
+
+    fn explain(&self, q: &CQuery, pos: u32, rank: usize) -> Match {
+        let e = self.entry(pos);
+        let (sim, quanta) = score(q, e);
+        let mut order: Vec<&QFeature> = q.features.iter().collect();
+        order.sort_by(|a, b| a.order.cmp(&b.order).then(a.name.cmp(&b.name)));
+        let (mut matched, mut unmatched) = (Vec::new(), Vec::new());
+        for f in order {
+            let (v, w) = match f.fid {
+                Some(fid) => (e.val(fid), e.weight(fid, f.default_w)),
+                None => (Val::Absent, f.default_w),
+            };
+            let s = similarity(f, v);
+            let fm = FeatureMatch {
+                feature: f.name.clone(),
+                asked: f.asked.clone(),
+                found: self.value_text(v),
+                similarity: s,
+                weight: w,
+            };
+            if s >= 1.0 || v == Val::Any { matched.push(fm) } else { unmatched.push(fm) }
+        }
+        let branch = match unmatched.first() {
+            None => Branch::Exact,
+            Some(f) => Branch::Nearest { at: f.feature.clone() },
+        };
+        Match {
+            rank,
+            case_id: e.id.clone(),
+            name: e.name.clone(),
+            kind: e.kind,
+            score: quanta as f64 * SCORE_QUANTUM,
+            similarity: sim,
+            rating: e.rating,
+            branch,
+            matched,
+            unmatched,
+        }
+    }
+}
+
+/// A found case: ordered best first (higher score, then lower id rank).
+#[derive(Debug, Clone, Copy)]
+struct Cand {
+    /// In quanta.
+    score: u64,
+    rank: u32,
+    pos: u32,
+}
+
+impl PartialEq for Cand {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Cand {}
+impl PartialOrd for Cand {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Cand {
+    /// Better is less: a max-heap of candidates has the worst on top.
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.score.cmp(&self.score).then(self.rank.cmp(&other.rank))
+    }
+}
+
+struct Search<'a> {
+    index: &'a CaseIndex,
+    tree: &'a Tree,
+    q: &'a CQuery,
+    n: usize,
+    /// The best found so far; the worst of them on top.
+    best: BinaryHeap<Cand>,
+    visited: usize,
+}
+
+impl Search<'_> {
+    /// An upper bound, in quanta, on the score of any case under a node. For each feature asked
+    /// that is a tree level, the node's summary says the best similarity any of its cases can
+    /// have there (exact on the levels its path decided); the penalty of falling short, at the
+    /// least weight a case there gives the feature, bounds the similarity, and the best
+    /// rating factor there the score. Rounding is monotone, so the rounded bound is at least
+    /// every rounded score beneath it.
+    fn bound(&self, at: u32) -> u64 {
+        let node = &self.tree.nodes[at as usize];
+        let summaries = &self.tree.summaries[at as usize * features::LEVELS.len()..];
+        let mut penalty = 0.0;
+        for &(level, i) in &self.q.levels {
+            let f = &self.q.features[i];
+            let summary = &summaries[level];
+            penalty += summary.min_w * (1.0 - summary.best(f));
+        }
+        let w = self.q.w_default + node.max_excess;
+        let sim = if w > 0.0 { (1.0 - penalty / w).max(0.0) } else { 1.0 };
+        quantize(sim * node.max_factor + SLACK)
+    }
+
+    /// Whether a subtree of this bound and smallest id cannot improve the results: it can
+    /// neither beat the worst result kept nor tie it with a smaller id.
+    fn hopeless(&self, bound: u64, min_rank: u32) -> bool {
+        self.best.len() >= self.n
+            && self
+                .best
+                .peek()
+                .is_some_and(|worst| bound < worst.score || (bound == worst.score && min_rank > worst.rank))
+    }
+
+    fn offer(&mut self, c: Cand) {
+        if self.best.len() < self.n {
+            self.best.push(c);
+        } else if self.best.peek().is_some_and(|worst| c < *worst) {
+            self.best.pop();
+            self.best.push(c);
+        }
+    }
+
+    /// Visits a node whose bound is `bound`.
+    fn visit(&mut self, at: u32, bound: u64) {
+        self.visited += 1;
+        let node = &self.tree.nodes[at as usize];
+        if self.hopeless(bound, node.min_rank) {
+            return;
+        }
+        if node.n_children == 0 {
+            let (s, n) = (node.first_case as usize, node.n_cases as usize);
+            for &pos in &self.tree.leaf_cases[s..s + n] {
+                let e = self.index.entry(pos);
+                let c = Cand { score: score(self.q, e).1, rank: self.tree.rank[pos as usize], pos };
+                self.offer(c);
+            }
+            return;
+        }
+        // Take the branch the query asks for first, then the nearest ones: order the children
+        // by the best score their subtree can hold, then by their smallest id.
+        let (first, count) = (node.first_child, node.n_children as usize);
+        let order = |a: &(u64, u32, u32), b: &(u64, u32, u32)| b.0.cmp(&a.0).then(a.1.cmp(&b.1));
+        let child = |c: u32| (self.bound(c), self.tree.nodes[c as usize].min_rank, c);
+        // Most nodes have few children: sort them on the stack. (Subtrees are disjoint, so
+        // their smallest ids differ and the order is total.)
+        if count <= SMALL {
+            let mut buf = [(0u64, 0u32, 0u32); SMALL];
+            for (i, slot) in buf.iter_mut().enumerate().take(count) {
+                *slot = child(first + i as u32);
+            }
+            buf[..count].sort_unstable_by(order);
+            for &(b, _, c) in &buf[..count] {
+                self.visit(c, b);
+            }
+        } else {
+            let mut children: Vec<(u64, u32, u32)> = (first..first + count as u32).map(child).collect();
+            children.sort_unstable_by(order);
+            for (b, _, c) in children {
+                self.visit(c, b);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn entry(id: &str, kind: CaseKind, index: &[(&str, IndexValue)]) -> IndexEntry {
+        IndexEntry {
+            id: id.into(),
+            name: format!("case {id}"),
+            kind,
+            index: index.iter().map(|(k, v)| (k.to_string(), v.clone())).collect(),
+            weights: BTreeMap::new(),
+            rating: Rating::default(),
+        }
+    }
+
+    fn sym(s: &str) -> IndexValue {
+        IndexValue::symbol(s)
+    }
+
+    #[test]
+    fn an_exact_match_ranks_first_and_says_what_matched() {
+        let mut idx = CaseIndex::new();
+        idx.insert(entry(
+            "a",
+            CaseKind::Task,
+            &[("Task", sym("InterceptTask")), ("ENVIRONMENT", sym("SURFACE"))],
+        ))
+        .unwrap();
+        idx.insert(entry(
+            "b",
+            CaseKind::Task,
+            &[("Task", sym("InterceptTask")), ("ENVIRONMENT", sym("AIR"))],
+        ))
+        .unwrap();
+        idx.insert(entry("c", CaseKind::Task, &[("Task", sym("TrackTask")), ("ENVIRONMENT", sym("AIR"))]))
+            .unwrap();
+        let q = Query::new(Some(CaseKind::Task))
+            .with("Task", sym("InterceptTask"))
+            .with("ENVIRONMENT", sym("AIR"));
+        let m = idx.retrieve(&q, 3);
+        assert_eq!(m.iter().map(|m| m.case_id.as_str()).collect::<Vec<_>>(), ["b", "a", "c"]);
+        assert_eq!(m[0].branch, Branch::Exact);
+        assert_eq!(m[1].branch, Branch::Nearest { at: "ENVIRONMENT".into() });
+        assert_eq!(m[2].branch, Branch::Nearest { at: "Task".into() });
+        assert_eq!(m[1].unmatched[0].found.as_deref(), Some("SURFACE"));
+        assert_eq!(m, idx.retrieve_by_scan(&q, 3));
+    }
+}

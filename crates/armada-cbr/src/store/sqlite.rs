@@ -1,0 +1,517 @@
+//! The SQLite case store: the library in one database file (SQLite bundled into the binary).
+//!
+//! - **Recognised before it is touched.** A file that is not an SQLite database, an SQLite
+//!   database of another program (another `application_id`, or tables that are not armada's),
+//!   or a library written by a newer armada (a schema version above [`SCHEMA_VERSION`]) is
+//!   refused with a message saying which, and is left byte for byte as it was: the first 100
+//!   bytes are read as plain file bytes, then only reads run until the file is known to be an
+//!   armada library this build can open.
+//! - **Schema.** The `schema_version` table records each migration applied; [`MIGRATIONS`]
+//!   take an older library up to [`SCHEMA_VERSION`], all in one transaction.
+//! - **Durable writes.** WAL journal with `synchronous = FULL`: a write that returned has
+//!   reached the disk. Every write is one transaction, so a crash leaves each write whole or
+//!   absent.
+//! - **Seeded.** A new library gets the built-in cases in the transaction that creates it.
+//!
+//! Only index data (ids, kinds, features, weights, ratings) is loaded on open; a case's
+//! document is read when asked for.
+
+use super::{CaseStore, CaseSummary, StoreError, check_batch, check_insertable, not_found};
+use crate::case::{Case, CaseKind, IndexValue, Rating, Verdict};
+use crate::index::{CaseIndex, IndexEntry};
+use crate::time::Timestamp;
+use rusqlite::{Connection, ErrorCode, OpenFlags, OptionalExtension, params};
+use std::collections::BTreeMap;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// The `application_id` of an armada case library ("ARMC").
+pub const APPLICATION_ID: i32 = 0x4152_4d43;
+
+/// The schema version this build writes.
+pub const SCHEMA_VERSION: i64 = 2;
+
+/// The migrations: the SQL that takes a library from version `i` to `i + 1`.
+pub const MIGRATIONS: &[&str] = &[
+    // 1: the cases.
+    "CREATE TABLE schema_version (
+         version INTEGER PRIMARY KEY,
+         applied INTEGER NOT NULL
+     );
+     CREATE TABLE cases (
+         id TEXT NOT NULL UNIQUE,
+         name TEXT NOT NULL,
+         kind TEXT NOT NULL,
+         key TEXT,
+         index_json TEXT NOT NULL,
+         weights_json TEXT NOT NULL,
+         doc TEXT NOT NULL,
+         good INTEGER NOT NULL DEFAULT 0,
+         bad INTEGER NOT NULL DEFAULT 0,
+         created INTEGER NOT NULL,
+         updated INTEGER NOT NULL
+     );",
+    // 2: the operator's verdicts, one row each, for the record.
+    "CREATE TABLE feedback (
+         seq INTEGER PRIMARY KEY,
+         case_id TEXT NOT NULL,
+         verdict TEXT NOT NULL CHECK (verdict IN ('good', 'bad')),
+         at INTEGER NOT NULL
+     );
+     CREATE INDEX feedback_case ON feedback (case_id);",
+];
+
+/// How long a write waits for another process's write to finish.
+const BUSY_TIMEOUT: Duration = Duration::from_secs(10);
+
+/// The case store in an SQLite file.
+#[derive(Debug)]
+pub struct SqliteStore {
+    conn: Connection,
+    path: PathBuf,
+    index: CaseIndex,
+}
+
+/// The system clock, as a [`Timestamp`]: this edge's one reading of the time.
+pub fn system_now() -> Timestamp {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| i64::try_from(d.as_secs()).unwrap_or(i64::MAX));
+    Timestamp(secs)
+}
+
+/// What the first bytes of a file say it is.
+enum Header {
+    /// No file, or an empty one: a new library.
+    New,
+    /// An SQLite database with this application id.
+    Sqlite(i32),
+}
+
+fn read_header(path: &Path) -> Result<Header, String> {
+    let mut f = match std::fs::File::open(path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Header::New),
+        Err(e) => return Err(format!("cannot read: {e}")),
+    };
+    let mut head = Vec::with_capacity(100);
+    f.by_ref().take(100).read_to_end(&mut head).map_err(|e| format!("cannot read: {e}"))?;
+    if head.is_empty() {
+        return Ok(Header::New);
+    }
+    if head.len() < 100 || &head[..16] != b"SQLite format 3\0" {
+        return Err("is not an armada case library: it is not an SQLite database at all \
+                    (give --db a new path, or the path of an armada case library)"
+            .to_string());
+    }
+    Ok(Header::Sqlite(i32::from_be_bytes([head[68], head[69], head[70], head[71]])))
+}
+
+fn db_err(path: &Path, e: impl std::fmt::Display) -> StoreError {
+    StoreError::Database { path: path.display().to_string(), message: e.to_string() }
+}
+
+fn refused(path: &Path, message: impl Into<String>) -> StoreError {
+    StoreError::Refused { path: path.display().to_string(), message: message.into() }
+}
+
+fn kind_of(name: &str) -> Option<CaseKind> {
+    CaseKind::from_name(name)
+}
+
+impl SqliteStore {
+    /// Opens the library at `path`, creating it (with the built-in cases) if there is none.
+    pub fn open(path: impl AsRef<Path>) -> Result<SqliteStore, StoreError> {
+        SqliteStore::open_with(path, system_now(), true)
+    }
+
+    /// Opens the library at `path`; a new one is created `now`, seeded with the built-in
+    /// cases if `seed`.
+    pub fn open_with(path: impl AsRef<Path>, now: Timestamp, seed: bool) -> Result<SqliteStore, StoreError> {
+        let path = path.as_ref().to_path_buf();
+        let header = read_header(&path).map_err(|m| refused(&path, m))?;
+        if let Header::Sqlite(app) = header {
+            if app != 0 && app != APPLICATION_ID {
+                return Err(refused(
+                    &path,
+                    format!(
+                        "is an SQLite database of another program (application id {app:#010x}), not an armada case library"
+                    ),
+                ));
+            }
+        }
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir)
+                .map_err(|e| db_err(&path, format!("cannot create its directory: {e}")))?;
+        }
+        let flags = OpenFlags::SQLITE_OPEN_READ_WRITE
+            | OpenFlags::SQLITE_OPEN_CREATE
+            | OpenFlags::SQLITE_OPEN_NO_MUTEX;
+        let conn = Connection::open_with_flags(&path, flags).map_err(|e| db_err(&path, e))?;
+        conn.busy_timeout(BUSY_TIMEOUT).map_err(|e| db_err(&path, e))?;
+        let version = inspect(&conn, &path)?;
+        let mut store = SqliteStore { conn, path, index: CaseIndex::new() };
+        // From here on the file is known to be ours (or new): writes may begin.
+        store.conn.pragma_update(None, "journal_mode", "WAL").map_err(|e| db_err(&store.path, e))?;
+        store.conn.pragma_update(None, "synchronous", "FULL").map_err(|e| db_err(&store.path, e))?;
+        if version < SCHEMA_VERSION {
+            store.migrate(version, now, seed)?;
+        }
+        store.load_index()?;
+        Ok(store)
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The library's schema version.
+    pub fn schema_version(&self) -> Result<i64, StoreError> {
+        self.conn
+            .query_row("SELECT max(version) FROM schema_version", [], |r| r.get::<_, Option<i64>>(0))
+            .map(|v| v.unwrap_or(0))
+            .map_err(|e| self.err(e))
+    }
+
+    /// SQLite's `PRAGMA integrity_check`: `"ok"` when the file is sound.
+    pub fn integrity_check(&self) -> Result<String, StoreError> {
+        let mut stmt = self.conn.prepare("PRAGMA integrity_check").map_err(|e| self.err(e))?;
+        let rows: Result<Vec<String>, _> =
+            stmt.query_map([], |r| r.get(0)).map_err(|e| self.err(e))?.collect();
+        Ok(rows.map_err(|e| self.err(e))?.join("\n"))
+    }
+
+    /// The verdicts recorded for a case, oldest first.
+    pub fn feedback(&self, id: &str) -> Result<Vec<(Verdict, Timestamp)>, StoreError> {
+        let mut stmt = self
+            .conn
+            .prepare("SELECT verdict, at FROM feedback WHERE case_id = ?1 ORDER BY seq")
+            .map_err(|e| self.err(e))?;
+        let rows = stmt
+            .query_map([id], |r| Ok((r.get::<_, String>(0)?, r.get::<_, i64>(1)?)))
+            .map_err(|e| self.err(e))?;
+        let mut out = Vec::new();
+        for row in rows {
+            let (v, at) = row.map_err(|e| self.err(e))?;
+            let verdict = Verdict::from_name(&v)
+                .ok_or_else(|| self.err(format!("a verdict {v:?} in the feedback table")))?;
+            out.push((verdict, Timestamp(at)));
+        }
+        Ok(out)
+    }
+
+    fn err(&self, e: impl std::fmt::Display) -> StoreError {
+        db_err(&self.path, e)
+    }
+
+    fn migrate(&mut self, from: i64, now: Timestamp, seed: bool) -> Result<(), StoreError> {
+        let path = self.path.clone();
+        let tx = self.conn.transaction().map_err(|e| db_err(&path, e))?;
+        if from == 0 {
+            tx.pragma_update(None, "application_id", APPLICATION_ID).map_err(|e| db_err(&path, e))?;
+        }
+        for v in from..SCHEMA_VERSION {
+            tx.execute_batch(MIGRATIONS[v as usize])
+                .map_err(|e| db_err(&path, format!("migration to schema version {}: {e}", v + 1)))?;
+            tx.execute(
+                "INSERT INTO schema_version (version, applied) VALUES (?1, ?2)",
+                params![v + 1, now.0],
+            )
+            .map_err(|e| db_err(&path, e))?;
+        }
+        if from == 0 && seed {
+            let cases = crate::builtin::cases(now).map_err(|e| db_err(&path, e))?;
+            for c in &cases {
+                check_insertable(c)?;
+                insert_row(&tx, c).map_err(|e| map_insert_err(&path, &c.id, e))?;
+            }
+        }
+        tx.commit().map_err(|e| db_err(&path, e))
+    }
+
+    fn load_index(&mut self) -> Result<(), StoreError> {
+        let mut index = CaseIndex::new();
+        {
+            let mut stmt = self
+                .conn
+                .prepare("SELECT id, name, kind, index_json, weights_json, good, bad FROM cases ORDER BY id")
+                .map_err(|e| self.err(e))?;
+            let mut rows = stmt.query([]).map_err(|e| self.err(e))?;
+            while let Some(row) = rows.next().map_err(|e| self.err(e))? {
+                let entry = entry_of(row).map_err(|e| self.err(e))?;
+                index.insert(entry)?;
+            }
+        }
+        self.index = index;
+        Ok(())
+    }
+}
+
+/// Reads what the open file is, with reads only: its schema version (0 for a new file), or
+/// why it is refused.
+fn inspect(conn: &Connection, path: &Path) -> Result<i64, StoreError> {
+    let not_db = |e: rusqlite::Error| match e.sqlite_error_code() {
+        Some(ErrorCode::NotADatabase) => {
+            refused(path, "is not an armada case library: SQLite cannot read it as a database")
+        }
+        _ => db_err(path, e),
+    };
+    let app: i32 = conn.query_row("PRAGMA application_id", [], |r| r.get(0)).map_err(not_db)?;
+    let mut stmt = conn
+        .prepare(
+            "SELECT name FROM sqlite_master WHERE type = 'table' AND name NOT LIKE 'sqlite_%' ORDER BY name",
+        )
+        .map_err(not_db)?;
+    let tables: Vec<String> =
+        stmt.query_map([], |r| r.get(0)).map_err(not_db)?.collect::<Result<_, _>>().map_err(not_db)?;
+    if app != APPLICATION_ID {
+        if tables.is_empty() {
+            return Ok(0);
+        }
+        return Err(refused(
+            path,
+            format!(
+                "is an SQLite database but not an armada case library (it has the tables {}); \
+                 give --db a new path, or the path of an armada case library",
+                tables.join(", ")
+            ),
+        ));
+    }
+    if !tables.iter().any(|t| t == "schema_version") {
+        return Err(refused(
+            path,
+            "is marked as an armada case library but has no schema_version table: it is damaged",
+        ));
+    }
+    let version: i64 = conn
+        .query_row("SELECT max(version) FROM schema_version", [], |r| r.get::<_, Option<i64>>(0))
+        .map_err(|e| db_err(path, e))?
+        .unwrap_or(0);
+    if version > SCHEMA_VERSION {
+        return Err(refused(
+            path,
+            format!(
+                "was written by a newer armada: its case library schema is version {version}, \
+                 and this armada reads versions up to {SCHEMA_VERSION}; upgrade armada to open it"
+            ),
+        ));
+    }
+    Ok(version)
+}
+
+fn entry_of(row: &rusqlite::Row<'_>) -> Result<IndexEntry, String> {
+    let id: String = row.get(0).map_err(|e| e.to_string())?;
+    let kind_name: String = row.get(2).map_err(|e| e.to_string())?;
+    let kind =
+        kind_of(&kind_name).ok_or_else(|| format!("case \"{id}\" has an unknown kind {kind_name:?}"))?;
+    let index_json: String = row.get(3).map_err(|e| e.to_string())?;
+    let weights_json: String = row.get(4).map_err(|e| e.to_string())?;
+    let index: BTreeMap<String, IndexValue> = serde_json::from_str(&index_json)
+        .map_err(|e| format!("case \"{id}\": its index does not read: {e}"))?;
+    let weights: BTreeMap<String, f64> = serde_json::from_str(&weights_json)
+        .map_err(|e| format!("case \"{id}\": its weights do not read: {e}"))?;
+    Ok(IndexEntry {
+        name: row.get(1).map_err(|e| e.to_string())?,
+        kind,
+        index,
+        weights,
+        rating: Rating {
+            good: row.get(5).map_err(|e| e.to_string())?,
+            bad: row.get(6).map_err(|e| e.to_string())?,
+        },
+        id,
+    })
+}
+
+fn insert_row(conn: &Connection, c: &Case) -> rusqlite::Result<()> {
+    let index_json = serde_json::to_string(&c.index).unwrap_or_else(|_| "{}".into());
+    let weights_json = serde_json::to_string(&c.weights).unwrap_or_else(|_| "{}".into());
+    conn.execute(
+        "INSERT INTO cases (id, name, kind, key, index_json, weights_json, doc, good, bad, created, updated)
+         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)",
+        params![
+            c.id,
+            c.name,
+            c.kind.name(),
+            c.key().map(|k| k.to_string()),
+            index_json,
+            weights_json,
+            c.to_toml(),
+            c.rating.good,
+            c.rating.bad,
+            c.created.0,
+            c.updated.0
+        ],
+    )?;
+    Ok(())
+}
+
+fn map_insert_err(path: &Path, id: &str, e: rusqlite::Error) -> StoreError {
+    match e.sqlite_error_code() {
+        Some(ErrorCode::ConstraintViolation) => StoreError::Duplicate { id: id.to_string() },
+        _ => db_err(path, e),
+    }
+}
+
+impl CaseStore for SqliteStore {
+    fn index(&self) -> &CaseIndex {
+        &self.index
+    }
+
+    fn get(&self, id: &str) -> Result<Case, StoreError> {
+        let row = self
+            .conn
+            .query_row("SELECT doc, good, bad, created, updated FROM cases WHERE id = ?1", [id], |r| {
+                Ok((
+                    r.get::<_, String>(0)?,
+                    r.get::<_, u32>(1)?,
+                    r.get::<_, u32>(2)?,
+                    r.get::<_, i64>(3)?,
+                    r.get::<_, i64>(4)?,
+                ))
+            })
+            .optional()
+            .map_err(|e| self.err(e))?;
+        let Some((doc, good, bad, created, updated)) = row else { return Err(not_found(&self.index, id)) };
+        let mut case = Case::from_toml(&doc, Timestamp(created))
+            .map_err(|e| self.err(format!("case \"{id}\" in the library does not read: {e}")))?;
+        case.rating = Rating { good, bad };
+        case.created = Timestamp(created);
+        case.updated = Timestamp(updated);
+        Ok(case)
+    }
+
+    fn list(&self) -> Result<Vec<CaseSummary>, StoreError> {
+        let mut stmt = self
+            .conn
+            .prepare("SELECT id, name, kind, key, good, bad, updated FROM cases ORDER BY id")
+            .map_err(|e| self.err(e))?;
+        let rows = stmt
+            .query_map([], |r| {
+                Ok((
+                    r.get::<_, String>(0)?,
+                    r.get::<_, String>(1)?,
+                    r.get::<_, String>(2)?,
+                    r.get::<_, Option<String>>(3)?,
+                    r.get::<_, u32>(4)?,
+                    r.get::<_, u32>(5)?,
+                    r.get::<_, i64>(6)?,
+                ))
+            })
+            .map_err(|e| self.err(e))?;
+        let mut out = Vec::new();
+        for row in rows {
+            let (id, name, kind, key, good, bad, updated) = row.map_err(|e| self.err(e))?;
+            let kind = kind_of(&kind)
+                .ok_or_else(|| self.err(format!("case \"{id}\" has an unknown kind {kind:?}")))?;
+            out.push(CaseSummary {
+                id,
+                name,
+                kind,
+                key,
+                rating: Rating { good, bad },
+                updated: Timestamp(updated),
+            });
+        }
+        Ok(out)
+    }
+
+    fn insert(&mut self, case: Case) -> Result<(), StoreError> {
+        self.insert_all(vec![case])
+    }
+
+    fn insert_all(&mut self, cases: Vec<Case>) -> Result<(), StoreError> {
+        check_batch(&self.index, &cases)?;
+        let path = self.path.clone();
+        let tx = self.conn.transaction().map_err(|e| db_err(&path, e))?;
+        for c in &cases {
+            insert_row(&tx, c).map_err(|e| map_insert_err(&path, &c.id, e))?;
+        }
+        tx.commit().map_err(|e| db_err(&path, e))?;
+        for c in &cases {
+            self.index.insert(IndexEntry::from(c))?;
+        }
+        Ok(())
+    }
+
+    fn remove(&mut self, id: &str) -> Result<Case, StoreError> {
+        let case = self.get(id)?;
+        let path = self.path.clone();
+        let tx = self.conn.transaction().map_err(|e| db_err(&path, e))?;
+        let n = tx.execute("DELETE FROM cases WHERE id = ?1", [id]).map_err(|e| db_err(&path, e))?;
+        tx.commit().map_err(|e| db_err(&path, e))?;
+        self.index.remove(id);
+        if n == 0 {
+            return Err(not_found(&self.index, id));
+        }
+        Ok(case)
+    }
+
+    fn rate(&mut self, id: &str, verdict: Verdict, now: Timestamp) -> Result<Rating, StoreError> {
+        let path = self.path.clone();
+        let column = match verdict {
+            Verdict::Good => "good",
+            Verdict::Bad => "bad",
+        };
+        let tx = self.conn.transaction().map_err(|e| db_err(&path, e))?;
+        let rating = tx
+            .query_row(
+                &format!(
+                    "UPDATE cases SET {column} = {column} + 1, updated = ?2 WHERE id = ?1 RETURNING good, bad"
+                ),
+                params![id, now.0],
+                |r| Ok(Rating { good: r.get(0)?, bad: r.get(1)? }),
+            )
+            .optional()
+            .map_err(|e| db_err(&path, e))?;
+        let Some(rating) = rating else {
+            return Err(not_found(&self.index, id));
+        };
+        tx.execute(
+            "INSERT INTO feedback (case_id, verdict, at) VALUES (?1, ?2, ?3)",
+            params![id, column, now.0],
+        )
+        .map_err(|e| db_err(&path, e))?;
+        tx.commit().map_err(|e| db_err(&path, e))?;
+        self.index.set_rating(id, rating);
+        Ok(rating)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn temp(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("armada-cbr-unit-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir.join("cases.db")
+    }
+
+    #[test]
+    fn a_version_1_library_is_migrated_and_keeps_its_cases() {
+        let path = temp("migrate");
+        {
+            let mut conn = Connection::open(&path).unwrap();
+            conn.pragma_update(None, "journal_mode", "WAL").unwrap();
+            let tx = conn.transaction().unwrap();
+            tx.pragma_update(None, "application_id", APPLICATION_ID).unwrap();
+            tx.execute_batch(MIGRATIONS[0]).unwrap();
+            tx.execute("INSERT INTO schema_version VALUES (1, 0)", []).unwrap();
+            let case = crate::builtin::cases(Timestamp(7)).unwrap().remove(0);
+            insert_row(&tx, &case).unwrap();
+            tx.commit().unwrap();
+        }
+        let mut store = SqliteStore::open_with(&path, Timestamp(9), true).unwrap();
+        assert_eq!(store.schema_version().unwrap(), SCHEMA_VERSION);
+        // An old library is not seeded again: it keeps the one case it had.
+        assert_eq!(store.len(), 1);
+        let id = store.index().ids().next().unwrap().to_string();
+        store.rate(&id, Verdict::Good, Timestamp(10)).unwrap();
+        assert_eq!(store.feedback(&id).unwrap(), [(Verdict::Good, Timestamp(10))]);
+        let _ = std::fs::remove_dir_all(path.parent().unwrap());
+    }
+}

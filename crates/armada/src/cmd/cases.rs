@@ -1,0 +1,284 @@
+//! `armada cases list | show ID | add FILE | remove ID | import FILE.(toml|cbl) | export DIR |
+//! query KEY=VALUE ... | rate ID good|bad [--db PATH] [--json]`: the CBR case library.
+//!
+//! The library is an SQLite file: `--db PATH`, else `$ARMADA_DB`, else
+//! `$XDG_DATA_HOME/armada/cases.db`, else `~/.local/share/armada/cases.db`. A new file is
+//! seeded with the built-in expert cases. Bad input (an unknown case, a malformed file, a file
+//! that is not a case library) exits 2 with a message naming it.
+
+use crate::failure::Failure;
+use crate::io::{read_input, write_output};
+use armada_cbr::store::sqlite::{SqliteStore, system_now};
+use armada_cbr::{Case, CaseKind, CaseStore, Query, StoreError, Verdict, cbl, features, render};
+use armada_mission::suggest::did_you_mean;
+use armada_mission::validate::Severity;
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `armada cases`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// What to do with the library.
+    #[command(subcommand)]
+    pub action: Action,
+    /// The case library file (default: $ARMADA_DB, else $XDG_DATA_HOME/armada/cases.db, else
+    /// ~/.local/share/armada/cases.db).
+    #[arg(long, global = true, value_name = "PATH")]
+    pub db: Option<String>,
+    /// Print the result as JSON.
+    #[arg(long, global = true)]
+    pub json: bool,
+}
+
+/// The `armada cases` subcommands.
+#[derive(clap::Subcommand)]
+pub enum Action {
+    /// List the cases: id, kind, what each is for, rating, name.
+    List,
+    /// Print a case as its TOML document.
+    Show {
+        /// The case's id.
+        id: String,
+    },
+    /// Add a case from its TOML (or JSON) document.
+    Add {
+        /// The case file.
+        file: String,
+    },
+    /// Remove a case.
+    Remove {
+        /// The case's id.
+        id: String,
+    },
+    /// Import a case file (.toml, .json) or a MissionLab case library (.cbl), all or nothing.
+    Import {
+        /// The file.
+        file: String,
+    },
+    /// Write every case to DIR/ID.toml.
+    Export {
+        /// The directory (made if missing).
+        dir: String,
+    },
+    /// Retrieve the cases closest to KEY=VALUE features (`Task=InterceptTask ENVIRONMENT=AIR`).
+    Query {
+        /// Features asked, KEY=VALUE; names and options are matched ignoring case.
+        #[arg(required = true, value_name = "KEY=VALUE")]
+        pairs: Vec<String>,
+        /// Only cases of this kind: task, runtime-bidder (bidder), runtime-leader (leader).
+        #[arg(long)]
+        kind: Option<String>,
+        /// How many cases to show.
+        #[arg(long, short = 'n', default_value_t = 5)]
+        top: usize,
+    },
+    /// Mark a case good or bad: moves its rating, and so its rank.
+    Rate {
+        /// The case's id.
+        id: String,
+        /// good or bad.
+        #[arg(value_parser = ["good", "bad"])]
+        verdict: String,
+    },
+}
+
+/// Where the library is when `--db` is not given.
+fn default_db() -> Result<PathBuf, Failure> {
+    let var = |name: &str| std::env::var_os(name).filter(|v| !v.is_empty()).map(PathBuf::from);
+    if let Some(p) = var("ARMADA_DB") {
+        return Ok(p);
+    }
+    if let Some(d) = var("XDG_DATA_HOME").filter(|d| d.is_absolute()) {
+        return Ok(d.join("armada").join("cases.db"));
+    }
+    if let Some(home) = var("HOME") {
+        return Ok(home.join(".local").join("share").join("armada").join("cases.db"));
+    }
+    Err(Failure::bad_input("no place for the case library: give --db PATH, or set ARMADA_DB"))
+}
+
+fn failure(e: StoreError) -> Failure {
+    match e {
+        StoreError::Database { .. } => Failure::Internal(e.to_string()),
+        other => Failure::bad_input(other),
+    }
+}
+
+fn open(db: Option<&str>) -> Result<SqliteStore, Failure> {
+    let path = match db {
+        Some(p) => PathBuf::from(p),
+        None => default_db()?,
+    };
+    SqliteStore::open(&path).map_err(failure)
+}
+
+fn json_text(v: &serde_json::Value) -> String {
+    let mut s = serde_json::to_string_pretty(v).unwrap_or_default();
+    s.push('\n');
+    s
+}
+
+/// Reads a case document (TOML, or JSON for a `.json` file), naming the file in any error.
+fn read_case(path: &str) -> Result<Case, Failure> {
+    let input = read_input(path)?;
+    let now = system_now();
+    let parsed = if input.path.ends_with(".json") {
+        Case::from_json(&input.text, now)
+    } else {
+        Case::from_toml(&input.text, now)
+    };
+    parsed.map_err(|e| Failure::bad_input(format!("{}:{e}", input.name)))
+}
+
+/// Inserts cases, naming the file in the errors of an invalid case.
+fn insert(store: &mut SqliteStore, file: &str, cases: Vec<Case>) -> Result<String, Failure> {
+    let mut warnings = String::new();
+    for c in &cases {
+        for d in c.validate().iter().filter(|d| d.severity == Severity::Warning) {
+            let _ = writeln!(warnings, "{file}: case \"{}\": {d}", c.id);
+        }
+    }
+    store.insert_all(cases).map_err(|e| match e {
+        StoreError::Invalid { id, diagnostics } => {
+            let lines: Vec<String> =
+                diagnostics.iter().map(|d| format!("{file}: case \"{id}\": {d}")).collect();
+            Failure::bad_input(lines.join("\n"))
+        }
+        other => failure(other),
+    })?;
+    Ok(warnings)
+}
+
+/// Runs `armada cases`.
+pub fn run(args: Args) -> Result<(), Failure> {
+    let mut store = open(args.db.as_deref())?;
+    let out = match args.action {
+        Action::List => {
+            let list = store.list().map_err(failure)?;
+            if args.json { json_text(&json!(list)) } else { render::summaries(&list) }
+        }
+        Action::Show { id } => {
+            let case = store.get(&id).map_err(failure)?;
+            if args.json { json_text(&case.to_json_value()) } else { case.to_toml() }
+        }
+        Action::Add { file } => {
+            let case = read_case(&file)?;
+            let (id, name) = (case.id.clone(), case.name.clone());
+            let warnings = insert(&mut store, &file, vec![case])?;
+            if args.json {
+                json_text(&json!({ "added": [id] }))
+            } else {
+                format!("added {id}: {name}\n{warnings}")
+            }
+        }
+        Action::Remove { id } => {
+            let case = store.remove(&id).map_err(failure)?;
+            if args.json {
+                json_text(&json!({ "removed": case.id }))
+            } else {
+                format!("removed {}: {}\n", case.id, case.name)
+            }
+        }
+        Action::Import { file } => import(&mut store, &file, args.json)?,
+        Action::Export { dir } => {
+            let list = store.list().map_err(failure)?;
+            std::fs::create_dir_all(&dir).map_err(|e| {
+                Failure::bad_input(format!("{dir}: cannot make the directory: {}", crate::io::io_reason(&e)))
+            })?;
+            let mut files = Vec::new();
+            for summary in &list {
+                let case = store.get(&summary.id).map_err(failure)?;
+                let path = Path::new(&dir).join(format!("{}.toml", case.id));
+                let path = path.display().to_string();
+                write_output(Some(&path), &case.to_toml())?;
+                files.push(path);
+            }
+            if args.json {
+                json_text(&json!({ "exported": files }))
+            } else {
+                format!("exported {} case{} to {dir}\n", list.len(), if list.len() == 1 { "" } else { "s" })
+            }
+        }
+        Action::Query { pairs, kind, top } => {
+            let kind = match kind.as_deref() {
+                None => None,
+                Some(k) => Some(CaseKind::from_name(k).ok_or_else(|| {
+                    Failure::bad_input(format!(
+                        "--kind: expected task, runtime-bidder or runtime-leader, found {k:?}"
+                    ))
+                })?),
+            };
+            let query =
+                Query::from_pairs(kind, pairs.iter().map(String::as_str)).map_err(Failure::bad_input)?;
+            check_features(&store, &query)?;
+            let found = store.retrieve(&query, top);
+            if args.json {
+                json_text(&json!({ "query": query.describe(), "matches": found }))
+            } else {
+                format!("query {}\n{}", query.describe(), render::matches(&found))
+            }
+        }
+        Action::Rate { id, verdict } => {
+            let verdict = Verdict::from_name(&verdict)
+                .ok_or_else(|| Failure::bad_input(format!("expected good or bad, found {verdict:?}")))?;
+            let rating = store.rate(&id, verdict, system_now()).map_err(failure)?;
+            if args.json {
+                json_text(
+                    &json!({ "id": id, "good": rating.good, "bad": rating.bad, "rating": rating.value() }),
+                )
+            } else {
+                format!("{id}: rating {rating}\n")
+            }
+        }
+    };
+    write_output(None, &out)
+}
+
+/// A feature neither armada's vocabulary nor any case knows is probably a typo.
+fn check_features(store: &SqliteStore, query: &Query) -> Result<(), Failure> {
+    let mut known: Vec<String> = features::known_features().into_iter().map(str::to_string).collect();
+    known.extend(store.index().feature_names().map(str::to_string));
+    for name in query.features.keys() {
+        if !known.contains(name) {
+            return Err(Failure::bad_input(format!(
+                "unknown feature {name:?}: neither armada's vocabulary nor any case has it{}",
+                did_you_mean(name, known.iter().map(String::as_str))
+            )));
+        }
+    }
+    Ok(())
+}
+
+fn import(store: &mut SqliteStore, file: &str, json_out: bool) -> Result<String, Failure> {
+    let lower = file.to_ascii_lowercase();
+    let (cases, notes) = if lower.ends_with(".cbl") {
+        let input = read_input(file)?;
+        let stem = Path::new(file).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let lib = cbl::import(&stem, &input.text, system_now())
+            .map_err(|e| Failure::bad_input(format!("{}:{e}", input.name)))?;
+        (lib.cases, lib.notes)
+    } else if lower.ends_with(".toml") || lower.ends_with(".json") {
+        (vec![read_case(file)?], Vec::new())
+    } else {
+        return Err(Failure::bad_input(format!(
+            "{file}: expected a case file (.toml or .json) or a MissionLab case library (.cbl)"
+        )));
+    };
+    let rows: Vec<(String, String)> = cases.iter().map(|c| (c.id.clone(), c.name.clone())).collect();
+    let warnings = insert(store, file, cases)?;
+    if json_out {
+        let ids: Vec<&str> = rows.iter().map(|(id, _)| id.as_str()).collect();
+        return Ok(json_text(&json!({ "imported": ids, "notes": notes })));
+    }
+    let mut out =
+        format!("imported {} case{} from {file}:\n", rows.len(), if rows.len() == 1 { "" } else { "s" });
+    for (id, name) in &rows {
+        let _ = writeln!(out, "  {id}: {name}");
+    }
+    for n in &notes {
+        let _ = writeln!(out, "note: {n}");
+    }
+    out.push_str(&warnings);
+    Ok(out)
+}
