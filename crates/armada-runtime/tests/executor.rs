@@ -578,3 +578,108 @@ fn follow_waypoints_visits_them_in_order_and_path_complete_fires() {
     assert!(world.pos.dist(Vec2::new(0.0, 10.0)) <= 1.0, "{:?}", world.pos);
     assert!((5.5..6.5).contains(&t), "three legs of 10 at 5 per second: {t}");
 }
+
+#[test]
+fn terminate_ends_the_robot_and_terminate_mission_says_so() {
+    for (behavior, action) in
+        [("Terminate", Action::TerminateRobot), ("TerminateMission", Action::TerminateMission)]
+    {
+        let m = one_step(&format!("behavior = \"{behavior}\""), "Never", "");
+        let mut exec = Executor::new(&m, "r", 1).unwrap();
+        let mut world = TestWorld::at(0.0, 0.0);
+        let events = exec.tick(0.0, &mut world, &mut Radio::default());
+        assert!(exec.is_finished(), "{behavior}");
+        assert_eq!(world.actions, [action]);
+        assert!(events.iter().any(|e| matches!(e, Event::Finished { state } if state == "A")));
+    }
+}
+
+#[test]
+fn test_object_asks_the_world_and_the_answer_picks_the_transition() {
+    let m = mission(
+        r#"
+[robot.fsa]
+start = "Test"
+[[robot.fsa.state]]
+id = "Test"
+behavior = "TestObject"
+params = { Objects = "Containers", test = "radiation" }
+[[robot.fsa.state]]
+id = "Hot"
+behavior = "Stop"
+[[robot.fsa.state]]
+id = "Clean"
+behavior = "Stop"
+[[robot.fsa.transition]]
+from = "Test"
+to = "Hot"
+trigger = "TestPositive"
+[[robot.fsa.transition]]
+from = "Test"
+to = "Clean"
+trigger = "TestNegative"
+"#,
+    );
+    let mut exec = Executor::new(&m, "r", 1).unwrap();
+    let mut world = TestWorld::at(0.0, 0.0).object("Container", "c1", 3.0, 0.0, 0.0, 0.0);
+    let mut radio = Radio::default();
+    exec.tick(0.0, &mut world, &mut radio);
+    assert_eq!(world.actions, [Action::Test { object: "c1".into(), test: "radiation".into() }]);
+    // The world answers: negative.
+    struct Answering<'a>(&'a mut TestWorld, bool);
+    impl Body for Answering<'_> {
+        fn perceive(&mut self, i: &Interest, into: &mut Perception) {
+            self.0.perceive(i, into);
+            into.test_results = vec![("c1".into(), self.1)];
+        }
+        fn act(&mut self, c: &Command) {
+            self.0.act(c);
+        }
+    }
+    let events = exec.tick(0.1, &mut Answering(&mut world, false), &mut radio);
+    assert!(events.iter().any(|e| matches!(e, Event::Entered { state, .. } if state == "Clean")));
+}
+
+#[test]
+fn about_face_turns_back_and_move_forward_keeps_the_heading() {
+    let m = one_step("behavior = \"AboutFace\"", "MovedDistance", "Distance = 1.0");
+    let mut world = TestWorld::at(0.0, 0.0);
+    world.heading = 90.0;
+    leaves_at(&m, &mut world, &mut Radio::default(), 10.0).unwrap();
+    assert!(world.pos.x < -0.9, "heading east, it turned west: {:?}", world.pos);
+    let m = one_step("behavior = \"MoveForward\"", "MovedDistance", "Distance = 10.0");
+    let mut world = TestWorld::at(0.0, 0.0);
+    world.heading = 180.0;
+    leaves_at(&m, &mut world, &mut Radio::default(), 10.0).unwrap();
+    assert!(world.pos.y < -9.0 && world.pos.x.abs() < 1e-6, "south: {:?}", world.pos);
+}
+
+#[test]
+fn stay_with_escorts_close_and_track_target_holds_while_seen() {
+    let m = one_step("behavior = \"StayWith\"\nparams = { Objects = \"Vessels\" }", "Never", "");
+    let mut exec = Executor::new(&m, "r", 1).unwrap();
+    let mut world = TestWorld::at(0.0, 0.0).object("Vessel", "v", 30.0, 0.0, 0.0, 1.5);
+    let mut radio = Radio::default();
+    for i in 0..400 {
+        exec.tick(f64::from(i) * 0.1, &mut world, &mut radio);
+    }
+    let gap = world.pos.dist(world.objects[0].position);
+    assert!((3.0..7.0).contains(&gap), "an escort keeps close (stand-off 5): {gap}");
+    let m = one_step("behavior = \"Stop\"", "TrackTarget", "Objects = \"Vessels\"");
+    let mut world = TestWorld::at(0.0, 0.0).object("Vessel", "v", 30.0, 0.0, 0.0, 0.0);
+    assert_eq!(leaves_at(&m, &mut world, &mut Radio::default(), 1.0), Some(0.0));
+}
+
+#[test]
+fn notify_tells_the_operator_and_drop_releases() {
+    let m =
+        one_step("behavior = \"Notify\"\nparams = { notify_message = \"On station.\" }", "MessageSent", "");
+    let mut world = TestWorld::at(0.0, 0.0);
+    leaves_at(&m, &mut world, &mut Radio::default(), 1.0).unwrap();
+    assert_eq!(world.actions, [Action::NotifyOperator { message: "On station.".into() }]);
+    let m =
+        one_step("behavior = \"DropObject\"\nparams = { Objects = \"Explosive\" }", "Wait", "Delay = 0.5");
+    let mut world = TestWorld::at(0.0, 0.0);
+    leaves_at(&m, &mut world, &mut Radio::default(), 1.0).unwrap();
+    assert_eq!(world.actions, [Action::Drop]);
+}
