@@ -4,6 +4,7 @@
 use crate::cdl;
 use crate::error::ParseError;
 use crate::fsa::Mission;
+use crate::plan::{Plan, PlanStatus};
 use crate::request::{self, Request, validate_request};
 use crate::team::Team;
 use crate::validate::{Diagnostic, validate_mission};
@@ -44,6 +45,8 @@ pub enum Document {
     Team(Team),
     /// A mission.
     Mission(Mission),
+    /// A plan (a mission with how it was made).
+    Plan(Box<Plan>),
 }
 
 impl Document {
@@ -53,6 +56,7 @@ impl Document {
             Document::Request(_) => "mission request",
             Document::Team(_) => "team",
             Document::Mission(_) => "mission",
+            Document::Plan(_) => "plan",
         }
     }
 
@@ -62,6 +66,7 @@ impl Document {
             Document::Request(r) => validate_request(r),
             Document::Team(_) => Vec::new(),
             Document::Mission(m) => validate_mission(m),
+            Document::Plan(p) => p.validate(),
         }
     }
 }
@@ -117,6 +122,7 @@ enum Kind {
     Request,
     Team,
     Mission,
+    Plan,
     Other(String),
 }
 
@@ -125,6 +131,7 @@ fn kind_of(kind: Option<&str>, has: &dyn Fn(&str) -> bool, robot_has_fsa: bool) 
         Some("request") => Ok(Kind::Request),
         Some("mission") => Ok(Kind::Mission),
         Some("team") => Ok(Kind::Team),
+        Some("plan") => Ok(Kind::Plan),
         Some(other) => Ok(Kind::Other(other.to_string())),
         None if has("robot") && robot_has_fsa => Ok(Kind::Mission),
         None if has("robot") => Ok(Kind::Team),
@@ -154,6 +161,7 @@ pub fn parse(format: Format, name: &str, text: &str) -> Result<Document, ParseEr
                 Kind::Request => Ok(Document::Request(request::toml_form::parse(text)?)),
                 Kind::Team => Ok(Document::Team(Team::from_toml(text)?)),
                 Kind::Mission => Ok(Document::Mission(Mission::from_toml(text)?)),
+                Kind::Plan => Ok(Document::Plan(Box::new(Plan::from_toml(text)?))),
                 Kind::Other(k) => Err(unknown_kind(text, &k)),
             }
         }
@@ -173,6 +181,7 @@ pub fn parse(format: Format, name: &str, text: &str) -> Result<Document, ParseEr
                 Kind::Request => Ok(Document::Request(Request::from_json(text)?)),
                 Kind::Team => Ok(Document::Team(Team::from_json(text)?)),
                 Kind::Mission => Ok(Document::Mission(Mission::from_json(text)?)),
+                Kind::Plan => Ok(Document::Plan(Box::new(Plan::from_json(text)?))),
                 Kind::Other(k) => Err(unknown_kind(text, &k)),
             }
         }
@@ -184,7 +193,7 @@ fn unknown_kind(text: &str, kind: &str) -> ParseError {
     ParseError::at_offset(
         text,
         offset,
-        format!("expected kind \"request\", \"team\" or \"mission\", found kind \"{kind}\""),
+        format!("expected kind \"request\", \"team\", \"mission\" or \"plan\", found kind \"{kind}\""),
     )
 }
 
@@ -278,6 +287,31 @@ pub fn summary(doc: &Document, format: Format) -> String {
                 let _ = writeln!(out, "{line}");
             }
         }
+        Document::Plan(p) => {
+            let status = match p.status {
+                PlanStatus::Ok => "every task has a robot",
+                PlanStatus::Failed => "some tasks have no robot",
+            };
+            let _ = writeln!(
+                out,
+                "a plan \"{}\" ({}, {:?} design): {status}; {}, {}",
+                p.name,
+                format.describe(),
+                p.design,
+                plural(p.assignments.len(), "assignment", "assignments"),
+                plural(p.robots.len(), "robot FSA", "robot FSAs")
+            );
+            for a in &p.assignments {
+                let _ = writeln!(
+                    out,
+                    "  task {} {} -> {} (bid {:.3}, case {})",
+                    a.task_id, a.task, a.robot, a.bid, a.case_id
+                );
+            }
+            for f in &p.failures {
+                let _ = writeln!(out, "  task {} {}: no robot: {}", f.task_id, f.task, f.reason);
+            }
+        }
         Document::Mission(m) => {
             let arch = m.architecture.as_ref().map(|a| format!(", architecture {a}")).unwrap_or_default();
             let _ = writeln!(
@@ -332,10 +366,10 @@ mod tests {
         assert!(matches!(parse(Format::Toml, "t", req).unwrap(), Document::Request(_)));
         let err = parse(Format::Toml, "t", "x = 1\n").unwrap_err();
         assert!(err.message.starts_with("expected an armada document"));
-        let err = parse(Format::Toml, "t", "a = 1\nkind = \"plan\"\n").unwrap_err();
+        let err = parse(Format::Toml, "t", "a = 1\nkind = \"case\"\n").unwrap_err();
         assert_eq!(
             err.to_string(),
-            "2:1: expected kind \"request\", \"team\" or \"mission\", found kind \"plan\""
+            "2:1: expected kind \"request\", \"team\", \"mission\" or \"plan\", found kind \"case\""
         );
     }
 }

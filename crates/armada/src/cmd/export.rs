@@ -11,9 +11,9 @@ use armada_mission::validate::has_errors;
 /// The formats `export` writes.
 #[derive(Clone, Copy, clap::ValueEnum)]
 pub enum ExportFormat {
-    /// Graphviz DOT (missions): states as circles, transitions as arrows.
+    /// Graphviz DOT (missions and plans): states as circles, transitions as arrows.
     Dot,
-    /// W3C SCXML (missions).
+    /// W3C SCXML (missions and plans).
     Scxml,
     /// armada's TOML (any document).
     Toml,
@@ -54,6 +54,10 @@ pub fn run(args: Args) -> Result<(), Failure> {
     };
     let text = match (args.format, &doc) {
         (ExportFormat::Dot, Document::Mission(m)) => dot::to_dot(m),
+        (ExportFormat::Dot, Document::Plan(p)) => dot::to_dot(&p.mission()),
+        (ExportFormat::Scxml, Document::Plan(p)) => scxml::to_scxml(&p.mission()),
+        (ExportFormat::Toml, Document::Plan(p)) => p.to_toml(),
+        (ExportFormat::Json, Document::Plan(p)) => p.to_json() + "\n",
         (ExportFormat::Dot, _) => return Err(wrong("DOT: DOT draws missions")),
         (ExportFormat::Scxml, Document::Mission(m)) => scxml::to_scxml(m),
         (ExportFormat::Scxml, _) => return Err(wrong("SCXML: SCXML holds missions")),
