@@ -66,7 +66,10 @@ pub struct Assignment {
     pub robot: String,
     /// Its bid, 0 < b <= 1.
     pub bid: f64,
-    /// Why the bid is what it is.
+    /// Why the bid is what it is, in a sentence.
+    #[serde(default)]
+    pub why: String,
+    /// The bid's terms.
     #[serde(default)]
     pub terms: Vec<BidTerm>,
     /// The case its FSA was built from.
@@ -341,6 +344,7 @@ mod tests {
             task: "InterceptTask".into(),
             robot: "usv1".into(),
             bid: 0.8,
+            why: "the nearest".into(),
             terms: vec![BidTerm {
                 name: "distance".into(),
                 score: 0.8,

@@ -72,9 +72,14 @@ impl Perception {
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct ClassSet(Vec<String>);
 
-/// A class name reduced to compare: lower case, singular (`Enemies` and `enemy` are one).
+/// A class name reduced to compare: lower case, singular (`Enemies` and `enemy` are one;
+/// `People` is `person`).
 pub fn class_key(name: &str) -> String {
-    let (stem, y) = singular(name.trim());
+    let name = name.trim();
+    if name.eq_ignore_ascii_case("people") {
+        return "person".into();
+    }
+    let (stem, y) = singular(name);
     let mut k = stem.to_ascii_lowercase();
     if y {
         k.push('y');
@@ -101,6 +106,9 @@ fn singular(n: &str) -> (&str, bool) {
 /// Whether a class name reduces to `key` (a [`class_key`]), without allocating. (This runs
 /// for every object a robot sees at every tick, so it rules out lengths first.)
 pub fn class_is(name: &str, key: &str) -> bool {
+    if key == "person" && name.eq_ignore_ascii_case("people") {
+        return true;
+    }
     let (n, k) = (name.len(), key.len());
     if n != k && n != k + 1 && n != k + 2 {
         return false;
@@ -281,5 +289,6 @@ mod tests {
         assert_eq!(class_key("Glass"), "glass", "a double s is no plural");
         assert!(class_is("ENEMIES", "enemy") && class_is("Mine", "mine") && !class_is("Mines", "min"));
         assert!(!class_is("s", "") && class_is("Sonar_Buoys", "sonar_buoy"));
+        assert!(ClassSet::parse("People").matches("Person") && ClassSet::parse("Person").matches("People"));
     }
 }

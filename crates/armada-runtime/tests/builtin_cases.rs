@@ -12,15 +12,21 @@ fn every_builtin_task_case_runs_and_cnp_cases_say_what_they_need() {
     let cases = builtin::cases(Timestamp(0)).unwrap();
     let mut task_cases = 0;
     for case in &cases {
-        let robots = (0..case.mission.robots.len().max(1)).map(|i| RobotSlot::at(format!("r{i}"), [100.0 + i as f64, 100.0])).collect();
+        let robots = (0..case.mission.robots.len().max(1))
+            .map(|i| RobotSlot::at(format!("r{i}"), [100.0 + i as f64, 100.0]))
+            .collect();
         let a = Adaptation { task_location: Some([400.0, 400.0]), robots, ..Adaptation::default() };
         let adapted = adapt(case, &a).unwrap_or_else(|e| panic!("{}: {e}", case.id));
         for r in &adapted.mission.robots {
             match (case.kind, Executor::new(&adapted.mission, &r.id, 1)) {
                 (CaseKind::Task, Ok(_)) => {}
                 (CaseKind::Task, Err(e)) => panic!("case {}: {e}", case.id),
-                (_, Err(RuntimeError::Unsupported { reason, .. })) => assert!(reason.contains("CNP role"), "{}: {reason}", case.id),
-                (_, other) => panic!("case {}: expected the CNP role to be asked for, found {:?}", case.id, other.err()),
+                (_, Err(RuntimeError::Unsupported { reason, .. })) => {
+                    assert!(reason.contains("CNP role"), "{}: {reason}", case.id)
+                }
+                (_, other) => {
+                    panic!("case {}: expected the CNP role to be asked for, found {:?}", case.id, other.err())
+                }
             }
         }
         task_cases += usize::from(case.kind == CaseKind::Task);

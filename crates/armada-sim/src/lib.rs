@@ -12,6 +12,7 @@
 
 pub mod grid;
 pub mod map;
+pub mod rehearsal;
 pub mod scenario;
 pub mod sensors;
 pub mod world;

@@ -202,6 +202,10 @@ fn inspect_duration() -> f64 {
 pub struct TaskSpec {
     /// Its id.
     pub id: String,
+    /// The robot that must do it, if only one counts (a plan's rehearsal: the robot the plan
+    /// gave it to); any robot, if none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub by: Option<String>,
     /// What it takes.
     #[serde(flatten)]
     pub goal: TaskGoal,
@@ -493,6 +497,14 @@ impl Scenario {
         }
         let mut ids: Vec<&str> = Vec::new();
         for t in &self.tasks {
+            if let Some(by) = &t.by {
+                if self.team.robot(by).is_none() {
+                    return Err(format!(
+                        "task \"{}\" is to be done by robot \"{by}\", which the team does not have",
+                        t.id
+                    ));
+                }
+            }
             if ids.contains(&t.id.as_str()) {
                 return Err(format!("the task id \"{}\" is used twice", t.id));
             }
@@ -508,7 +520,8 @@ impl Scenario {
                 }
                 TaskGoal::Dispose { object: o } => (!object(o)).then(|| format!("object \"{o}\"")),
                 TaskGoal::Inspect { target, .. } => {
-                    (!vessel(target) && !object(target)).then(|| format!("object or vessel \"{target}\""))
+                    (!vessel(target) && !object(target) && !self.mines.iter().any(|m| &m.id == target))
+                        .then(|| format!("object, vessel or mine \"{target}\""))
                 }
                 TaskGoal::Reach { robot: Some(r), .. } => {
                     self.team.robot(r).is_none().then(|| format!("robot \"{r}\""))

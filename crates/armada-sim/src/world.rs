@@ -133,6 +133,8 @@ pub struct Mine {
     pub position: Vec2,
     /// Whether it has been neutralised.
     pub neutralized: bool,
+    /// Who neutralised it.
+    pub neutralized_by: Option<usize>,
 }
 
 /// An object (an explosive, a container ...).
@@ -148,6 +150,8 @@ pub struct Object {
     pub held_by: Option<usize>,
     /// Whether it has been put in a disposal container.
     pub disposed: bool,
+    /// Who disposed of it.
+    pub disposed_by: Option<usize>,
     tests_positive: bool,
 }
 
@@ -180,6 +184,8 @@ pub struct SimTask {
     pub goal: TaskGoal,
     /// Where it stands.
     pub status: TaskStatus,
+    /// The robot that must do it, if one must.
+    pub by: Option<String>,
     /// Since when some robot has held the condition (track, inspect), and which.
     held_since: Option<(f64, usize)>,
 }
@@ -410,6 +416,7 @@ impl World {
                 id: m.id.as_str().into(),
                 position: Vec2::from_point(m.position),
                 neutralized: false,
+                neutralized_by: None,
             })
             .collect();
         let objects = scenario
@@ -421,6 +428,7 @@ impl World {
                 position: Vec2::from_point(o.position),
                 held_by: None,
                 disposed: false,
+                disposed_by: None,
                 tests_positive: o.tests_positive,
             })
             .collect();
@@ -431,6 +439,7 @@ impl World {
                 id: t.id.clone(),
                 goal: t.goal.clone(),
                 status: TaskStatus::Open,
+                by: t.by.clone(),
                 held_since: None,
             })
             .collect();
@@ -795,6 +804,7 @@ impl World {
                 self.robots[i].work = None;
                 if !self.mines[mine].neutralized {
                     self.mines[mine].neutralized = true;
+                    self.mines[mine].neutralized_by = Some(i);
                     trace.push(TraceRecord::World {
                         t: now,
                         what: format!("neutralized: {} by {}", self.mines[mine].id, self.robots[i].id),
@@ -813,6 +823,7 @@ impl World {
                     {
                         if *duration <= 0.0 {
                             self.mines[m].neutralized = true;
+                            self.mines[m].neutralized_by = Some(i);
                             trace.push(TraceRecord::World {
                                 t: now,
                                 what: format!("neutralized: {} by {}", object, self.robots[i].id),
@@ -850,6 +861,7 @@ impl World {
                     if let Some(o) = self.robots[i].holding.take() {
                         self.objects[o].held_by = None;
                         self.objects[o].disposed = true;
+                        self.objects[o].disposed_by = Some(i);
                         trace.push(TraceRecord::World {
                             t: now,
                             what: format!("disposed: {} by {}", self.objects[o].id, self.robots[i].id),
@@ -927,16 +939,24 @@ impl World {
             if self.tasks[t].status != TaskStatus::Open {
                 continue;
             }
+            // The robot that must do it, if one must.
+            let by: Option<usize> = match &self.tasks[t].by {
+                Some(id) => match self.robots.iter().position(|r| *r.id == **id) {
+                    Some(i) => Some(i),
+                    None => continue,
+                },
+                None => None,
+            };
+            let counts = |i: usize| by.is_none_or(|b| b == i);
             let near = |world: &World, p: Vec2, d: f64| -> Option<usize> {
-                world
-                    .robots
-                    .iter()
-                    .position(|r| !matches!(r.status, Status::Lost { .. }) && r.position.dist(p) <= d)
+                world.robots.iter().enumerate().position(|(i, r)| {
+                    counts(i) && !matches!(r.status, Status::Lost { .. }) && r.position.dist(p) <= d
+                })
             };
             let done: Option<usize> = match self.tasks[t].goal.clone() {
                 TaskGoal::Neutralize { mine } => {
                     let m = self.mines.iter().find(|m| *m.id == *mine);
-                    m.filter(|m| m.neutralized).and_then(|m| near(self, m.position, REACH * 2.0).or(Some(0)))
+                    m.filter(|m| m.neutralized).and_then(|m| m.neutralized_by).filter(|i| counts(*i))
                 }
                 TaskGoal::Intercept { vessel, distance } => {
                     let v = self.vessels.iter().position(|v| *v.id == *vessel);
@@ -955,7 +975,8 @@ impl World {
                         .iter()
                         .find(|v| *v.id == *vessel)
                         .map(|v| v.position)
-                        .or_else(|| self.objects.iter().find(|o| *o.id == *vessel).map(|o| o.position));
+                        .or_else(|| self.objects.iter().find(|o| *o.id == *vessel).map(|o| o.position))
+                        .or_else(|| self.mines.iter().find(|m| *m.id == *vessel).map(|m| m.position));
                     match p.and_then(|p| near(self, p, distance)) {
                         Some(r) => {
                             let since = match self.tasks[t].held_since {
@@ -976,15 +997,17 @@ impl World {
                 TaskGoal::Reach { point, radius, robot } => {
                     let p = Vec2::from_point(point);
                     match robot {
-                        Some(id) => {
-                            self.robots.iter().position(|r| *r.id == *id && r.position.dist(p) <= radius)
-                        }
+                        Some(id) => self
+                            .robots
+                            .iter()
+                            .position(|r| *r.id == *id && r.position.dist(p) <= radius)
+                            .filter(|i| counts(*i)),
                         None => near(self, p, radius),
                     }
                 }
                 TaskGoal::Dispose { object } => {
                     let o = self.objects.iter().find(|o| *o.id == *object);
-                    o.filter(|o| o.disposed).map(|o| near(self, o.position, REACH).unwrap_or(0))
+                    o.filter(|o| o.disposed).and_then(|o| o.disposed_by).filter(|i| counts(*i))
                 }
             };
             if let Some(r) = done {

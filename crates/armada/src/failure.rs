@@ -10,7 +10,6 @@ pub enum Failure {
     /// The input was wrong (exit 2): the message names the file, place and problem.
     BadInput(String),
     /// A plan or allocation cannot be made (exit 3): the message says why and what would fix it.
-    #[allow(dead_code)] // until the allocation commands land beside this one
     PlanFailed(String),
     /// Something outside the input went wrong, such as writing the output (exit 1).
     Internal(String),

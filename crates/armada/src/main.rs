@@ -28,8 +28,14 @@ enum Command {
     Import(cmd::import::Args),
     /// List the behaviours and triggers missions are built from.
     Primitives(cmd::primitives::Args),
+    /// Plan a mission before it starts: allocate the request's tasks by Contract Net and build
+    /// each robot's FSA from the case library (the pre-mission design).
+    Plan(cmd::plan::Args),
     /// Rehearse a scenario in the simulator and report how it went.
     Simulate(cmd::simulate::Args),
+    /// Allocate tasks to robots from a bid matrix (CSV: a row per task in auction order, a
+    /// column per robot, 0 a refusal).
+    Allocate(cmd::allocate::Args),
     /// The CBR case library: list, show, add, remove, import, export, query and rate cases.
     Cases(cmd::cases::Args),
 }
@@ -40,7 +46,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Export(args) => cmd::export::run(args),
         Command::Import(args) => cmd::import::run(args),
         Command::Primitives(args) => cmd::primitives::run(args),
+        Command::Plan(args) => cmd::plan::run(args),
         Command::Simulate(args) => cmd::simulate::run(args),
+        Command::Allocate(args) => cmd::allocate::run(args),
         Command::Cases(args) => cmd::cases::run(args),
     }
 }

@@ -105,7 +105,8 @@ fn failure(e: StoreError) -> Failure {
     }
 }
 
-fn open(db: Option<&str>) -> Result<SqliteStore, Failure> {
+/// Opens the case library: `--db PATH`, else the default place.
+pub(crate) fn open(db: Option<&str>) -> Result<SqliteStore, Failure> {
     let path = match db {
         Some(p) => PathBuf::from(p),
         None => default_db()?,

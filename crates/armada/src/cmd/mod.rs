@@ -1,8 +1,10 @@
 //! One module per subcommand: its arguments and what it does.
 
+pub mod allocate;
 pub mod cases;
 pub mod export;
 pub mod import;
+pub mod plan;
 pub mod primitives;
 pub mod simulate;
 pub mod validate;

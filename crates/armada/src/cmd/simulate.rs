@@ -1,9 +1,12 @@
-//! `armada simulate SCENARIO.toml`: rehearses a mission in the simulator and reports how it
-//! went.
+//! `armada simulate PLAN.json | SCENARIO.toml`: rehearses a plan (in the world its tasks
+//! imply) or a scenario in the simulator and reports how it went.
 
 use crate::failure::Failure;
 use crate::io::{io_reason, read_input, write_output};
+use armada_mission::document::{self, Document, Format};
+use armada_mission::validate::has_errors;
 use armada_sim::Metrics;
+use armada_sim::rehearsal::scenario_from_plan;
 use armada_sim::scenario::ScenarioFile;
 use armada_sim::world::{Status, TaskStatus, TraceRecord, World};
 use std::fmt::Write as _;
@@ -13,7 +16,8 @@ use std::path::Path;
 /// Arguments of `armada simulate`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The scenario to rehearse (`kind = "scenario"`).
+    /// The plan (JSON or TOML, from `armada plan -o`) or scenario (`kind = "scenario"`) to
+    /// rehearse.
     pub file: String,
     /// The seed of the run's randomness (message loss, random faults, wander).
     #[arg(long, default_value_t = 1)]
@@ -29,9 +33,41 @@ pub struct Args {
     pub trace: Option<String>,
 }
 
-/// Reads a scenario and the files it names (relative to its own directory).
-pub fn load(path: &str) -> Result<armada_sim::Scenario, Failure> {
+/// Reads what to rehearse: a plan (its own world is built from its tasks), or a scenario
+/// and the files it names (relative to its own directory).
+pub fn load(path: &str, until: Option<f64>) -> Result<armada_sim::Scenario, Failure> {
     let input = read_input(path)?;
+    let format = document::detect_format(&input.path, &input.text);
+    let is_plan = match format {
+        Format::Json => {
+            serde_json::from_str::<serde_json::Value>(&input.text).is_ok_and(|v| v["kind"] == "plan")
+        }
+        Format::Toml => toml::from_str::<toml::Table>(&input.text)
+            .is_ok_and(|t| t.get("kind").and_then(|k| k.as_str()) == Some("plan")),
+        _ => false,
+    };
+    if is_plan {
+        let doc = document::parse(format, "plan", &input.text)
+            .map_err(|e| Failure::bad_input(format!("{}:{e}", input.name)))?;
+        let Document::Plan(plan) = doc else {
+            return Err(Failure::bad_input(format!(
+                "{}: expected a plan, found a {}",
+                input.name,
+                doc.kind()
+            )));
+        };
+        let problems = plan.validate();
+        if has_errors(&problems) {
+            return Err(Failure::BadInput(format!(
+                "{}{}: not rehearsed: {}",
+                super::validate::diagnostic_lines(&input.name, &problems),
+                input.name,
+                super::validate::counts(&problems)
+            )));
+        }
+        return scenario_from_plan(&plan, until)
+            .map_err(|e| Failure::bad_input(format!("{}: {e}", input.name)));
+    }
     let file =
         ScenarioFile::parse(&input.text).map_err(|e| Failure::bad_input(format!("{}:{e}", input.name)))?;
     let dir = Path::new(path).parent().map(Path::to_path_buf).unwrap_or_default();
@@ -94,7 +130,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
             return Err(Failure::bad_input(format!("--until: expected a time above 0 seconds, found {u}")));
         }
     }
-    let scenario = load(&args.file)?;
+    let scenario = load(&args.file, args.until)?;
     let name = scenario.name.clone();
     let mut world =
         World::new(scenario, args.seed).map_err(|e| Failure::bad_input(format!("{}: {e}", args.file)))?;

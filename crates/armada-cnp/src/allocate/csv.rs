@@ -1,0 +1,126 @@
+//! Reading a bid matrix from CSV: one row per task in auction order, one column per robot,
+//! each cell a bid from 0 (refuse) to 1.
+
+use super::BidMatrix;
+use std::fmt;
+
+/// A bid matrix's CSV could not be read: the line and column, and what was wrong.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub struct CsvError {
+    /// The line, from 1.
+    pub line: usize,
+    /// The column, from 1, in characters.
+    pub column: usize,
+    /// What was expected and what was found.
+    pub message: String,
+}
+
+impl fmt::Display for CsvError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}: {}", self.line, self.column, self.message)
+    }
+}
+
+/// Parses the CSV text of a bid matrix. Cells are separated by commas, with any spaces or
+/// tabs around them; blank lines may end the file but not come between rows.
+pub fn parse(text: &str) -> Result<BidMatrix, CsvError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let lines: Vec<&str> = text.split('\n').map(|l| l.strip_suffix('\r').unwrap_or(l)).collect();
+    let last_row = lines.iter().rposition(|l| !l.trim().is_empty());
+    let Some(last_row) = last_row else {
+        return Err(CsvError {
+            line: 1,
+            column: 1,
+            message: "expected rows of bids, found an empty file".into(),
+        });
+    };
+    let mut width: Option<usize> = None;
+    let mut bids: Vec<f64> = Vec::new();
+    for (n, line) in lines[..=last_row].iter().enumerate() {
+        let line_no = n + 1;
+        if line.trim().is_empty() {
+            return Err(CsvError {
+                line: line_no,
+                column: 1,
+                message: "expected a row of bids, found an empty line".into(),
+            });
+        }
+        let mut count = 0;
+        let mut col_chars = 0; // characters before the current cell
+        for cell in line.split(',') {
+            count += 1;
+            let lead = cell.chars().take_while(|c| *c == ' ' || *c == '\t').count();
+            let column = col_chars + lead + 1;
+            let value = cell.trim_matches(|c| c == ' ' || c == '\t');
+            if let Some(w) = width {
+                if count > w {
+                    return Err(CsvError {
+                        line: line_no,
+                        column,
+                        message: format!("expected {w} bids as on line 1, found more"),
+                    });
+                }
+            }
+            let bid = parse_bid(value).map_err(|message| CsvError { line: line_no, column, message })?;
+            bids.push(bid);
+            col_chars += cell.chars().count() + 1;
+        }
+        match width {
+            None => width = Some(count),
+            Some(w) if count < w => {
+                return Err(CsvError {
+                    line: line_no,
+                    column: line.chars().count() + 1,
+                    message: format!("expected {w} bids as on line 1, found {count}"),
+                });
+            }
+            Some(_) => {}
+        }
+    }
+    let robots = width.unwrap_or(0);
+    let tasks = last_row + 1;
+    BidMatrix::new(tasks, robots, bids).map_err(|e| CsvError { line: 1, column: 1, message: e.to_string() })
+}
+
+fn parse_bid(value: &str) -> Result<f64, String> {
+    if value.is_empty() {
+        return Err("expected a bid from 0 to 1, found an empty cell".into());
+    }
+    let numeric = value.chars().all(|c| c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E'));
+    match value.parse::<f64>() {
+        Ok(b) if numeric && (0.0..=1.0).contains(&b) => Ok(if b == 0.0 { 0.0 } else { b }),
+        Ok(_) if numeric => Err(format!("expected a bid from 0 to 1, found {value}")),
+        _ => Err(format!("expected a bid from 0 to 1, found `{value}`")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(text: &str) -> String {
+        parse(text).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_matrix_reads_row_by_row() {
+        let m = parse("0.5, 0, 1\n0.25,0.75 ,0\r\n\n").unwrap();
+        assert_eq!((m.tasks(), m.robots()), (2, 3));
+        assert_eq!(m.get(0, 0), 0.5);
+        assert_eq!(m.get(1, 1), 0.75);
+        assert_eq!(m.get(1, 2), 0.0);
+    }
+
+    #[test]
+    fn errors_name_line_and_column() {
+        assert_eq!(err("0.5,0.2\n0.1, abc\n"), "2:6: expected a bid from 0 to 1, found `abc`");
+        assert_eq!(err("0.5,0.2\n0.1,1.5\n"), "2:5: expected a bid from 0 to 1, found 1.5");
+        assert_eq!(err("0.5,0.2\n0.1,0.2,0.3\n"), "2:9: expected 2 bids as on line 1, found more");
+        assert_eq!(err("0.5,0.2\n0.1\n"), "2:4: expected 2 bids as on line 1, found 1");
+        assert_eq!(err("0.5,,0.2\n"), "1:5: expected a bid from 0 to 1, found an empty cell");
+        assert_eq!(err("0.5\n\n0.2\n"), "2:1: expected a row of bids, found an empty line");
+        assert_eq!(err("\n \n"), "1:1: expected rows of bids, found an empty file");
+        assert_eq!(err("nan\n"), "1:1: expected a bid from 0 to 1, found `nan`");
+        assert_eq!(err("-0.1\n"), "1:1: expected a bid from 0 to 1, found -0.1");
+    }
+}

@@ -1,0 +1,281 @@
+//! A dense linear assignment solver: Jonker-Volgenant (1987), shortest augmenting paths with
+//! its column reduction, reduction transfer and augmenting row reduction as the start.
+//!
+//! [`solve`] finds, for a square cost matrix, the permutation of least total cost. The
+//! allocators build on it (maximisation, refusals and rectangular matrices are theirs).
+//! Plain `f64` arithmetic, no allocation beyond a few vectors of length `n`.
+
+/// The least-cost assignment of a square matrix: `row_to_col[i]` is row `i`'s column.
+///
+/// `costs` is row-major, `n * n` finite numbers (not checked here; the allocators give only
+/// finite ones). Deterministic: ties are broken by position.
+pub fn solve(n: usize, costs: &[f64]) -> Vec<usize> {
+    debug_assert_eq!(costs.len(), n * n);
+    if n == 0 {
+        return Vec::new();
+    }
+    const NONE: usize = usize::MAX;
+    let mut v = vec![0.0f64; n];
+    let mut x = vec![NONE; n]; // row -> column
+    let mut y = vec![NONE; n]; // column -> row
+
+    // Column reduction, reading the matrix row by row: each column's least cost and its row.
+    let mut col_min = costs[..n].to_vec();
+    let mut col_arg = vec![0usize; n];
+    for i in 1..n {
+        let row = &costs[i * n..(i + 1) * n];
+        for j in 0..n {
+            if row[j] < col_min[j] {
+                col_min[j] = row[j];
+                col_arg[j] = i;
+            }
+        }
+    }
+    let mut matches = vec![0u32; n];
+    for j in (0..n).rev() {
+        v[j] = col_min[j];
+        let i = col_arg[j];
+        matches[i] += 1;
+        if matches[i] == 1 {
+            x[i] = j;
+            y[j] = i;
+        } else if v[j] < v[x[i]] {
+            let j1 = x[i];
+            x[i] = j;
+            y[j] = i;
+            y[j1] = NONE;
+        }
+    }
+
+    // Reduction transfer.
+    let mut free: Vec<usize> = Vec::with_capacity(n);
+    for i in 0..n {
+        if matches[i] == 0 {
+            free.push(i);
+        } else if matches[i] == 1 {
+            let j1 = x[i];
+            let row = &costs[i * n..(i + 1) * n];
+            let mut min = f64::INFINITY;
+            for j in 0..n {
+                if j != j1 {
+                    let h = row[j] - v[j];
+                    if h < min {
+                        min = h;
+                    }
+                }
+            }
+            if min.is_finite() {
+                v[j1] -= min;
+            }
+        }
+    }
+
+    // Augmenting row reduction, twice. Each step keeps every assigned row on a least reduced
+    // cost; the step budget bounds the float edge case where prices creep down by tiny amounts.
+    let mut budget = 16 * n + 64;
+    for _ in 0..2 {
+        let mut k = 0;
+        let prev = std::mem::take(&mut free);
+        let mut queue = prev;
+        let mut next_free = Vec::with_capacity(queue.len());
+        while k < queue.len() {
+            let i = queue[k];
+            k += 1;
+            if budget == 0 {
+                next_free.push(i);
+                continue;
+            }
+            budget -= 1;
+            let row = &costs[i * n..(i + 1) * n];
+            let mut umin = row[0] - v[0];
+            let mut j1 = 0;
+            let mut usubmin = f64::INFINITY;
+            let mut j2 = NONE;
+            for j in 1..n {
+                let h = row[j] - v[j];
+                if h < usubmin {
+                    if h >= umin {
+                        usubmin = h;
+                        j2 = j;
+                    } else {
+                        usubmin = umin;
+                        umin = h;
+                        j2 = j1;
+                        j1 = j;
+                    }
+                }
+            }
+            let mut i0 = y[j1];
+            let decrease = usubmin - umin;
+            if decrease > 0.0 && decrease.is_finite() {
+                v[j1] -= decrease;
+            } else if i0 != NONE && j2 != NONE {
+                j1 = j2;
+                i0 = y[j2];
+            }
+            x[i] = j1;
+            y[j1] = i;
+            if i0 != NONE {
+                x[i0] = NONE;
+                if decrease > 0.0 && decrease.is_finite() {
+                    // Try the displaced row again at once.
+                    k -= 1;
+                    queue[k] = i0;
+                } else {
+                    next_free.push(i0);
+                }
+            }
+        }
+        free = next_free;
+    }
+
+    // Augmentation: a shortest augmenting path (Dijkstra on reduced costs) for each free row.
+    let mut d = vec![0.0f64; n];
+    let mut pred = vec![0usize; n];
+    let mut collist: Vec<usize> = (0..n).collect();
+    for &free_row in &free {
+        let row = &costs[free_row * n..(free_row + 1) * n];
+        for j in 0..n {
+            d[j] = row[j] - v[j];
+            pred[j] = free_row;
+            collist[j] = j;
+        }
+        let mut low = 0;
+        let mut up = 0;
+        let mut last = 0;
+        let mut min = 0.0;
+        let end_of_path;
+        'search: loop {
+            if up == low {
+                last = low;
+                min = d[collist[up]];
+                up += 1;
+                // As in Jonker and Volgenant's code: the scan's start is fixed when it begins,
+                // while `up` grows inside it.
+                #[allow(clippy::mut_range_bound)]
+                for k in up..n {
+                    let j = collist[k];
+                    let h = d[j];
+                    if h <= min {
+                        if h < min {
+                            up = low;
+                            min = h;
+                        }
+                        collist[k] = collist[up];
+                        collist[up] = j;
+                        up += 1;
+                    }
+                }
+                for &j in &collist[low..up] {
+                    if y[j] == NONE {
+                        end_of_path = j;
+                        break 'search;
+                    }
+                }
+            }
+            let j1 = collist[low];
+            low += 1;
+            let i = y[j1];
+            let row_i = &costs[i * n..(i + 1) * n];
+            let h = row_i[j1] - v[j1] - min;
+            let mut k = up;
+            while k < n {
+                let j = collist[k];
+                let v2 = row_i[j] - v[j] - h;
+                if v2 < d[j] {
+                    pred[j] = i;
+                    if v2 == min {
+                        if y[j] == NONE {
+                            end_of_path = j;
+                            // Prices of the columns scanned so far are updated below.
+                            break 'search;
+                        }
+                        collist[k] = collist[up];
+                        collist[up] = j;
+                        up += 1;
+                    }
+                    d[j] = v2;
+                }
+                k += 1;
+            }
+        }
+        // Update the prices of the columns whose distances were settled.
+        for &j1 in &collist[..last] {
+            v[j1] += d[j1] - min;
+        }
+        // Flip the alternating path.
+        let mut j = end_of_path;
+        loop {
+            let i = pred[j];
+            y[j] = i;
+            let next = x[i];
+            x[i] = j;
+            if i == free_row {
+                break;
+            }
+            j = next;
+        }
+    }
+    x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn brute(n: usize, costs: &[f64]) -> f64 {
+        fn go(n: usize, costs: &[f64], row: usize, used: &mut Vec<bool>, acc: f64, best: &mut f64) {
+            if row == n {
+                *best = best.min(acc);
+                return;
+            }
+            for j in 0..n {
+                if !used[j] {
+                    used[j] = true;
+                    go(n, costs, row + 1, used, acc + costs[row * n + j], best);
+                    used[j] = false;
+                }
+            }
+        }
+        let mut best = f64::INFINITY;
+        go(n, costs, 0, &mut vec![false; n], 0.0, &mut best);
+        best
+    }
+
+    fn total(n: usize, costs: &[f64], x: &[usize]) -> f64 {
+        (0..n).map(|i| costs[i * n + x[i]]).sum()
+    }
+
+    fn is_permutation(x: &[usize]) -> bool {
+        let mut seen = vec![false; x.len()];
+        x.iter().all(|&j| j < x.len() && !std::mem::replace(&mut seen[j], true))
+    }
+
+    #[test]
+    fn a_known_matrix_is_solved() {
+        let costs = [4.0, 1.0, 3.0, 2.0, 0.0, 5.0, 3.0, 2.0, 2.0];
+        let x = solve(3, &costs);
+        assert_eq!(x, vec![1, 0, 2]);
+        assert_eq!(total(3, &costs, &x), 5.0);
+    }
+
+    #[test]
+    fn random_small_matrices_match_brute_force() {
+        let mut seed: u64 = 0x9e3779b97f4a7c15;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for round in 0..3000 {
+            let n = 1 + (next() % 7) as usize;
+            // Few distinct values make ties, the hard case.
+            let levels = if round % 2 == 0 { 3 } else { 1000 };
+            let costs: Vec<f64> = (0..n * n).map(|_| -((next() % levels) as f64)).collect();
+            let x = solve(n, &costs);
+            assert!(is_permutation(&x), "{costs:?}");
+            assert_eq!(total(n, &costs, &x), brute(n, &costs), "{costs:?}");
+        }
+    }
+}

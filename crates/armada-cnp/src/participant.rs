@@ -1,0 +1,510 @@
+//! The participant's side of the Contract Net: one [`Participant`] per robot, answering every
+//! initiator's calls for proposals and holding the contracts it wins.
+//!
+//! Semantics (DESIGN.md, "Contract Net semantics"):
+//! - a CFP is answered with a bid or a refusal that names the constraints failed; a robot
+//!   excluded from the task, or holding as many tasks and open bids as its capacity (one),
+//!   refuses and says so; a CFP whose reply-by has passed is not answered;
+//! - a proposal's reply-by is the CFP's plus `award_grace`; a proposal neither accepted nor
+//!   rejected by then is taken as rejected, and an award that comes later is answered with
+//!   failure (lapsed);
+//! - an award whose reply-by is set is held until that deadline only; the contractor sends a
+//!   progress report every `progress_interval`, and each renewal (accept-proposal again, with
+//!   a later reply-by) extends it; past the deadline the contract has expired: stop working;
+//! - the contractor ends the contract with [`Participant::complete`] (inform done or result),
+//!   [`Participant::renege`] (failure with the constraints needed to continue) or
+//!   [`Participant::cancel`]; the initiator may cancel it;
+//! - an award must quote the proposal it accepts (in-reply-to); message ids carry the
+//!   participant's incarnation, so a robot that restarted does not take an award meant for a
+//!   bid of its earlier life (it answers failure, lapsed, and the task is re-auctioned);
+//! - a conversation this side ended is remembered (the last 64): a late or duplicated award
+//!   for it gets the final message again, not "lapsed";
+//! - a CFP for a later round of a task it holds means the initiator has moved on: the
+//!   contract is dropped.
+
+use crate::bid::{Bid, Bidder};
+use crate::message::{
+    AgentId, Body, ConversationId, FailureContent, Message, MessageId, Receivers, RejectReason, Report,
+};
+use crate::queue::Queue;
+use crate::task::{Constraint, Refusal, Requirements, TaskSpec};
+use crate::time::{Duration, Instant};
+use std::collections::VecDeque;
+use std::sync::Arc;
+
+/// How many ended conversations a participant remembers (to answer late awards).
+const FINISHED_MEMORY: usize = 64;
+
+/// How a participant takes part.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ParticipantConfig {
+    /// How many tasks and open bids it may hold at once.
+    pub capacity: usize,
+    /// How long past a CFP's reply-by it waits for accept-proposal or reject-proposal.
+    pub award_grace: Duration,
+    /// How often a contractor with a progress deadline reports progress.
+    pub progress_interval: Duration,
+    /// Which life of the robot this is: a participant that restarts (its state lost) must
+    /// take a new one (a boot counter), so that an award meant for a proposal of its earlier
+    /// life, still in flight, is not taken for one of its own. Message ids carry it.
+    pub incarnation: u32,
+}
+
+impl Default for ParticipantConfig {
+    /// One task at a time, 2 s of grace, a progress report every 2 s, the first life.
+    fn default() -> Self {
+        ParticipantConfig {
+            capacity: 1,
+            award_grace: Duration::from_secs(2),
+            progress_interval: Duration::from_secs(2),
+            incarnation: 0,
+        }
+    }
+}
+
+/// Why a bid was lost.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LostReason {
+    /// The initiator rejected it.
+    Rejected(RejectReason),
+    /// No answer came by its reply-by.
+    Lapsed,
+}
+
+/// What a participant tells its application.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ParticipantEvent {
+    /// It won a task: start work.
+    Awarded {
+        /// The conversation (to complete, renege or cancel by).
+        conversation: ConversationId,
+        /// The task.
+        task: Arc<TaskSpec>,
+    },
+    /// A bid was lost.
+    Lost {
+        /// The conversation.
+        conversation: ConversationId,
+        /// Why.
+        reason: LostReason,
+    },
+    /// The initiator cancelled a bid or a contract (or moved on to a later round): stop.
+    Cancelled {
+        /// The conversation.
+        conversation: ConversationId,
+    },
+    /// A contract's progress deadline passed without renewal: the initiator presumes this
+    /// robot lost and re-auctions the task. Stop working on it.
+    Expired {
+        /// The conversation.
+        conversation: ConversationId,
+    },
+}
+
+/// A call about a contract this participant does not hold (or no longer holds).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("no contract is held in conversation {conversation}")]
+pub struct NotHeld {
+    /// The conversation named.
+    pub conversation: ConversationId,
+}
+
+#[derive(Debug)]
+enum Open {
+    Proposed {
+        deadline: Instant,
+        bid: Bid,
+        id: MessageId,
+        in_reply_to: Option<MessageId>,
+    },
+    Contracted {
+        task: Arc<TaskSpec>,
+        lease: Option<Instant>,
+        next_report: Option<Instant>,
+        accept: Option<MessageId>,
+    },
+}
+
+#[derive(Debug)]
+struct Conversation {
+    id: ConversationId,
+    open: Open,
+}
+
+/// One robot's side of every auction, as a sans-IO state machine.
+///
+/// Call order: [`Participant::new`]; then, as things happen, [`Participant::handle_message`]
+/// for each message addressed to it and [`Participant::handle_timeout`] once the time
+/// [`Participant::poll_timeout`] gave has come; the application's own calls
+/// ([`Participant::complete`], [`Participant::renege`], [`Participant::cancel`]) may come at any
+/// time. After each call drain [`Participant::poll_transmit`] (send each message) and
+/// [`Participant::poll_event`], then ask [`Participant::poll_timeout`] again. Times given must
+/// not go backwards.
+#[derive(Debug)]
+pub struct Participant<B: Bidder> {
+    me: AgentId,
+    bidder: B,
+    config: ParticipantConfig,
+    open: Vec<Conversation>,
+    finished: VecDeque<(ConversationId, Message)>,
+    next_id: u64,
+    outbox: Queue<Message>,
+    events: Queue<ParticipantEvent>,
+}
+
+impl<B: Bidder> Participant<B> {
+    /// The participant `me`, bidding with `bidder`.
+    pub fn new(me: AgentId, bidder: B, config: ParticipantConfig) -> Participant<B> {
+        Participant {
+            me,
+            bidder,
+            config,
+            open: Vec::new(),
+            finished: VecDeque::new(),
+            next_id: 1,
+            outbox: Queue::new(),
+            events: Queue::new(),
+        }
+    }
+
+    /// Its id.
+    pub fn id(&self) -> AgentId {
+        self.me
+    }
+
+    /// Its bidder.
+    pub fn bidder(&self) -> &B {
+        &self.bidder
+    }
+
+    /// Its bidder, to update (a robot's position and fuel change as it works).
+    pub fn bidder_mut(&mut self) -> &mut B {
+        &mut self.bidder
+    }
+
+    /// The contracts it holds at `now` (those whose deadline has not passed).
+    pub fn contracts(&self, now: Instant) -> impl Iterator<Item = (ConversationId, &Arc<TaskSpec>)> + '_ {
+        self.open.iter().filter_map(move |c| match &c.open {
+            Open::Contracted { task, lease, .. } if lease.is_none_or(|d| now < d) => Some((c.id, task)),
+            _ => None,
+        })
+    }
+
+    /// The next message to send.
+    pub fn poll_transmit(&mut self) -> Option<Message> {
+        self.outbox.pop()
+    }
+
+    /// The next event for the application.
+    pub fn poll_event(&mut self) -> Option<ParticipantEvent> {
+        self.events.pop()
+    }
+
+    /// When [`Participant::handle_timeout`] must next be called, if ever.
+    pub fn poll_timeout(&self) -> Option<Instant> {
+        self.open
+            .iter()
+            .filter_map(|c| match &c.open {
+                Open::Proposed { deadline, .. } => Some(*deadline + Duration(1)),
+                Open::Contracted { lease, next_report, .. } => match (lease, next_report) {
+                    (Some(l), Some(r)) => Some((*l).min(*r)),
+                    (l, r) => l.or(*r),
+                },
+            })
+            .min()
+    }
+
+    /// Acts on the time: lapses unanswered bids, expires contracts past their deadline, sends
+    /// progress reports that are due.
+    pub fn handle_timeout(&mut self, now: Instant) {
+        let mut i = 0;
+        while i < self.open.len() {
+            let id = self.open[i].id;
+            match &mut self.open[i].open {
+                Open::Proposed { deadline, .. } if now > *deadline => {
+                    self.open.remove(i);
+                    self.events.push(ParticipantEvent::Lost { conversation: id, reason: LostReason::Lapsed });
+                    continue;
+                }
+                Open::Contracted { lease: Some(d), .. } if now >= *d => {
+                    self.open.remove(i);
+                    self.events.push(ParticipantEvent::Expired { conversation: id });
+                    continue;
+                }
+                Open::Contracted { lease, next_report: Some(r), accept, .. } if now >= *r => {
+                    let next = now + self.config.progress_interval;
+                    *r = next;
+                    if lease.is_some_and(|d| next >= d) {
+                        // No report can be answered before the deadline: the last one is this.
+                        *r = lease.unwrap_or(next);
+                    }
+                    let in_reply_to = *accept;
+                    let reply_with = Some(self.next_message_id());
+                    self.outbox.push(Message {
+                        sender: self.me,
+                        receivers: Receivers::One(id.initiator),
+                        conversation: id,
+                        reply_with,
+                        in_reply_to,
+                        reply_by: None,
+                        body: Body::Inform(Report::Progress),
+                    });
+                }
+                _ => {}
+            }
+            i += 1;
+        }
+    }
+
+    /// Takes a message addressed to this participant.
+    pub fn handle_message(&mut self, now: Instant, msg: &Message) {
+        match &msg.body {
+            Body::Cfp(task) => self.on_cfp(now, msg, task),
+            Body::AcceptProposal(task) => self.on_accept(now, msg, task),
+            Body::RejectProposal(reason) => {
+                if let Some(i) = self.find(msg.conversation) {
+                    if matches!(self.open[i].open, Open::Proposed { .. }) {
+                        self.open.remove(i);
+                        self.events.push(ParticipantEvent::Lost {
+                            conversation: msg.conversation,
+                            reason: LostReason::Rejected(*reason),
+                        });
+                    }
+                }
+            }
+            Body::Cancel => {
+                if let Some(i) = self.find(msg.conversation) {
+                    self.open.remove(i);
+                    self.events.push(ParticipantEvent::Cancelled { conversation: msg.conversation });
+                }
+            }
+            Body::NotUnderstood(_) => {}
+            Body::Propose(_) | Body::Refuse(_) | Body::Inform(_) | Body::Failure(_) => {
+                let text = format!("a participant does not take {}", msg.performative());
+                self.reply(msg, Body::NotUnderstood(text), None);
+            }
+        }
+    }
+
+    /// Ends a contract with inform: done, or a result.
+    pub fn complete(
+        &mut self,
+        now: Instant,
+        conversation: ConversationId,
+        report: Report,
+    ) -> Result<(), NotHeld> {
+        self.end_contract(now, conversation, Body::Inform(report))
+    }
+
+    /// Reneges on a contract: failure, with the constraints a robot needs to continue.
+    pub fn renege(
+        &mut self,
+        now: Instant,
+        conversation: ConversationId,
+        needs: Requirements,
+        reason: impl Into<String>,
+    ) -> Result<(), NotHeld> {
+        let body = Body::Failure(Box::new(FailureContent::Renege { needs, reason: reason.into() }));
+        self.end_contract(now, conversation, body)
+    }
+
+    /// Cancels a contract or an open bid.
+    pub fn cancel(&mut self, _now: Instant, conversation: ConversationId) -> Result<(), NotHeld> {
+        let i = self.find(conversation).ok_or(NotHeld { conversation })?;
+        self.open.remove(i);
+        let last = self.send_to(conversation, None, Body::Cancel);
+        self.remember(conversation, last);
+        Ok(())
+    }
+
+    // --- inside --------------------------------------------------------------------------------
+
+    fn find(&self, id: ConversationId) -> Option<usize> {
+        self.open.iter().position(|c| c.id == id)
+    }
+
+    fn next_message_id(&mut self) -> MessageId {
+        // The incarnation above, a count from 1 below: never 0, never an id of another life.
+        let raw = (u64::from(self.config.incarnation) << 32) | (self.next_id & 0xffff_ffff);
+        let id = MessageId::new(raw).unwrap_or(MessageId(std::num::NonZeroU64::MIN));
+        self.next_id = if self.next_id >= 0xffff_ffff { 1 } else { self.next_id + 1 };
+        id
+    }
+
+    fn send_to(
+        &mut self,
+        conversation: ConversationId,
+        in_reply_to: Option<MessageId>,
+        body: Body,
+    ) -> Message {
+        let reply_with = Some(self.next_message_id());
+        let m = Message {
+            sender: self.me,
+            receivers: Receivers::One(conversation.initiator),
+            conversation,
+            reply_with,
+            in_reply_to,
+            reply_by: None,
+            body,
+        };
+        self.outbox.push(m.clone());
+        m
+    }
+
+    /// Remembers how a conversation was ended by this side, to say it again to a late or
+    /// duplicated award (which would otherwise get "lapsed" and undo a task done).
+    fn remember(&mut self, conversation: ConversationId, last: Message) {
+        if self.finished.len() == FINISHED_MEMORY {
+            self.finished.pop_front();
+        }
+        self.finished.push_back((conversation, last));
+    }
+
+    fn reply(&mut self, to: &Message, body: Body, reply_by: Option<Instant>) -> MessageId {
+        let id = self.next_message_id();
+        self.outbox.push(Message {
+            sender: self.me,
+            receivers: Receivers::One(to.sender),
+            conversation: to.conversation,
+            reply_with: Some(id),
+            in_reply_to: to.reply_with,
+            reply_by,
+            body,
+        });
+        id
+    }
+
+    fn end_contract(
+        &mut self,
+        now: Instant,
+        conversation: ConversationId,
+        body: Body,
+    ) -> Result<(), NotHeld> {
+        let i = self
+            .find(conversation)
+            .filter(|i| {
+                matches!(&self.open[*i].open, Open::Contracted { lease, .. } if lease.is_none_or(|d| now < d))
+            })
+            .ok_or(NotHeld { conversation })?;
+        let c = self.open.remove(i);
+        let accept = match c.open {
+            Open::Contracted { accept, .. } => accept,
+            Open::Proposed { .. } => None,
+        };
+        let last = self.send_to(conversation, accept, body);
+        self.remember(conversation, last);
+        Ok(())
+    }
+
+    fn on_cfp(&mut self, now: Instant, msg: &Message, task: &Arc<TaskSpec>) {
+        let conv = msg.conversation;
+        if self.finished.iter().any(|(c, _)| *c == conv) {
+            return;
+        }
+        if let Some(i) = self.find(conv) {
+            // A duplicate CFP: the proposal may have been lost, so send it again.
+            if let Open::Proposed { deadline, bid, id, in_reply_to } = self.open[i].open {
+                self.outbox.push(Message {
+                    sender: self.me,
+                    receivers: Receivers::One(conv.initiator),
+                    conversation: conv,
+                    reply_with: Some(id),
+                    in_reply_to,
+                    reply_by: Some(deadline),
+                    body: Body::Propose(bid),
+                });
+            }
+            return;
+        }
+        if msg.reply_by.is_some_and(|t| now > t) {
+            return;
+        }
+        // An open conversation of an earlier round of the same task: the initiator moved on.
+        if let Some(i) = self.open.iter().position(|c| {
+            c.id.initiator == conv.initiator && c.id.task == conv.task && c.id.round < conv.round
+        }) {
+            let old = self.open.remove(i);
+            let event = match old.open {
+                Open::Proposed { .. } => ParticipantEvent::Lost {
+                    conversation: old.id,
+                    reason: LostReason::Rejected(RejectReason::Revised),
+                },
+                Open::Contracted { .. } => ParticipantEvent::Cancelled { conversation: old.id },
+            };
+            self.events.push(event);
+        }
+        if task.excludes(self.me) {
+            self.reply(msg, Body::Refuse(Refusal::because(Constraint::Excluded)), None);
+            return;
+        }
+        if self.open.len() >= self.config.capacity {
+            self.reply(msg, Body::Refuse(Refusal::because(Constraint::Busy)), None);
+            return;
+        }
+        match self.bidder.bid(task, now) {
+            Ok(bid) => {
+                let deadline = msg.reply_by.unwrap_or(now) + self.config.award_grace;
+                let id = self.reply(msg, Body::Propose(bid), Some(deadline));
+                self.open.push(Conversation {
+                    id: conv,
+                    open: Open::Proposed { deadline, bid, id, in_reply_to: msg.reply_with },
+                });
+            }
+            Err(refusal) => {
+                self.reply(msg, Body::Refuse(refusal), None);
+            }
+        }
+    }
+
+    fn on_accept(&mut self, now: Instant, msg: &Message, task: &Arc<TaskSpec>) {
+        let conv = msg.conversation;
+        let Some(i) = self.find(conv) else {
+            if let Some((_, last)) = self.finished.iter().find(|(c, _)| *c == conv) {
+                // This side ended the contract already: say how again.
+                self.outbox.push(last.clone());
+            } else {
+                // The bid was taken as rejected (or the contract expired): say so.
+                self.reply(msg, Body::Failure(Box::new(FailureContent::Lapsed)), None);
+            }
+            return;
+        };
+        let lease_live = msg.reply_by.is_none_or(|d| now < d);
+        match &mut self.open[i].open {
+            Open::Proposed { deadline, id, .. } => {
+                // An award quotes the proposal it accepts; one quoting another (of an earlier
+                // life of this robot) is not for this bid.
+                let ours = msg.in_reply_to.is_none_or(|q| q == *id);
+                if now > *deadline || !lease_live || !ours {
+                    self.open.remove(i);
+                    self.events
+                        .push(ParticipantEvent::Lost { conversation: conv, reason: LostReason::Lapsed });
+                    self.reply(msg, Body::Failure(Box::new(FailureContent::Lapsed)), None);
+                    return;
+                }
+                let next_report = msg.reply_by.map(|_| now + self.config.progress_interval);
+                self.open[i].open = Open::Contracted {
+                    task: task.clone(),
+                    lease: msg.reply_by,
+                    next_report,
+                    accept: msg.reply_with,
+                };
+                self.events.push(ParticipantEvent::Awarded { conversation: conv, task: task.clone() });
+            }
+            Open::Contracted { lease, .. } => {
+                if lease.is_some_and(|l| now >= l) {
+                    // An award that has expired stays expired, whatever comes late.
+                    self.open.remove(i);
+                    self.events.push(ParticipantEvent::Expired { conversation: conv });
+                    self.reply(msg, Body::Failure(Box::new(FailureContent::Lapsed)), None);
+                    return;
+                }
+                // A renewal (or a duplicate award): the later deadline holds.
+                if let (Some(l), Some(new)) = (lease.as_mut(), msg.reply_by) {
+                    if new > *l {
+                        *l = new;
+                    }
+                }
+            }
+        }
+    }
+}
