@@ -259,6 +259,9 @@ pub fn assemble(
     plan.allocator = Some(options.allocator.name().to_string());
     plan.map = request.overlay.clone();
     plan.globals = mission_globals(request);
+    // The adaptation bakes Aggressiveness into each case's gains and stand-offs (and records
+    // it); left among the globals, the runtime would apply it a second time.
+    plan.globals.remove("Aggressiveness");
     plan.request = Some(request.clone());
     for (a, r) in allocation.assignments.iter().zip(retrieved) {
         let Some(task) = request.task(a.task_id) else { continue };

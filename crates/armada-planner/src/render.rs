@@ -104,6 +104,14 @@ pub fn plan_text(plan: &Plan) -> String {
             None => String::new(),
         };
         let _ = writeln!(out, "\nrobot {robot}: {what}");
+        if let Some(p) = p {
+            for m in &p.mismatched {
+                let _ = writeln!(out, "  not as asked: {m}");
+            }
+            for a in &p.adaptations {
+                let _ = writeln!(out, "  adapted: {a}");
+            }
+        }
         fsa_lines(&mut out, fsa, "  ");
     }
     for (name, fsa) in &plan.sub_fsas {

@@ -691,13 +691,16 @@ fn platform_to_add(task: &TaskSpec) -> String {
             .collect(),
     };
     let mut with: Vec<String> = r.sensors.iter().map(|s| s.name().to_string()).collect();
-    if r.stealthy {
-        with.push("stealthy".into());
-    }
     if let Some([from, to]) = r.window {
         with.push(format!("available from {from} to {to} s"));
     }
-    let what = vehicles.join(" or ");
+    // "a UAV, USV or UUV", "a stealthy UUV"
+    let what = match vehicles.as_slice() {
+        [] => "robot".to_string(),
+        [one] => one.to_string(),
+        [rest @ .., last] => format!("{} or {last}", rest.join(", ")),
+    };
+    let what = if r.stealthy { format!("stealthy {what}") } else { what };
     if with.is_empty() {
         format!("add a {what} within range of the task")
     } else {
