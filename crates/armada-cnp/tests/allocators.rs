@@ -304,7 +304,7 @@ fn a_task_no_robot_can_take_names_the_unmet_constraints_and_a_fix() {
         f.fixes,
         vec![
             "relax MAD: uuv1 would qualify".to_string(),
-            "add a UUV with MAD, SONAR, stealthy within range of the task".to_string(),
+            "add a stealthy UUV with MAD, SONAR within range of the task".to_string(),
         ]
     );
     assert_eq!(f.refusals[0].0, "uav1", "refusals in robot id order");
