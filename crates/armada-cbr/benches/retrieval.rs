@@ -156,6 +156,7 @@ fn goto_mission(id: &str) -> Mission {
             name: None,
             start: "Start".into(),
             editor: Editor::default(),
+            anchor: None,
             states: vec![
                 state("Start", "Stop", Params::new()),
                 state("Go", "GoTo", [("Goal_Location".to_string(), goal.clone())].into()),

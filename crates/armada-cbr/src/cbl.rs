@@ -496,7 +496,14 @@ fn plan_fsa(plan: &Plan) -> Result<Fsa, ParseError> {
             });
         }
     }
-    Ok(Fsa { name: None, start: "Start".into(), editor: Editor::default(), states, transitions })
+    Ok(Fsa {
+        name: None,
+        start: "Start".into(),
+        editor: Editor::default(),
+        anchor: None,
+        states,
+        transitions,
+    })
 }
 
 fn slug(s: &str) -> String {

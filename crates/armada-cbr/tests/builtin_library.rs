@@ -104,6 +104,13 @@ fn every_runtime_mission_type_has_a_leader_and_there_is_one_bidder() {
 /// `deploys`, the case goes from its start to a deployment (GoTo, then AtGoal) before the
 /// state the CDL's start leads to: the one difference the paper allows between bidders.
 fn assert_keeps_cdl_shape(what: &str, cdl: &Fsa, ours: &Fsa, deploys: bool) {
+    assert_keeps_cdl_shape_but(what, cdl, ours, deploys, &[]);
+}
+
+/// As [`assert_keeps_cdl_shape`], but the CDL transitions named in `redirected` (from the state
+/// of that source, on that trigger) may lead elsewhere in ours: an amendment the case's notes
+/// explain.
+fn assert_keeps_cdl_shape_but(what: &str, cdl: &Fsa, ours: &Fsa, deploys: bool, redirected: &[(&str, &str)]) {
     let source_of =
         |fsa: &Fsa, id: &str| fsa.state(id).and_then(|s| s.editor.source.clone()).unwrap_or_default();
     for t in &cdl.transitions {
@@ -119,7 +126,13 @@ fn assert_keeps_cdl_shape(what: &str, cdl: &Fsa, ours: &Fsa, deploys: bool) {
                         .iter()
                         .any(|v| v.from == u.to && v.trigger == "AtGoal" && source_of(ours, &v.to) == to)
             });
+        let redirect = redirected.contains(&(from.as_str(), t.trigger.as_str()))
+            && ours
+                .transitions
+                .iter()
+                .any(|u| u.trigger == t.trigger && u.params == t.params && source_of(ours, &u.from) == from);
         let found = via_deployment
+            || redirect
             || ours.transitions.iter().any(|u| {
                 u.trigger == t.trigger
                     && u.params == t.params
@@ -166,5 +179,14 @@ fn the_nmc_leader_is_robot_1_of_missionlabs_nmc_mission() {
         .iter()
         .find(|r| r.fsa.states.iter().any(|s| s.behavior == "CNP_InjectTask"))
         .expect("the NMC mission has a leader");
-    assert_keeps_cdl_shape("leader-nmc", &robot1.fsa, &leader.mission.robots[0].fsa, true);
+    // Fig. 12 ends the mission when no mine is in view; ours looks on until the survey is
+    // reported complete (the case's notes say why).
+    let check = leader.mission.robots[0].fsa.state("Check").and_then(|s| s.editor.source.clone()).unwrap();
+    assert_keeps_cdl_shape_but(
+        "leader-nmc",
+        &robot1.fsa,
+        &leader.mission.robots[0].fsa,
+        true,
+        &[(check.as_str(), "NotDetected")],
+    );
 }

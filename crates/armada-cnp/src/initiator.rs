@@ -350,6 +350,30 @@ impl Initiator {
         }
     }
 
+    /// An initiator whose first round was decided before the mission: the pre-mission
+    /// allocation of the hybrid design. Instead of [`Initiator::start`], it sends the award to
+    /// `contractor` at once (round 0, quoting no proposal: the plan stands for it; the
+    /// contractor takes it after [`Participant::expect_award`](crate::Participant::expect_award))
+    /// and from then on watches the contract as any award, re-auctioning the task if the
+    /// contractor reneges or falls silent.
+    pub fn awarded(
+        me: AgentId,
+        task: TaskSpec,
+        participants: impl IntoIterator<Item = AgentId>,
+        config: InitiatorConfig,
+        contractor: AgentId,
+        bid: Bid,
+        now: Instant,
+    ) -> Initiator {
+        let mut i = Initiator::new(me, task, participants, config);
+        i.next_round = 1;
+        let deadline = i.config.progress_timeout.map(|t| now + t);
+        i.send(0, Receivers::One(contractor), None, deadline, Body::AcceptProposal(i.task.clone()));
+        i.state = State::Awarded { round: 0, contractor, deadline };
+        i.events.push(InitiatorEvent::Awarded { round: 0, contractor, bid });
+        i
+    }
+
     /// Sends the first CFP.
     pub fn start(&mut self, now: Instant) {
         if matches!(self.state, State::Idle) {

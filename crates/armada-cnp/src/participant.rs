@@ -153,6 +153,22 @@ pub struct Participant<B: Bidder> {
 }
 
 impl<B: Bidder> Participant<B> {
+    /// Stands by `bid` for `conversation` until `until`, as if it had proposed it: the award
+    /// of the pre-mission allocation (the hybrid design), handed over in the plan, which the
+    /// initiator sends with [`Initiator::awarded`](crate::Initiator::awarded). Nothing is sent.
+    /// Refused (false) when the conversation is open already or the robot is at capacity.
+    pub fn expect_award(&mut self, conversation: ConversationId, bid: Bid, until: Instant) -> bool {
+        if self.find(conversation).is_some() || self.open.len() >= self.config.capacity {
+            return false;
+        }
+        let id = self.next_message_id();
+        self.open.push(Conversation {
+            id: conversation,
+            open: Open::Proposed { deadline: until, bid, id, in_reply_to: None },
+        });
+        true
+    }
+
     /// The participant `me`, bidding with `bidder`.
     pub fn new(me: AgentId, bidder: B, config: ParticipantConfig) -> Participant<B> {
         Participant {

@@ -665,3 +665,46 @@ fn a_restarted_robot_does_not_take_an_award_meant_for_its_earlier_life() {
     i.handle_message(Instant(5), &answer);
     assert_eq!(i.round(), Some(1));
 }
+
+#[test]
+fn a_pre_mission_award_is_taken_and_a_renege_re_auctions_it_to_the_others() {
+    let now = Instant::ZERO;
+    let (a, b) = (AgentId(0), AgentId(1));
+    let bids = |v: f64| {
+        let mut t = vec![0.0; 8];
+        t[7] = v;
+        TableBidder { bids: t }
+    };
+    let mut pa = Participant::new(a, bids(0.9), ParticipantConfig::default());
+    let mut pb = Participant::new(b, bids(0.4), ParticipantConfig::default());
+    let bid = Bid::external(0.9).unwrap();
+    assert!(pa.expect_award(conversation(0), bid, now + Duration::from_secs(60)));
+    assert!(pa.poll_transmit().is_none(), "standing by a bid sends nothing");
+    let mut init = Initiator::awarded(LEADER, TaskSpec::new(T, "EODTask"), [a, b], config(), a, bid, now);
+    assert_eq!(init.contractor(), Some(a));
+    let award = init.poll_transmit().unwrap();
+    assert!(matches!(award.body, Body::AcceptProposal(_)) && award.receivers == Receivers::One(a));
+    assert!(award.in_reply_to.is_none());
+    pa.handle_message(now, &award);
+    assert!(matches!(pa.poll_event(), Some(ParticipantEvent::Awarded { .. })));
+    // It reneges: the task goes to round 1, without it.
+    let t1 = now + Duration::from_secs(5);
+    pa.renege(t1, conversation(0), Requirements::default(), String::from("its drive failed")).unwrap();
+    let failure = pa.poll_transmit().unwrap();
+    init.handle_message(t1, &failure);
+    let cfp = init.poll_transmit().unwrap();
+    assert_eq!(cfp.conversation, conversation(1));
+    assert_eq!(cfp.receivers, Receivers::One(b), "the reneging robot is excluded");
+    pb.handle_message(t1, &cfp);
+    let proposal = pb.poll_transmit().unwrap();
+    init.handle_message(t1, &proposal);
+    init.handle_timeout(t1 + Duration::from_secs(2));
+    assert_eq!(init.contractor(), Some(b));
+    // A contractor that never took the pre-mission award (the message lost) is presumed lost
+    // after the progress deadline, and the task auctioned again.
+    let mut lost = Initiator::awarded(LEADER, TaskSpec::new(T, "EODTask"), [a, b], config(), a, bid, now);
+    let _ = lost.poll_transmit();
+    lost.handle_timeout(now + Duration::from_secs(10));
+    let again = lost.poll_transmit().unwrap();
+    assert!(matches!(again.body, Body::Cfp(_)) && again.conversation == conversation(1));
+}

@@ -661,7 +661,14 @@ fn build_fsa(cat: &Catalogue, raw: RawFsa) -> Result<Fsa, ParseError> {
             editor: r.editor.clone(),
         });
     }
-    Ok(Fsa { name: Some(raw.name), start: id_of("Start"), editor: Editor::default(), states, transitions })
+    Ok(Fsa {
+        name: Some(raw.name),
+        start: id_of("Start"),
+        editor: Editor::default(),
+        anchor: None,
+        states,
+        transitions,
+    })
 }
 
 /// Imports a CDL file as a mission named `name`.

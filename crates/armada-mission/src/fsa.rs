@@ -179,6 +179,11 @@ pub struct Fsa {
     /// Editor metadata of the FSA as a whole (MissionLab's `|The State Machine|`).
     #[serde(default, skip_serializing_if = "Editor::is_empty")]
     pub editor: Editor,
+    /// For a task's FSA run when a task is won at runtime: the point that stands for the
+    /// task's place. When the FSA starts for a won task, every point parameter equal to it
+    /// becomes the task's location, and areas and paths move by the same offset.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub anchor: Option<crate::value::Point>,
     /// The states.
     #[serde(default, rename = "state")]
     pub states: Vec<State>,
@@ -287,6 +292,7 @@ mod tests {
                 name: None,
                 start: "Start".into(),
                 editor: Editor::default(),
+                anchor: None,
                 states: vec![
                     State {
                         id: "Start".into(),

@@ -174,7 +174,8 @@ pub struct Plan {
     /// The sub-FSAs the robots' states run.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub sub_fsas: BTreeMap<String, Fsa>,
-    /// Where each robot's FSA came from.
+    /// Where each robot's FSA came from (and in a runtime plan, each task FSA, by its
+    /// sub-FSA name).
     #[serde(default)]
     pub provenance: BTreeMap<String, Provenance>,
     /// The team the plan was made for.
@@ -329,6 +330,7 @@ mod tests {
                 name: None,
                 start: "Start".into(),
                 editor: Editor::default(),
+                anchor: None,
                 states: vec![State {
                     id: "Start".into(),
                     behavior: "Stop".into(),

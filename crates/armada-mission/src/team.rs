@@ -185,6 +185,10 @@ pub struct Robot {
     /// What else it carries (`EOD_KIT`, `NEUTRALIZER`, `CARGO_HOOK` ...).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub payloads: Vec<String>,
+    /// Whether it leads a runtime-design mission (the command-and-control vehicle that
+    /// auctions the tasks); when no robot does, the mission type adds one.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub leader: bool,
 }
 
 fn full_tank() -> f64 {
@@ -210,6 +214,7 @@ impl Robot {
             comms_range: None,
             available: None,
             payloads: Vec::new(),
+            leader: false,
         }
     }
 
@@ -324,6 +329,8 @@ struct RawRobot {
     available: Option<Spanned<Vec<f64>>>,
     #[serde(default)]
     payloads: Vec<Spanned<String>>,
+    #[serde(default)]
+    leader: bool,
 }
 
 /// Which field of a robot a problem is in.
@@ -489,6 +496,7 @@ impl RawRobot {
             comms_range,
             available,
             payloads,
+            leader: self.leader,
         })
     }
 }
@@ -543,7 +551,7 @@ fuel = 0.5
     fn errors_name_line_column_and_what_was_wrong() {
         assert_eq!(
             err("[[robot]]\nid = \"a\"\nvehicle = \"UAV\"\nposition = [0, 0]\nmax_sped = 3\n"),
-            "5:1: unknown field `max_sped`, expected one of `id`, `vehicle`, `position`, `max_speed`, `sensors`, `stealthy`, `fuel`, `fuel_efficiency`, `comms_range`, `available`, `payloads`"
+            "5:1: unknown field `max_sped`, expected one of `id`, `vehicle`, `position`, `max_speed`, `sensors`, `stealthy`, `fuel`, `fuel_efficiency`, `comms_range`, `available`, `payloads`, `leader`"
         );
         assert_eq!(
             err("[[robot]]\nid = \"a\"\nvehicle = \"UVA\"\nposition = [0, 0]\n"),

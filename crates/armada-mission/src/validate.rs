@@ -605,7 +605,14 @@ mod tests {
             id: "r1".into(),
             actuator: Params::new(),
             editor: Editor::default(),
-            fsa: Fsa { name: None, start: "Start".into(), editor: Editor::default(), states, transitions },
+            fsa: Fsa {
+                name: None,
+                start: "Start".into(),
+                editor: Editor::default(),
+                anchor: None,
+                states,
+                transitions,
+            },
         });
         m
     }
@@ -678,6 +685,7 @@ mod tests {
             name: None,
             start: "S".into(),
             editor: Editor::default(),
+            anchor: None,
             states: vec![state("S", "CNP_ExecuteWonTask", &[])],
             transitions: vec![],
         };

@@ -270,7 +270,14 @@ fn fsa() -> impl Strategy<Value = Fsa> {
                     editor: Editor::default(),
                 });
             }
-            Fsa { name: None, start: "S0".into(), editor: Editor::default(), states, transitions }
+            Fsa {
+                name: None,
+                start: "S0".into(),
+                editor: Editor::default(),
+                anchor: None,
+                states,
+                transitions,
+            }
         })
 }
 

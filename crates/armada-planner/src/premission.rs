@@ -66,6 +66,51 @@ pub enum PlanError {
         /// Its type.
         task: String,
     },
+    /// The runtime design was asked for a mission type the vocabulary does not have.
+    #[error("expected a mission type ({expected}), found \"{found}\"")]
+    UnknownMissionType {
+        /// What was asked.
+        found: String,
+        /// The mission types, by command-line name.
+        expected: String,
+    },
+    /// The team has no robots.
+    #[error("the team has no robots")]
+    EmptyTeam,
+    /// A robot named (by --deploy) is not in the team.
+    #[error("the team has no robot \"{robot}\" (it has {known})")]
+    UnknownRobot {
+        /// The robot named.
+        robot: String,
+        /// The team's robots.
+        known: String,
+    },
+    /// The library has no runtime case for the mission type.
+    #[error(
+        "the case library has no runtime {role} case for mission type {mission_type}; add one (armada cases add FILE)"
+    )]
+    NoRuntimeCase {
+        /// `leader` or `bidder`.
+        role: String,
+        /// The mission type.
+        mission_type: String,
+    },
+    /// The runtime design needs bidders besides the leader.
+    #[error(
+        "the team has only its leader \"{leader}\": the runtime design needs robots to bid for the tasks"
+    )]
+    NoBidders {
+        /// The leader.
+        leader: String,
+    },
+    /// The runtime cases could not be adapted.
+    #[error("cases {case_id} cannot be adapted: {message}")]
+    AdaptRuntime {
+        /// The leader and bidder cases.
+        case_id: String,
+        /// Why.
+        message: String,
+    },
     /// A retrieved case could not be adapted.
     #[error("task {task_id} \"{task}\": case \"{case_id}\" cannot be adapted: {message}")]
     Adapt {

@@ -39,16 +39,28 @@ pub fn plan_text(plan: &Plan) -> String {
         PlanStatus::Failed => "not every task has a robot",
     };
     let tasks = plan.assignments.len() + plan.failures.len();
-    let _ = writeln!(
-        out,
-        "{}: {} task{}, {} robot{}, allocator {}: {verdict}",
-        plan.name,
-        tasks,
-        if tasks == 1 { "" } else { "s" },
-        plan.team.robots.len(),
-        if plan.team.robots.len() == 1 { "" } else { "s" },
-        plan.allocator.as_deref().unwrap_or("-")
-    );
+    if plan.design == armada_mission::plan::Design::Runtime {
+        let leader = plan.provenance.iter().find(|(_, p)| p.role == "leader").map(|(r, _)| r.as_str());
+        let bidders = plan.provenance.values().filter(|p| p.role == "bidder").count();
+        let _ = writeln!(
+            out,
+            "{}: runtime design, leader {}, {bidders} bidder{}: the leader auctions tasks as the mission finds them",
+            plan.name,
+            leader.unwrap_or("-"),
+            if bidders == 1 { "" } else { "s" },
+        );
+    } else {
+        let _ = writeln!(
+            out,
+            "{}: {} task{}, {} robot{}, allocator {}: {verdict}",
+            plan.name,
+            tasks,
+            if tasks == 1 { "" } else { "s" },
+            plan.team.robots.len(),
+            if plan.team.robots.len() == 1 { "" } else { "s" },
+            plan.allocator.as_deref().unwrap_or("-")
+        );
+    }
     if !plan.assignments.is_empty() {
         let tw = plan
             .assignments
@@ -115,7 +127,24 @@ pub fn plan_text(plan: &Plan) -> String {
         fsa_lines(&mut out, fsa, "  ");
     }
     for (name, fsa) in &plan.sub_fsas {
-        let _ = writeln!(out, "\nsub-FSA {name}:");
+        match (plan.provenance.get(name), fsa.anchor) {
+            (Some(p), Some(a)) => {
+                let sim = p.similarity.map(|s| fmt_number((s * 1000.0).round() / 1000.0)).unwrap_or_default();
+                let _ = writeln!(
+                    out,
+                    "\nsub-FSA {name}: case {} (similarity {sim}); [{}, {}] stands for the won task's place",
+                    p.case_id.as_deref().unwrap_or("-"),
+                    fmt_number(a[0]),
+                    fmt_number(a[1])
+                );
+                for a in &p.adaptations {
+                    let _ = writeln!(out, "  adapted: {a}");
+                }
+            }
+            _ => {
+                let _ = writeln!(out, "\nsub-FSA {name}:");
+            }
+        }
         fsa_lines(&mut out, fsa, "  ");
     }
     out

@@ -110,9 +110,39 @@ pub enum BehaviorKind {
     Broadcast,
     /// An assemblage that runs a sub-FSA (CNP_ExecuteWonTask, StartSubMission, Run_*Task).
     Assemblage,
+    /// A Contract Net behaviour, carried out by the robot's CNP role (the robot holds still).
+    Cnp(CnpBehavior),
+}
+
+/// The Contract Net behaviours.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CnpBehavior {
+    /// CNP_BidOnTask: the bid goes out as the call for proposals comes in; the robot waits.
+    BidOnTask,
+    /// CNP_InjectTask.
+    InjectTask,
+    /// CNP_NotifyWonTaskStarted: progress reports go out on their own; it marks the start.
+    NotifyWonTaskStarted,
+    /// CNP_NotifyTaskCompleted.
+    NotifyTaskCompleted,
+    /// CNP_NotifyTaskReneged.
+    NotifyTaskReneged,
+    /// CNP_SaveDynConstraints_Track.
+    SaveDynConstraintsTrack,
+    /// CNP_SaveTargetLocation.
+    SaveTargetLocation,
 }
 
 impl BehaviorKind {
+    /// Whether the behaviour's work is one act on entering its state (a message sent, an
+    /// alert raised, an auction opened): such a state is never passed through within a tick.
+    pub fn acts_once(self) -> bool {
+        matches!(
+            self,
+            BehaviorKind::Broadcast | BehaviorKind::Alert | BehaviorKind::Notify | BehaviorKind::Cnp(_)
+        )
+    }
+
     /// The kind of a catalogue behaviour, if the runtime runs it.
     pub fn of(name: &str) -> Option<BehaviorKind> {
         use BehaviorKind as B;
@@ -145,6 +175,13 @@ impl BehaviorKind {
             "NotifyRobots" | "NotifyRobots_ObjectLocation" => B::Broadcast,
             "CNP_ExecuteWonTask" | "StartSubMission" | "Run_EODTask" | "Run_InspectTask"
             | "Run_InterceptTask" | "Run_ObserveTask" | "Run_TrackTask" => B::Assemblage,
+            "CNP_BidOnTask" => B::Cnp(CnpBehavior::BidOnTask),
+            "CNP_InjectTask" => B::Cnp(CnpBehavior::InjectTask),
+            "CNP_NotifyWonTaskStarted" => B::Cnp(CnpBehavior::NotifyWonTaskStarted),
+            "CNP_NotifyTaskCompleted" => B::Cnp(CnpBehavior::NotifyTaskCompleted),
+            "CNP_NotifyTaskReneged" => B::Cnp(CnpBehavior::NotifyTaskReneged),
+            "CNP_SaveDynConstraints_Track" => B::Cnp(CnpBehavior::SaveDynConstraintsTrack),
+            "CNP_SaveTargetLocation" => B::Cnp(CnpBehavior::SaveTargetLocation),
             _ => return None,
         })
     }
@@ -468,7 +505,7 @@ pub fn run(kind: BehaviorKind, cx: &mut Ctx<'_>) -> (Vec2, Vec<Action>) {
         // Stop, Telop (the operator drives; nothing moves the robot by itself), Localize, the
         // broadcast behaviours (their messages go out through the radio, see the executor), and
         // the assemblages (their sub-FSA's innermost state runs instead).
-        B::Still | B::Broadcast | B::Assemblage => Vec2::ZERO,
+        B::Still | B::Broadcast | B::Assemblage | B::Cnp(_) => Vec2::ZERO,
     };
     (v, actions)
 }

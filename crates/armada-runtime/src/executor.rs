@@ -9,7 +9,8 @@
 //! The executor is deterministic: time is an argument, randomness (wander) comes from a
 //! ChaCha generator seeded by the caller.
 
-use crate::behavior::{self, BehaviorKind, Ctx, Globals};
+use crate::behavior::{self, BehaviorKind, CnpBehavior, Ctx, Globals};
+use crate::cnp_role::{self, CnpEvent, CnpSetup, Role};
 use crate::geom::Vec2;
 use crate::params::Resolved;
 use crate::trigger::{self, Fired, TriggerCtx, TriggerKind};
@@ -75,6 +76,8 @@ pub enum Event {
         /// The state it ended in.
         state: String,
     },
+    /// Something happened in the robot's part of the Contract Net.
+    Cnp(CnpEvent),
     /// Transitions kept firing and the tick stopped them.
     HopLimit {
         /// The state it stopped in.
@@ -109,6 +112,8 @@ pub struct Local {
     pub next_waypoint: usize,
     /// The heading an AboutFace turns to.
     pub about_face: Option<f64>,
+    /// Whether the end of a task run for a won contract has been reported.
+    pub task_reported: bool,
 }
 
 impl Local {
@@ -152,6 +157,8 @@ struct CFsa {
     /// `None` for the robot's own FSA, else the sub-FSA's name.
     name: Option<String>,
     start: usize,
+    /// For a task's FSA run for a task won at runtime, the point standing for its place.
+    anchor: Option<Vec2>,
     states: Vec<CState>,
     transitions: Vec<CTransition>,
 }
@@ -183,6 +190,27 @@ pub struct Executor {
     /// point where the robot left them. Re-entering the state resumes the sweep rather than
     /// starting it over.
     surveys: BTreeMap<(usize, usize), Vec<Vec2>>,
+    /// The robot's part in the runtime Contract Net, if its FSA takes one.
+    cnp: Option<Box<CnpPart>>,
+    /// For each anchored task FSA, the slot in `fsas` where its copy moved to the won task's
+    /// place is kept (one slot per task FSA, reused by each task won).
+    relocated: BTreeMap<usize, usize>,
+}
+
+/// A robot's part in the runtime Contract Net.
+struct CnpPart {
+    setup: Arc<CnpSetup>,
+    role: Role,
+    /// What happened in it this tick, for the tick's events.
+    events: Vec<CnpEvent>,
+}
+
+/// Which part a robot's FSA takes in the Contract Net.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum CnpPartKind {
+    None,
+    Bidder,
+    Leader,
 }
 
 const TASK_ASSEMBLAGES: [&str; 6] = [
@@ -201,6 +229,7 @@ fn compile(
     name: Option<String>,
     fsa: &Fsa,
     index_of: &dyn Fn(&str) -> Option<usize>,
+    cnp: bool,
 ) -> Result<CFsa, RuntimeError> {
     let unsupported = |place: String, primitive: &str, reason: &str| RuntimeError::Unsupported {
         robot: robot.to_string(),
@@ -213,7 +242,7 @@ fn compile(
     for s in &fsa.states {
         let place = format!("state \"{}\"", s.id);
         let cnp_part = s.behavior.starts_with("CNP_") && s.behavior != "CNP_ExecuteWonTask";
-        if cnp_part || (s.behavior == "CNP_ExecuteWonTask" && s.run.is_none()) {
+        if (cnp_part && !cnp) || (s.behavior == "CNP_ExecuteWonTask" && s.run.is_none()) {
             return Err(unsupported(
                 place,
                 &s.behavior,
@@ -247,7 +276,7 @@ fn compile(
     let mut transitions = Vec::with_capacity(fsa.transitions.len());
     for t in &fsa.transitions {
         let place = format!("transition \"{}\" -{}-> \"{}\"", t.from, t.trigger, t.to);
-        if t.trigger.starts_with("CNP_") {
+        if t.trigger.starts_with("CNP_") && !cnp {
             return Err(unsupported(
                 place,
                 &t.trigger,
@@ -293,7 +322,13 @@ fn compile(
         }
         s.interest = i;
     }
-    Ok(CFsa { name, start: state_index(&fsa.start).unwrap_or(0), states, transitions })
+    Ok(CFsa {
+        name,
+        start: state_index(&fsa.start).unwrap_or(0),
+        anchor: fsa.anchor.map(Vec2::from_point),
+        states,
+        transitions,
+    })
 }
 
 /// The object classes a behaviour looks at, and how far.
@@ -405,12 +440,53 @@ impl Executor {
             self.stack.push(Frame { fsa, state: index, local });
             match run {
                 Some(sub) if !self.fsas[sub].states.is_empty() => {
+                    let sub = self.relocate(sub);
                     index = self.fsas[sub].start;
                     fsa = sub;
                 }
                 _ => break,
             }
         }
+    }
+
+    /// The FSA to run for sub-FSA `sub`: itself, or for a task FSA with an anchor (built for
+    /// tasks won at runtime), a copy moved to the place of the task the robot holds.
+    fn relocate(&mut self, sub: usize) -> usize {
+        // A hybrid plan keeps each pre-mission task's own FSA as `task:NAME#ID`: whoever holds
+        // task ID runs that one, in place.
+        let won = self.cnp.as_ref().and_then(|c| c.role.won_task()).map(|t| t.id.0);
+        if let (Some(name), Some(id)) = (&self.fsas[sub].name, won) {
+            let base = name.split('#').next().unwrap_or(name);
+            let specific = format!("{base}#{id}");
+            if let Some(i) = self.fsas.iter().position(|f| f.name.as_deref() == Some(specific.as_str())) {
+                return i;
+            }
+        }
+        let Some(anchor) = self.fsas[sub].anchor else { return sub };
+        let won = self.cnp.as_ref().and_then(|c| c.role.won_task()).and_then(|t| t.location);
+        let Some(at) = won.map(Vec2::from_point) else { return sub };
+        let mut moved = CFsa::clone(&self.fsas[sub]);
+        moved.anchor = None;
+        for s in &mut moved.states {
+            move_to_task(&mut s.args, anchor, at);
+        }
+        for t in &mut moved.transitions {
+            move_to_task(&mut t.args, anchor, at);
+        }
+        let slot = match self.relocated.get(&sub) {
+            Some(&slot) => {
+                self.fsas[slot] = Arc::new(moved);
+                slot
+            }
+            None => {
+                self.fsas.push(Arc::new(moved));
+                self.relocated.insert(sub, self.fsas.len() - 1);
+                self.fsas.len() - 1
+            }
+        };
+        // A sweep left part-way belongs to the task before.
+        self.surveys.retain(|(f, _), _| *f != slot);
+        slot
     }
 
     /// One tick at time `now`.
@@ -444,6 +520,12 @@ impl Executor {
             body.act(&Command::default());
             return events;
         }
+        if let Some(part) = &mut self.cnp {
+            part.role.update(p);
+            let inbox = comms.receive_cnp();
+            part.role.handle(cnp_role::instant(now), &inbox);
+            part.role.flush(&part.setup, comms, &mut part.events);
+        }
         if self.stack.is_empty() {
             let start = self.fsas[0].start;
             let pos = p.position;
@@ -476,6 +558,7 @@ impl Executor {
                     mailbox: &self.mailbox,
                     sub_done,
                     has_sub: state.run.is_some(),
+                    role: self.cnp.as_ref().map(|c| &c.role),
                 };
                 let fired = state.outgoing.iter().find_map(|&t| {
                     let tr = &fsa.transitions[t];
@@ -484,11 +567,24 @@ impl Executor {
                 if let Some((t, f)) = fired {
                     let (fsa_index, to, name) =
                         (frame.fsa, fsa.transitions[t].to, fsa.transitions[t].trigger_name.clone());
-                    if let Fired::TakesNotice(i) = f {
-                        self.mailbox.remove(i);
+                    match f {
+                        Fired::TakesNotice(i) => {
+                            self.mailbox.remove(i);
+                        }
+                        Fired::TakesCnp(c) => {
+                            if let Some(part) = &mut self.cnp {
+                                part.role.consume(c);
+                            }
+                        }
+                        Fired::Yes => {}
                     }
                     hops += 1;
                     self.enter(depth, fsa_index, to, Some(&name), now, p.position, &mut events);
+                    // A state that acts once (a message, an auction) acts before it can be left:
+                    // the chain stops there, its behaviour runs this tick.
+                    if self.stack.last().is_some_and(|f| self.state(f).behavior.acts_once()) {
+                        break 'fire;
+                    }
                     if hops >= MAX_HOPS {
                         let state = self.stack.last().map(|f| self.state(f).id.clone()).unwrap_or_default();
                         events.push(Event::HopLimit { state });
@@ -499,10 +595,30 @@ impl Executor {
             }
             break;
         }
-        // The innermost state's behaviour.
+        // The innermost state's behaviour. (The compiled FSA is shared: holding it by its own
+        // handle lets the behaviour change the rest of the executor.)
         let depth = self.stack.len() - 1;
         let (fsa_index, index) = (self.stack[depth].fsa, self.stack[depth].state);
-        let state = &self.fsas[fsa_index].states[index];
+        let cfsa = self.fsas[fsa_index].clone();
+        let state = &cfsa.states[index];
+        // The task a won contract runs: the state that runs it (Run_EODTask ...), if any.
+        let task_run = (depth > 0)
+            .then(|| {
+                let parent = self.state(&self.stack[depth - 1]);
+                parent.behavior_name.strip_prefix("Run_").map(String::from).or_else(|| {
+                    // A task FSA a hybrid plan runs with StartSubMission: `task:NAME#ID`.
+                    let name = self.fsas[self.stack[depth].fsa].name.as_deref()?;
+                    let task = name.strip_prefix("task:")?;
+                    Some(task.split('#').next().unwrap_or(task).to_string())
+                })
+            })
+            .flatten()
+            .filter(|_| self.cnp.is_some());
+        if let (BehaviorKind::Cnp(b), false) = (state.behavior, self.stack[depth].local.acted) {
+            self.stack[depth].local.acted = true;
+            self.stack[depth].local.acted_at = now;
+            self.cnp_behavior(b, &state.args, now, p);
+        }
         let frame = &mut self.stack[depth];
         if state.behavior == BehaviorKind::Broadcast && !frame.local.acted {
             let object = if state.behavior_name == "NotifyRobots_ObjectLocation" {
@@ -532,11 +648,35 @@ impl Executor {
         let (v, actions) = behavior::run(state.behavior, &mut cx);
         let command = Command { velocity: if v.is_finite() { v } else { Vec2::ZERO }, actions };
         let ended_in = state.id.clone();
+        let mut task_ended = state.dead_end;
+        let mut command = command;
+        if task_run.is_some() {
+            // A task run for a contract ends the task, not the robot's mission.
+            let before = command.actions.len();
+            command.actions.retain(|a| !matches!(a, Action::TerminateRobot | Action::TerminateMission));
+            task_ended |= command.actions.len() < before;
+        }
         for a in &command.actions {
             events.push(Event::Action(a.clone()));
             if matches!(a, Action::TerminateRobot | Action::TerminateMission) {
                 self.finished = true;
             }
+        }
+        if let Some(task) = task_run.filter(|_| task_ended) {
+            let frame = &mut self.stack[depth];
+            if !frame.local.task_reported {
+                frame.local.task_reported = true;
+                // What the won-task sub-FSA (MissionLab's subfsa_run_won_task) waits for.
+                self.mailbox.push(Notice {
+                    from: self.robot.clone(),
+                    text: format!("{task} completed."),
+                    object: None,
+                });
+            }
+        }
+        if let Some(part) = &mut self.cnp {
+            part.role.flush(&part.setup, comms, &mut part.events);
+            events.extend(part.events.drain(..).map(Event::Cnp));
         }
         if !self.finished && self.stack.len() == 1 && self.state(&self.stack[0]).dead_end {
             self.finished = true;
@@ -549,26 +689,106 @@ impl Executor {
     }
 }
 
-/// Whether the FSA runs the sub-FSA `name`, directly or through the sub-FSAs it runs.
-fn runs(mission: &Mission, fsa: &Fsa, name: &str) -> bool {
+impl Executor {
+    /// A CNP behaviour's one act on entering its state.
+    fn cnp_behavior(&mut self, b: CnpBehavior, args: &Resolved, now: f64, p: &Perception) {
+        let Some(part) = &mut self.cnp else { return };
+        let at = cnp_role::instant(now);
+        match b {
+            // The bid goes out when the call for proposals comes in; progress reports go out
+            // on their own while a contract is held.
+            CnpBehavior::BidOnTask | CnpBehavior::NotifyWonTaskStarted => {}
+            CnpBehavior::InjectTask => {
+                let to = args.text("awarded_to");
+                let bid = armada_cnp::Bid::external(args.num(crate::params::P::AwardedBid))
+                    .or_else(|| armada_cnp::Bid::external(1.0));
+                let awarded_to = match (part.setup.agents.get(to), bid) {
+                    (Some(agent), Some(bid)) if !to.is_empty() => Some((*agent, bid)),
+                    _ => None,
+                };
+                let inject = cnp_role::Inject {
+                    name: args.text("task_name"),
+                    task_id: args.text("task_id"),
+                    constraints: args.text("task_constraints"),
+                    awarded_to,
+                };
+                part.role.inject(at, &inject, p.position, &mut part.events);
+            }
+            CnpBehavior::SaveTargetLocation => {
+                if let Some(o) = p.nearest(&args.objects) {
+                    part.role.save_target(o.position, o.velocity);
+                }
+            }
+            CnpBehavior::SaveDynConstraintsTrack => {
+                if let Some(o) =
+                    p.objects.iter().find(|o| !crate::world::class_is(&o.class, "friendly_robot"))
+                {
+                    part.role.save_target(o.position, o.velocity);
+                }
+                self.mailbox.push(Notice {
+                    from: self.robot.clone(),
+                    text: "Dynamic constraints saved.".into(),
+                    object: None,
+                });
+            }
+            CnpBehavior::NotifyTaskCompleted => part.role.complete(at, &mut part.events),
+            CnpBehavior::NotifyTaskReneged => {
+                let (needs, why) = cnp_role::renege_needs(p, false);
+                part.role.renege(at, needs, why, &mut part.events);
+            }
+        }
+    }
+
+    /// The robot's part in the Contract Net, if it has one.
+    pub fn cnp_role(&self) -> Option<&Role> {
+        self.cnp.as_ref().map(|c| &c.role)
+    }
+}
+
+/// Moves a task FSA's parameters from its anchor to the task's place: the anchor point
+/// itself becomes the place, areas and paths move with it.
+fn move_to_task(args: &mut Resolved, anchor: Vec2, at: Vec2) {
+    if args.point.is_some_and(|q| q.dist(anchor) < 1e-6) {
+        args.point = Some(at);
+    }
+    let shift = at - anchor;
+    for q in &mut args.area {
+        *q += shift;
+    }
+}
+
+/// The sub-FSAs an FSA runs, directly or through the sub-FSAs it runs, by name.
+fn sub_fsas_run<'m>(mission: &'m Mission, fsa: &'m Fsa) -> Vec<(&'m str, &'m Fsa)> {
     let mut todo: Vec<&Fsa> = vec![fsa];
-    let mut seen: Vec<&str> = Vec::new();
+    let mut seen: Vec<(&str, &Fsa)> = Vec::new();
     while let Some(f) = todo.pop() {
         for s in &f.states {
-            if let Some(sub) = s.run.as_deref() {
-                if sub == name {
-                    return true;
-                }
-                if !seen.contains(&sub) {
-                    seen.push(sub);
-                    if let Some(next) = mission.sub_fsas.get(sub) {
-                        todo.push(next);
-                    }
+            if let Some((name, next)) = s.run.as_deref().and_then(|n| mission.sub_fsas.get_key_value(n)) {
+                if !seen.iter().any(|(k, _)| *k == name.as_str()) {
+                    seen.push((name.as_str(), next));
+                    todo.push(next);
                 }
             }
         }
     }
-    false
+    seen
+}
+
+/// The part an FSA (with the sub-FSAs it runs) takes in the Contract Net: a leader injects
+/// tasks; a bidder uses any other CNP primitive.
+fn cnp_part_kind(mission: &Mission, fsa: &Fsa) -> CnpPartKind {
+    let all: Vec<&Fsa> =
+        std::iter::once(fsa).chain(sub_fsas_run(mission, fsa).into_iter().map(|(_, f)| f)).collect();
+    let states = || all.iter().flat_map(|f| &f.states);
+    if states().any(|s| s.behavior == "CNP_InjectTask") {
+        CnpPartKind::Leader
+    } else if states().any(|s| s.behavior.starts_with("CNP_"))
+        || all.iter().flat_map(|f| &f.transitions).any(|t| t.trigger.starts_with("CNP_"))
+    {
+        CnpPartKind::Bidder
+    } else {
+        CnpPartKind::None
+    }
 }
 
 /// Builds the executors of a mission's robots, validating and compiling each distinct FSA
@@ -579,20 +799,32 @@ pub struct Compiler<'m> {
     subs: Vec<Result<Arc<CFsa>, RuntimeError>>,
     /// Robot FSAs compiled (and validated) so far: the source and its compiled form.
     cache: Vec<(Fsa, Arc<CFsa>)>,
+    /// The Contract Net the robots take part in, for a runtime design.
+    cnp: Option<Arc<CnpSetup>>,
 }
 
 impl<'m> Compiler<'m> {
-    /// A compiler for the robots of `mission`.
+    /// A compiler for the robots of `mission`, which must not use the CNP primitives.
     pub fn new(mission: &'m Mission) -> Compiler<'m> {
+        Compiler::build(mission, None)
+    }
+
+    /// A compiler for the robots of a runtime design: those whose FSAs use the CNP primitives
+    /// take their part (leader or bidder) in the Contract Net of `setup`.
+    pub fn with_cnp(mission: &'m Mission, setup: Arc<CnpSetup>) -> Compiler<'m> {
+        Compiler::build(mission, Some(setup))
+    }
+
+    fn build(mission: &'m Mission, cnp: Option<Arc<CnpSetup>>) -> Compiler<'m> {
         let cat = catalogue();
         let names: Vec<&String> = mission.sub_fsas.keys().collect();
         let index_of = |n: &str| names.iter().position(|k| k.as_str() == n).map(|i| i + 1);
         let subs = mission
             .sub_fsas
             .iter()
-            .map(|(name, f)| compile(cat, "", Some(name.clone()), f, &index_of).map(Arc::new))
+            .map(|(name, f)| compile(cat, "", Some(name.clone()), f, &index_of, cnp.is_some()).map(Arc::new))
             .collect();
-        Compiler { mission, subs, cache: Vec::new() }
+        Compiler { mission, subs, cache: Vec::new(), cnp }
     }
 
     /// The executor of `robot`, its random source seeded by `seed`.
@@ -614,17 +846,18 @@ impl<'m> Compiler<'m> {
                 }
                 let names: Vec<&String> = mission.sub_fsas.keys().collect();
                 let index_of = |n: &str| names.iter().position(|k| k.as_str() == n).map(|i| i + 1);
-                let c = Arc::new(compile(catalogue(), robot, None, &rm.fsa, &index_of)?);
+                let c = Arc::new(compile(catalogue(), robot, None, &rm.fsa, &index_of, self.cnp.is_some())?);
                 self.cache.push((rm.fsa.clone(), c.clone()));
                 c
             }
         };
+        let run = sub_fsas_run(mission, &rm.fsa);
         let mut fsas = vec![main];
         for ((name, _), sub) in mission.sub_fsas.iter().zip(&self.subs) {
             match sub {
                 Ok(c) => fsas.push(c.clone()),
                 // A sub-FSA this robot never runs cannot stop it from running.
-                Err(e) if runs(mission, &rm.fsa, name) => {
+                Err(e) if run.iter().any(|(n, _)| *n == name.as_str()) => {
                     return Err(match e.clone() {
                         RuntimeError::Unsupported { place, primitive, reason, .. } => {
                             RuntimeError::Unsupported {
@@ -640,11 +873,31 @@ impl<'m> Compiler<'m> {
                 Err(_) => fsas.push(Arc::new(CFsa {
                     name: Some(name.clone()),
                     start: 0,
+                    anchor: None,
                     states: Vec::new(),
                     transitions: Vec::new(),
                 })),
             }
         }
+        let cnp = match (&self.cnp, cnp_part_kind(mission, &rm.fsa)) {
+            (Some(setup), kind @ (CnpPartKind::Bidder | CnpPartKind::Leader)) => {
+                let role = if kind == CnpPartKind::Leader {
+                    Role::leader(setup, robot)
+                } else {
+                    Role::bidder(setup, robot)
+                };
+                let role = role.ok_or_else(|| RuntimeError::Unsupported {
+                    robot: robot.to_string(),
+                    place: "its FSA".into(),
+                    primitive: if kind == CnpPartKind::Leader { "CNP_InjectTask" } else { "CNP_BidOnTask" }
+                        .into(),
+                    reason: "takes part in the Contract Net, but the team has no such robot to bid with"
+                        .into(),
+                })?;
+                Some(Box::new(CnpPart { setup: setup.clone(), role, events: Vec::new() }))
+            }
+            _ => None,
+        };
         Ok(Executor {
             robot: robot.to_string(),
             fsas,
@@ -659,6 +912,8 @@ impl<'m> Compiler<'m> {
             perception: Perception::default(),
             interest: Interest::default(),
             surveys: BTreeMap::new(),
+            cnp,
+            relocated: BTreeMap::new(),
         })
     }
 }

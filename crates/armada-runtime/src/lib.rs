@@ -10,12 +10,14 @@
 //! comes from a generator the caller seeds.
 
 pub mod behavior;
+pub mod cnp_role;
 pub mod executor;
 pub mod geom;
 pub mod params;
 pub mod trigger;
 pub mod world;
 
+pub use cnp_role::{CnpEvent, CnpSetup};
 pub use executor::{Compiler, Event, Executor, RuntimeError};
 pub use geom::Vec2;
 pub use world::{Action, Body, Command, Comms, Notice, Perception, Seen};

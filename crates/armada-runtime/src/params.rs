@@ -59,9 +59,11 @@ pub enum P {
     WanderGain,
     /// `wander_persistence`.
     WanderPersistence,
+    /// `awarded_bid`.
+    AwardedBid,
 }
 
-const NUMERIC: [(P, &str); 23] = [
+const NUMERIC: [(P, &str); 24] = [
     (P::GoalTolerance, "Goal_Tolerance"),
     (P::LaneSpacing, "lane_spacing"),
     (P::Radius, "radius"),
@@ -85,6 +87,7 @@ const NUMERIC: [(P, &str); 23] = [
     (P::AvoidObjectsSafetyMargin, "avoid_objects_safety_margin"),
     (P::WanderGain, "wander_gain"),
     (P::WanderPersistence, "wander_persistence"),
+    (P::AwardedBid, "awarded_bid"),
 ];
 
 /// The parameters of one state or transition, resolved.

@@ -18,6 +18,8 @@ pub struct TriggerCtx<'a> {
     pub sub_done: bool,
     /// Whether the state runs a sub-FSA.
     pub has_sub: bool,
+    /// The robot's part in the Contract Net, if it has one.
+    pub role: Option<&'a crate::cnp_role::Role>,
 }
 
 /// The outcome of a trigger that holds: whether it takes a notice from the mailbox.
@@ -27,6 +29,8 @@ pub enum Fired {
     Yes,
     /// It holds on the notice at this index of the mailbox, which it takes.
     TakesNotice(usize),
+    /// A Contract Net trigger holds and takes this news with it.
+    TakesCnp(crate::cnp_role::Consume),
 }
 
 /// The triggers the runtime evaluates, resolved from their names once, when an FSA is compiled.
@@ -82,6 +86,48 @@ pub enum TriggerKind {
     SurveyComplete,
     /// PathComplete.
     PathComplete,
+    /// A Contract Net trigger (CNP_AuctionReady, CNP_WonTask ...), answered by the robot's
+    /// CNP role.
+    Cnp(CnpTrigger),
+}
+
+/// The Contract Net triggers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CnpTrigger {
+    /// CNP_AuctionReady.
+    AuctionReady,
+    /// CNP_IsAuctionEnded.
+    IsAuctionEnded,
+    /// CNP_IsAuctionFailed.
+    IsAuctionFailed,
+    /// CNP_WonTask.
+    WonTask,
+    /// CNP_WonTaskIs.
+    WonTaskIs,
+    /// CNP_LostTask.
+    LostTask,
+    /// CNP_TaskChanged.
+    TaskChanged,
+    /// CNP_TaskCompletionNotified.
+    TaskCompletionNotified,
+    /// CNP_TaskRenegingNotified.
+    TaskRenegingNotified,
+}
+
+impl CnpTrigger {
+    fn name(self) -> &'static str {
+        match self {
+            CnpTrigger::AuctionReady => "CNP_AuctionReady",
+            CnpTrigger::IsAuctionEnded => "CNP_IsAuctionEnded",
+            CnpTrigger::IsAuctionFailed => "CNP_IsAuctionFailed",
+            CnpTrigger::WonTask => "CNP_WonTask",
+            CnpTrigger::WonTaskIs => "CNP_WonTaskIs",
+            CnpTrigger::LostTask => "CNP_LostTask",
+            CnpTrigger::TaskChanged => "CNP_TaskChanged",
+            CnpTrigger::TaskCompletionNotified => "CNP_TaskCompletionNotified",
+            CnpTrigger::TaskRenegingNotified => "CNP_TaskRenegingNotified",
+        }
+    }
 }
 
 impl TriggerKind {
@@ -114,6 +160,15 @@ impl TriggerKind {
             "FaultDetected" => T::FaultDetected,
             "SurveyComplete" => T::SurveyComplete,
             "PathComplete" => T::PathComplete,
+            "CNP_AuctionReady" => T::Cnp(CnpTrigger::AuctionReady),
+            "CNP_IsAuctionEnded" => T::Cnp(CnpTrigger::IsAuctionEnded),
+            "CNP_IsAuctionFailed" => T::Cnp(CnpTrigger::IsAuctionFailed),
+            "CNP_WonTask" => T::Cnp(CnpTrigger::WonTask),
+            "CNP_WonTaskIs" => T::Cnp(CnpTrigger::WonTaskIs),
+            "CNP_LostTask" => T::Cnp(CnpTrigger::LostTask),
+            "CNP_TaskChanged" => T::Cnp(CnpTrigger::TaskChanged),
+            "CNP_TaskCompletionNotified" => T::Cnp(CnpTrigger::TaskCompletionNotified),
+            "CNP_TaskRenegingNotified" => T::Cnp(CnpTrigger::TaskRenegingNotified),
             _ => return None,
         })
     }
@@ -170,6 +225,13 @@ pub fn holds(kind: TriggerKind, args: &Resolved, cx: &TriggerCtx<'_>) -> Option<
         T::FaultDetected => yes(!p.faults.is_empty()),
         T::SurveyComplete | T::PathComplete => {
             yes(cx.local.waypoints.as_ref().is_some_and(|w| cx.local.next_waypoint >= w.len()))
+        }
+        T::Cnp(t) => {
+            let specific = args.text("cnp_task") == "CHECK_SPECIFIC_CNP_TASK";
+            match cx.role?.holds(t.name(), args.text("task_name"), specific)? {
+                Some(c) => Some(Fired::TakesCnp(c)),
+                None => Some(Fired::Yes),
+            }
         }
     }
 }

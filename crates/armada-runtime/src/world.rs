@@ -272,6 +272,10 @@ pub trait Comms {
     fn broadcast(&mut self, notice: Notice);
     /// The notices that have arrived since the last call.
     fn receive(&mut self) -> Vec<Notice>;
+    /// Sends a Contract Net message to its receivers (those in range get it).
+    fn send_cnp(&mut self, message: armada_cnp::Message);
+    /// The Contract Net messages that have arrived for this robot since the last call.
+    fn receive_cnp(&mut self) -> Vec<armada_cnp::Message>;
 }
 
 #[cfg(test)]

@@ -101,6 +101,10 @@ impl Comms for Radio {
     fn receive(&mut self) -> Vec<Notice> {
         std::mem::take(&mut self.inbox)
     }
+    fn send_cnp(&mut self, _: armada_cnp::Message) {}
+    fn receive_cnp(&mut self) -> Vec<armada_cnp::Message> {
+        Vec::new()
+    }
 }
 
 fn mission(fsa_toml: &str) -> Mission {

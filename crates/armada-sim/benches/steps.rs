@@ -115,6 +115,7 @@ fn scenario(n: usize) -> Scenario {
         mines,
         team,
         mission,
+        lesion: false,
         vessels: vec![],
         objects: vec![],
         tasks: vec![],

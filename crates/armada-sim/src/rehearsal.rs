@@ -231,7 +231,9 @@ pub fn scenario_from_plan(plan: &Plan, time_limit: Option<f64>) -> Result<Scenar
             }
             _ => TaskGoal::Reach { point: at, radius: 30.0, robot: None },
         };
-        tasks.push(TaskSpec { id: format!("task-{}", task.id), by: Some(a.robot.clone()), goal });
+        // In a hybrid plan a task may pass to another robot at runtime: any robot's work counts.
+        let by = (plan.design != armada_mission::plan::Design::Hybrid).then(|| a.robot.clone());
+        tasks.push(TaskSpec { id: format!("task-{}", task.id), by, goal });
     }
     let scenario = Scenario {
         name: plan.name.clone(),
@@ -239,6 +241,7 @@ pub fn scenario_from_plan(plan: &Plan, time_limit: Option<f64>) -> Result<Scenar
         mines,
         team: plan.team.clone(),
         mission: plan.mission(),
+        lesion: false,
         vessels,
         objects,
         tasks,

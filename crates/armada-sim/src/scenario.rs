@@ -258,10 +258,16 @@ pub struct ScenarioFile {
     pub description: String,
     /// The map.
     pub map: MapRef,
-    /// The team file's path, relative to the scenario file.
-    pub team: String,
-    /// The mission file's path (armada TOML or JSON, or MissionLab CDL).
-    pub mission: String,
+    /// The team file's path, relative to the scenario file, or a list of them whose robots
+    /// make the team together.
+    pub team: FileList,
+    /// The mission file's path (an armada mission or plan, TOML or JSON, or MissionLab CDL),
+    /// or a list of them whose robots run together (a runtime design's leader and bidders
+    /// with the survey robots that find what the leader auctions).
+    pub mission: FileList,
+    /// The paper's lesioned baseline: Contract Net reneging and reallocation switched off.
+    #[serde(default)]
+    pub lesion: bool,
     /// Whether the map's mines are in the world (`true`), or only these.
     #[serde(default)]
     pub mines_from_map: bool,
@@ -293,6 +299,26 @@ pub struct ScenarioFile {
     pub dt: f64,
 }
 
+/// One file or several (a scenario's team or mission).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum FileList {
+    /// One file.
+    One(String),
+    /// Several, their robots merged.
+    Many(Vec<String>),
+}
+
+impl FileList {
+    /// The files, in order.
+    pub fn paths(&self) -> Vec<&str> {
+        match self {
+            FileList::One(p) => vec![p.as_str()],
+            FileList::Many(ps) => ps.iter().map(String::as_str).collect(),
+        }
+    }
+}
+
 fn scenario_version() -> u32 {
     SCENARIO_VERSION
 }
@@ -314,6 +340,8 @@ pub struct Scenario {
     pub team: Team,
     /// The mission.
     pub mission: Mission,
+    /// Contract Net reneging and reallocation switched off (the lesioned baseline).
+    pub lesion: bool,
     /// Vessels.
     pub vessels: Vec<VesselSpec>,
     /// Objects.
@@ -424,32 +452,63 @@ impl ScenarioFile {
             mines.clear();
         }
         mines.extend(self.mine.iter().cloned());
-        let (team_file, team_text) = read(&self.team)?;
-        let team = Team::from_toml(&team_text)
-            .map_err(|error| ScenarioError::Parse { file: team_file.clone(), error })?;
-        let (mission_file, mission_text) = read(&self.mission)?;
-        let format = document::detect_format(&mission_file, &mission_text);
-        let stem = std::path::Path::new(&mission_file)
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let mission = match document::parse(format, &stem, &mission_text) {
-            Ok(Document::Mission(m)) => m,
-            Ok(other) => {
-                return Err(invalid(format!(
-                    "expected {} to be a mission, found a {}",
-                    mission_file,
-                    other.kind()
-                )));
+        let mut team = Team::default();
+        for path in self.team.paths() {
+            let (team_file, team_text) = read(path)?;
+            let part = Team::from_toml(&team_text)
+                .map_err(|error| ScenarioError::Parse { file: team_file.clone(), error })?;
+            for r in part.robots {
+                if team.robot(&r.id).is_some() {
+                    return Err(invalid(format!(
+                        "{team_file}: robot \"{}\" is in an earlier team file too",
+                        r.id
+                    )));
+                }
+                team.robots.push(r);
             }
-            Err(error) => return Err(ScenarioError::Parse { file: mission_file, error }),
-        };
+        }
+        let paths = self.mission.paths();
+        if paths.is_empty() {
+            return Err(invalid(
+                "expected mission to name a mission or plan file, found an empty list".into(),
+            ));
+        }
+        let mut mission: Option<Mission> = None;
+        for path in paths {
+            let (mission_file, mission_text) = read(path)?;
+            let format = document::detect_format(&mission_file, &mission_text);
+            let stem = std::path::Path::new(&mission_file)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let part = match document::parse(format, &stem, &mission_text) {
+                Ok(Document::Mission(m)) => m,
+                Ok(Document::Plan(p)) => p.mission(),
+                Ok(other) => {
+                    return Err(invalid(format!(
+                        "expected {} to be a mission or a plan, found a {}",
+                        mission_file,
+                        other.kind()
+                    )));
+                }
+                Err(error) => return Err(ScenarioError::Parse { file: mission_file, error }),
+            };
+            mission = Some(match mission {
+                None => part,
+                Some(whole) => {
+                    merge_missions(whole, part).map_err(|m| invalid(format!("{mission_file}: {m}")))?
+                }
+            });
+        }
+        // Not empty: checked above.
+        let mission = mission.unwrap_or_else(|| Mission::new(self.name.clone()));
         let scenario = Scenario {
             name: self.name,
             map,
             mines,
             team,
             mission,
+            lesion: self.lesion,
             vessels: self.vessel,
             objects: self.object,
             tasks: self.task,
@@ -549,6 +608,34 @@ impl Scenario {
         }
         Ok(())
     }
+}
+
+/// Adds the robots and sub-FSAs of `part` to `whole`: a robot may be in one only, a sub-FSA
+/// named in both must be the same; the globals of the first are kept where both set one.
+fn merge_missions(mut whole: Mission, part: Mission) -> Result<Mission, String> {
+    for r in part.robots {
+        if whole.robot(&r.id).is_some() {
+            return Err(format!("robot \"{}\" has an FSA in an earlier mission file too", r.id));
+        }
+        whole.robots.push(r);
+    }
+    for (name, f) in part.sub_fsas {
+        match whole.sub_fsas.get(&name) {
+            Some(existing) if *existing != f => {
+                return Err(format!(
+                    "sub-FSA \"{name}\" differs from the one of that name in an earlier mission file"
+                ));
+            }
+            Some(_) => {}
+            None => {
+                whole.sub_fsas.insert(name, f);
+            }
+        }
+    }
+    for (k, v) in part.globals {
+        whole.globals.entry(k).or_insert(v);
+    }
+    Ok(whole)
 }
 
 fn check_start(map: &Map, r: &Robot) -> Result<(), String> {

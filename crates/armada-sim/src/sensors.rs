@@ -50,6 +50,10 @@ pub const NAKED_EYE: f64 = 5.0;
 /// How close a robot must be to an object to work on it (pick it up, neutralise it).
 pub const REACH: f64 = 12.0;
 
+/// How close a robot must be to destroy a mine in place at once (TerminateObject: a charge or
+/// gun fired from a stand-off, as MissionLab's EOD plans do from 20 m).
+pub const DESTROY_REACH: f64 = 25.0;
+
 /// Which terrain a vehicle may be on.
 pub fn allowed_on_land(v: VehicleType) -> bool {
     matches!(v, VehicleType::Ugv | VehicleType::Uav)

@@ -8,19 +8,24 @@
 
 use crate::grid::Grid;
 use crate::scenario::{Scenario, TaskGoal};
-use crate::sensors::{self, Kind, NAKED_EYE, REACH};
+use crate::sensors::{self, DESTROY_REACH, Kind, NAKED_EYE, REACH};
+use armada_cnp::Message;
 use armada_mission::team::{Sensor, VehicleType};
 use armada_runtime::world::{Action, Body, Command, Comms, Fault, Interest, Notice, Perception, Seen};
-use armada_runtime::{Compiler, Event, Executor, RuntimeError, Vec2};
+use armada_runtime::{CnpEvent, CnpSetup, Compiler, Event, Executor, RuntimeError, Vec2};
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 /// How far a robot knows its teammates' positions (their radios' position reports).
 pub const TEAM_PICTURE: f64 = 300.0;
 /// How close land, the map's edge or another robot must be to count as an obstacle.
 pub const OBSTACLE_RANGE: f64 = 25.0;
+/// How long after the last task is done the rehearsal waits for auctions still open to be
+/// reported done (a contractor's report is on its way, or its FSA runs on past the task).
+pub const AUCTION_GRACE: f64 = 60.0;
 /// How fast a leaking tank empties, as a fraction of a full tank per second.
 pub const LEAK_RATE: f64 = 0.002;
 
@@ -86,7 +91,13 @@ pub struct SimRobot {
     /// Boxed: it comes out of the robot for every tick, and a box moves as one pointer.
     exec: Option<Box<Executor>>,
     inbox: Vec<Notice>,
+    cnp_inbox: Vec<Message>,
     tests: Vec<(String, bool)>,
+    /// Whether it is the team's command-and-control vehicle: it sees what its teammates
+    /// within radio reach report (the mines they have found, the vessels they see).
+    pub leader: bool,
+    /// The mines its teammates have reported to it (a leader's), by index.
+    reported_mines: Vec<usize>,
 }
 
 impl SimRobot {
@@ -255,6 +266,28 @@ pub struct Metrics {
     pub tasks: Vec<TaskOutcome>,
     /// Each robot's distance, fuel and end.
     pub robots: Vec<RobotOutcome>,
+    /// The tasks auctioned during the mission (a runtime design's), each with how it ended.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub auctions: Vec<AuctionOutcome>,
+}
+
+/// How a task auctioned during the mission ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AuctionOutcome {
+    /// The task's id (the leader's numbering).
+    pub task: u32,
+    /// Its type (EODTask ...).
+    pub name: String,
+    /// Where it was, when injected.
+    pub at: Option<[f64; 2]>,
+    /// When it was injected.
+    pub injected: f64,
+    /// The robots it was awarded to, in turn.
+    pub contractors: Vec<String>,
+    /// Whether it was done.
+    pub done: bool,
+    /// Who did it, or why it failed.
+    pub detail: String,
 }
 
 /// A task's outcome.
@@ -293,6 +326,13 @@ pub enum SimError {
     Runtime(#[from] RuntimeError),
 }
 
+/// An auction as the world follows it.
+#[derive(Debug, Clone)]
+struct Auction {
+    outcome: AuctionOutcome,
+    ended: bool,
+}
+
 /// The world.
 pub struct World {
     /// The scenario it runs.
@@ -311,6 +351,12 @@ pub struct World {
     pub tasks: Vec<SimTask>,
     rng: ChaCha8Rng,
     in_flight: Vec<(f64, usize, Notice)>,
+    /// The robot of each CNP agent id.
+    agent_robot: Vec<Option<usize>>,
+    cnp_in_flight: Vec<(f64, usize, Message)>,
+    /// The tasks auctioned, by the leader's task id.
+    auctions: BTreeMap<u32, Auction>,
+    reallocations: usize,
     messages_sent: usize,
     messages_lost: usize,
     terminated: bool,
@@ -339,10 +385,16 @@ impl Body for WorldBody<'_> {
     }
 }
 
+/// What a robot's tick gives the world: its command, the notices and the Contract Net
+/// messages it sends.
+type TickOut = (Command, Vec<Notice>, Vec<Message>);
+
 /// A robot's radio for one tick.
 struct TickRadio {
     inbox: Vec<Notice>,
     outbox: Vec<Notice>,
+    cnp_inbox: Vec<Message>,
+    cnp_outbox: Vec<Message>,
 }
 
 impl Comms for TickRadio {
@@ -352,6 +404,21 @@ impl Comms for TickRadio {
     fn receive(&mut self) -> Vec<Notice> {
         std::mem::take(&mut self.inbox)
     }
+    fn send_cnp(&mut self, message: Message) {
+        self.cnp_outbox.push(message);
+    }
+    fn receive_cnp(&mut self) -> Vec<Message> {
+        std::mem::take(&mut self.cnp_inbox)
+    }
+}
+
+/// Whether any FSA of the mission uses a Contract Net primitive.
+fn uses_cnp(mission: &armada_mission::fsa::Mission) -> bool {
+    let fsas = mission.robots.iter().map(|r| &r.fsa).chain(mission.sub_fsas.values());
+    fsas.flat_map(|f| {
+        f.states.iter().map(|s| s.behavior.as_str()).chain(f.transitions.iter().map(|t| t.trigger.as_str()))
+    })
+    .any(|name| name.starts_with("CNP_"))
 }
 
 fn uniform(rng: &mut ChaCha8Rng) -> f64 {
@@ -362,7 +429,12 @@ impl World {
     /// Builds the world of a scenario, its randomness seeded by `seed`.
     pub fn new(scenario: Scenario, seed: u64) -> Result<World, SimError> {
         let mut robots = Vec::new();
-        let mut compiler = Compiler::new(&scenario.mission);
+        let cnp = uses_cnp(&scenario.mission)
+            .then(|| Arc::new(CnpSetup::new(&scenario.mission, &scenario.team, scenario.lesion)));
+        let mut compiler = match &cnp {
+            Some(setup) => Compiler::with_cnp(&scenario.mission, setup.clone()),
+            None => Compiler::new(&scenario.mission),
+        };
         for (i, r) in scenario.team.robots.iter().enumerate() {
             let exec = match scenario.mission.robot(&r.id) {
                 Some(_) => {
@@ -390,7 +462,10 @@ impl World {
                 work: None,
                 exec,
                 inbox: Vec::new(),
+                cnp_inbox: Vec::new(),
                 tests: Vec::new(),
+                leader: r.leader,
+                reported_mines: Vec::new(),
             });
         }
         let vessels = scenario
@@ -453,7 +528,20 @@ impl World {
         for (i, m) in scenario.mines.iter().enumerate() {
             mine_grid.insert(i, Vec2::from_point(m.position));
         }
+        let mut agent_robot = Vec::new();
+        if let Some(setup) = &cnp {
+            agent_robot = vec![None; setup.agents.len()];
+            for (id, agent) in &setup.agents {
+                if let Some(slot) = agent_robot.get_mut(agent.0 as usize) {
+                    *slot = robots.iter().position(|r: &SimRobot| *r.id == **id);
+                }
+            }
+        }
         Ok(World {
+            agent_robot,
+            cnp_in_flight: Vec::new(),
+            auctions: BTreeMap::new(),
+            reallocations: 0,
             robot_grid,
             mine_grid,
             mine_class: "Mine".into(),
@@ -474,12 +562,19 @@ impl World {
         })
     }
 
-    /// Whether the rehearsal is over: every task settled, every robot done, the mission
-    /// terminated, or the time limit reached.
+    /// Whether the rehearsal is over: every task settled (and every auction with it), every
+    /// robot done, the mission terminated, or the time limit reached.
     pub fn is_over(&self) -> bool {
+        let settled = !self.tasks.is_empty() && self.tasks.iter().all(|t| t.status != TaskStatus::Open);
+        // Once every task is settled, open auctions get a little longer to be reported done.
+        let last_settled = self.tasks.iter().filter_map(|t| match t.status {
+            TaskStatus::Done { at, .. } => Some(at),
+            _ => None,
+        });
+        let grace_over = last_settled.fold(0.0, f64::max) + AUCTION_GRACE <= self.time + 1e-9;
         self.terminated
             || self.time >= self.scenario.time_limit - 1e-9
-            || (!self.tasks.is_empty() && self.tasks.iter().all(|t| t.status != TaskStatus::Open))
+            || (settled && (self.auctions.values().all(|a| a.ended) || grace_over))
             || self.robots.iter().all(|r| r.status != Status::Active)
     }
 
@@ -546,14 +641,24 @@ impl World {
             }
         }
         self.in_flight = waiting;
+        let mut waiting = Vec::new();
+        for (at, to, m) in std::mem::take(&mut self.cnp_in_flight) {
+            if at <= now + 1e-9 {
+                self.robots[to].cnp_inbox.push(m);
+            } else {
+                waiting.push((at, to, m));
+            }
+        }
+        self.cnp_in_flight = waiting;
         self.robot_grid.clear();
         for (i, r) in self.robots.iter().enumerate() {
             if !matches!(r.status, Status::Lost { .. }) {
                 self.robot_grid.insert(i, r.position);
             }
         }
+        self.gather_reports();
         // Every active robot thinks, on the same picture of the world.
-        let mut commands: Vec<Option<(Command, Vec<Notice>)>> = Vec::with_capacity(self.robots.len());
+        let mut commands: Vec<Option<TickOut>> = Vec::with_capacity(self.robots.len());
         for i in 0..self.robots.len() {
             // The executor comes out of the robot for its tick, so the body can look at the
             // whole world while the executor changes.
@@ -566,10 +671,16 @@ impl World {
                 continue;
             };
             let inbox = std::mem::take(&mut self.robots[i].inbox);
-            let mut radio = TickRadio { inbox, outbox: Vec::new() };
+            let cnp_inbox = std::mem::take(&mut self.robots[i].cnp_inbox);
+            let mut radio = TickRadio { inbox, outbox: Vec::new(), cnp_inbox, cnp_outbox: Vec::new() };
             let mut body = WorldBody { world: &*self, robot: i, command: Command::default() };
             let events = exec.tick(now, &mut body, &mut radio);
             let command = std::mem::take(&mut body.command);
+            for e in &events {
+                if let Event::Cnp(c) = e {
+                    self.follow_auction(now, c);
+                }
+            }
             let r = &mut self.robots[i];
             for e in events {
                 trace.push(TraceRecord::Robot { t: now, robot: r.id.to_string(), event: e });
@@ -578,13 +689,16 @@ impl World {
                 r.status = Status::Finished;
             }
             r.exec = Some(exec);
-            commands.push(Some((command, radio.outbox)));
+            commands.push(Some((command, radio.outbox, radio.cnp_outbox)));
         }
         for (i, c) in commands.into_iter().enumerate() {
-            if let Some((command, outbox)) = c {
+            if let Some((command, outbox, cnp_outbox)) = c {
                 self.apply(i, &command, dt, trace);
                 for n in outbox {
                     self.send(i, n);
+                }
+                for m in cnp_outbox {
+                    self.send_cnp(i, m);
                 }
             }
         }
@@ -658,11 +772,33 @@ impl World {
                 }
             });
         }
+        if let (true, Some(want)) = (r.leader, interest.reach(&self.mine_class)) {
+            for &k in &r.reported_mines {
+                let m = &self.mines[k];
+                if !m.neutralized && m.position.dist(pos) <= want && !objects.iter().any(|o| o.id == m.id) {
+                    objects.push(Seen {
+                        class: self.mine_class.clone(),
+                        id: m.id.clone(),
+                        position: m.position,
+                        velocity: Vec2::ZERO,
+                    });
+                }
+            }
+        }
         let vessel_reach = sensors::reach(&r.sensors, Kind::Vessel).max(NAKED_EYE * 4.0);
         for v in &self.vessels {
             let Some(want) = interest.reach(&v.class) else { continue };
             let reach = vessel_reach.min(want);
-            if v.position.dist2(pos) <= reach * reach {
+            // A leader also sees what its teammates within radio reach see.
+            let reported = r.leader
+                && v.position.dist(pos) <= want
+                && (0..self.robots.len()).any(|j| {
+                    let t = &self.robots[j];
+                    self.hears(j, i)
+                        && !matches!(t.status, Status::Lost { .. })
+                        && v.position.dist(t.position) <= sensors::reach(&t.sensors, Kind::Vessel)
+                });
+            if v.position.dist2(pos) <= reach * reach || reported {
                 objects.push(Seen {
                     class: v.class.clone(),
                     id: v.id.clone(),
@@ -816,10 +952,11 @@ impl World {
             match a {
                 Action::Neutralize { object, duration } => {
                     let pos = self.robots[i].position;
+                    let reach = if *duration <= 0.0 { DESTROY_REACH } else { REACH };
                     if let Some(m) = self
                         .mines
                         .iter()
-                        .position(|m| *m.id == **object && !m.neutralized && m.position.dist(pos) <= REACH)
+                        .position(|m| *m.id == **object && !m.neutralized && m.position.dist(pos) <= reach)
                     {
                         if *duration <= 0.0 {
                             self.mines[m].neutralized = true;
@@ -933,6 +1070,130 @@ impl World {
         }
     }
 
+    /// Whether robot `j` hears robot `from`: both radios work, `j` is running, and `j` is
+    /// within `from`'s radio reach.
+    fn hears(&self, from: usize, j: usize) -> bool {
+        let (a, b) = (&self.robots[from], &self.robots[j]);
+        j != from
+            && a.radio_ok()
+            && b.radio_ok()
+            && b.status == Status::Active
+            && a.comms_range.is_none_or(|c| a.position.dist(b.position) <= c)
+    }
+
+    /// Queues a Contract Net message from robot `from` to each of its receivers its radio
+    /// reaches (one transmission per receiver, each lost or delayed on its own).
+    fn send_cnp(&mut self, from: usize, m: Message) {
+        let latency = self.scenario.comms.latency;
+        let to: Vec<usize> = m
+            .receivers
+            .as_slice()
+            .iter()
+            .filter_map(|a| self.agent_robot.get(a.0 as usize).copied().flatten())
+            .collect();
+        for j in to {
+            if !self.hears(from, j) {
+                continue;
+            }
+            self.messages_sent += 1;
+            if uniform(&mut self.rng) < self.scenario.comms.loss {
+                self.messages_lost += 1;
+                continue;
+            }
+            self.cnp_in_flight.push((self.time + latency, j, m.clone()));
+        }
+    }
+
+    /// A leader hears of the mines its teammates within radio reach sense (their contact
+    /// reports), and keeps them in its picture until they are neutralised.
+    fn gather_reports(&mut self) {
+        for l in 0..self.robots.len() {
+            if !self.robots[l].leader || self.robots[l].status != Status::Active {
+                continue;
+            }
+            let mut found = Vec::new();
+            for j in 0..self.robots.len() {
+                if !self.hears(j, l) || matches!(self.robots[j].status, Status::Lost { .. }) {
+                    continue;
+                }
+                let r = &self.robots[j];
+                let reach = sensors::reach(&r.sensors, Kind::Mine);
+                if reach <= 0.0 {
+                    continue;
+                }
+                let pos = r.position;
+                self.mine_grid.near(pos, reach, |k| {
+                    if !self.mines[k].neutralized && self.mines[k].position.dist2(pos) <= reach * reach {
+                        found.push(k);
+                    }
+                });
+            }
+            let known = &mut self.robots[l].reported_mines;
+            known.extend(found);
+            known.sort_unstable();
+            known.dedup();
+            let mines = &self.mines;
+            known.retain(|&k| !mines[k].neutralized);
+        }
+    }
+
+    /// Follows an auction from what its leader and contractors tell.
+    fn follow_auction(&mut self, now: f64, e: &CnpEvent) {
+        match e {
+            CnpEvent::Injected { task, name, at } => {
+                self.auctions.insert(
+                    *task,
+                    Auction {
+                        outcome: AuctionOutcome {
+                            task: *task,
+                            name: name.clone(),
+                            at: *at,
+                            injected: now,
+                            contractors: Vec::new(),
+                            done: false,
+                            detail: String::new(),
+                        },
+                        ended: false,
+                    },
+                );
+            }
+            CnpEvent::Awarded { task, robot, .. } => {
+                if let Some(a) = self.auctions.get_mut(task) {
+                    a.outcome.contractors.push(robot.clone());
+                }
+            }
+            CnpEvent::Reallocated { .. } => self.reallocations += 1,
+            CnpEvent::Ended { task, done, detail, .. } => {
+                if let Some(a) = self.auctions.get_mut(task) {
+                    a.outcome.done = *done;
+                    a.outcome.detail = detail.clone();
+                    a.ended = true;
+                }
+            }
+            CnpEvent::Won { .. } | CnpEvent::Reneged { .. } | CnpEvent::Bid { .. } => {}
+        }
+    }
+
+    /// The contracts the robots hold now, by task: never more than one robot each (the
+    /// invariant the runtime design keeps).
+    pub fn contractors(&self) -> BTreeMap<u32, Vec<String>> {
+        let mut held: BTreeMap<u32, Vec<String>> = BTreeMap::new();
+        let now = armada_runtime::cnp_role::instant(self.time);
+        for r in &self.robots {
+            if let Some(role) = r.exec.as_ref().and_then(|e| e.cnp_role()) {
+                for task in role.contracts(now) {
+                    held.entry(task).or_default().push(r.id.to_string());
+                }
+            }
+        }
+        held
+    }
+
+    /// The auctions so far, each with its outcome if it has ended.
+    pub fn auctions(&self) -> impl Iterator<Item = (&AuctionOutcome, bool)> {
+        self.auctions.values().map(|a| (&a.outcome, a.ended))
+    }
+
     fn check_tasks(&mut self, trace: &mut Vec<TraceRecord>) {
         let now = self.time;
         for t in 0..self.tasks.len() {
@@ -1036,6 +1297,22 @@ impl World {
                 t.status = TaskStatus::Failed { reason };
             }
         }
+        for a in self.auctions.values_mut().filter(|a| !a.ended) {
+            let end = if self.terminated {
+                "the mission was terminated".to_string()
+            } else if limit_reached {
+                format!("the time limit ({} s) was reached", self.scenario.time_limit)
+            } else if self.robots.iter().all(|r| r.status != Status::Active) {
+                "no robot was left running".to_string()
+            } else {
+                "the rehearsal ended, every task done,".to_string()
+            };
+            a.outcome.detail = match a.outcome.contractors.last() {
+                Some(c) => format!("not reported done: {end} while {c} held it"),
+                None => format!("not awarded: {end} first"),
+            };
+            a.ended = true;
+        }
         let done = self.tasks.iter().filter(|t| matches!(t.status, TaskStatus::Done { .. })).count();
         let failed = self.tasks.len() - done;
         Metrics {
@@ -1044,7 +1321,7 @@ impl World {
             tasks_total: self.tasks.len(),
             tasks_done: done,
             tasks_failed: failed,
-            reallocations: 0,
+            reallocations: self.reallocations,
             robots_lost: self.robots.iter().filter(|r| matches!(r.status, Status::Lost { .. })).count(),
             messages_sent: self.messages_sent,
             messages_lost: self.messages_lost,
@@ -1065,6 +1342,7 @@ impl World {
                     state: r.state_path(),
                 })
                 .collect(),
+            auctions: self.auctions.values().map(|a| a.outcome.clone()).collect(),
         }
     }
 }

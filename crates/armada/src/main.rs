@@ -31,6 +31,9 @@ enum Command {
     /// Plan a mission before it starts: allocate the request's tasks by Contract Net and build
     /// each robot's FSA from the case library (the pre-mission design).
     Plan(cmd::plan::Args),
+    /// Assemble a mission whose tasks are allocated while it runs: a leader that auctions
+    /// tasks and bidders that win and do them (the runtime design).
+    Assemble(cmd::assemble::Args),
     /// Rehearse a scenario in the simulator and report how it went.
     Simulate(cmd::simulate::Args),
     /// Allocate tasks to robots from a bid matrix (CSV: a row per task in auction order, a
@@ -47,6 +50,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Import(args) => cmd::import::run(args),
         Command::Primitives(args) => cmd::primitives::run(args),
         Command::Plan(args) => cmd::plan::run(args),
+        Command::Assemble(args) => cmd::assemble::run(args),
         Command::Simulate(args) => cmd::simulate::run(args),
         Command::Allocate(args) => cmd::allocate::run(args),
         Command::Cases(args) => cmd::cases::run(args),

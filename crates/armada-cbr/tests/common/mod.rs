@@ -56,6 +56,7 @@ pub fn goto_case(id: &str, index: &[(&str, IndexValue)]) -> Case {
             name: None,
             start: "Start".into(),
             editor: Editor::default(),
+            anchor: None,
             states: vec![
                 state("Start", "Stop", Params::new()),
                 state("Go", "GoTo", [("Goal_Location".to_string(), goal.clone())].into()),

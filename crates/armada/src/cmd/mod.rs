@@ -1,6 +1,7 @@
 //! One module per subcommand: its arguments and what it does.
 
 pub mod allocate;
+pub mod assemble;
 pub mod cases;
 pub mod export;
 pub mod import;

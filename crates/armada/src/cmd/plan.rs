@@ -7,8 +7,9 @@ use crate::io::{read_input, write_output};
 use armada_cnp::Allocator;
 use armada_mission::document::Document;
 use armada_mission::plan::PlanStatus;
+use armada_mission::request::CnpMode;
 use armada_mission::team::Team;
-use armada_planner::{Options, plan_premission, render};
+use armada_planner::{Options, plan_hybrid, plan_premission, render};
 
 /// The allocators `plan` offers.
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -33,6 +34,11 @@ pub struct Args {
     /// The case library (default: $ARMADA_DB, else the XDG data directory).
     #[arg(long)]
     pub db: Option<String>,
+    /// The hybrid design: the pre-mission plan whose robots keep the bidder role, so that a
+    /// failed robot's task is auctioned again while the mission runs (also when the request
+    /// says `cnp CNP_MODE_PREMISSION_AND_RUNTIME`).
+    #[arg(long)]
+    pub hybrid: bool,
     /// Print the plan as JSON.
     #[arg(long)]
     pub json: bool,
@@ -59,8 +65,14 @@ pub fn run(args: Args) -> Result<(), Failure> {
         AllocatorArg::Cnp => Allocator::Cnp,
         AllocatorArg::Optimal => Allocator::Optimal,
     };
-    let plan = plan_premission(&request, &team, &store, &Options { allocator })
-        .map_err(|e| Failure::bad_input(format!("{}: {e}", input.name)))?;
+    let hybrid = args.hybrid || request.cnp == Some(CnpMode::Hybrid);
+    let options = Options { allocator };
+    let plan = if hybrid {
+        plan_hybrid(&request, &team, &store, &options)
+    } else {
+        plan_premission(&request, &team, &store, &options)
+    }
+    .map_err(|e| Failure::bad_input(format!("{}: {e}", input.name)))?;
     if let Some(path) = &args.output {
         let text =
             if path.to_ascii_lowercase().ends_with(".toml") { plan.to_toml() } else { plan.to_json() + "\n" };

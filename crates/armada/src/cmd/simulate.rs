@@ -31,6 +31,32 @@ pub struct Args {
     /// Write a JSON Lines trace: every robot's pose and state at every step, and every event.
     #[arg(long)]
     pub trace: Option<String>,
+    /// The lesioned baseline: a runtime design's Contract Net without reneging or
+    /// reallocation (a task stays with the robot that won it).
+    #[arg(long)]
+    pub lesion: bool,
+    /// A fault to strike: ROBOT=KIND@SECONDS, KIND drive, radio, fuel_leak or sensor:NAME
+    /// (uuv1=drive@30). May be given more than once.
+    #[arg(long, value_name = "ROBOT=KIND@T")]
+    pub fault: Vec<String>,
+}
+
+/// `ROBOT=KIND@T` as a scheduled fault.
+fn parse_fault(arg: &str) -> Result<armada_sim::scenario::FaultSpec, Failure> {
+    let bad = || {
+        Failure::bad_input(format!(
+            "--fault: expected ROBOT=KIND@SECONDS (such as uuv1=drive@30), found \"{arg}\""
+        ))
+    };
+    let (robot, rest) = arg.split_once('=').ok_or_else(bad)?;
+    let (kind, at) = rest.rsplit_once('@').ok_or_else(bad)?;
+    let at: f64 = at.trim().parse().map_err(|_| bad())?;
+    if robot.trim().is_empty() || !(at >= 0.0 && at.is_finite()) {
+        return Err(bad());
+    }
+    armada_sim::world::parse_fault(kind.trim())
+        .map_err(|e| Failure::bad_input(format!("--fault {arg}: {e}")))?;
+    Ok(armada_sim::scenario::FaultSpec { robot: robot.trim().to_string(), at, kind: kind.trim().to_string() })
 }
 
 /// Reads what to rehearse: a plan (its own world is built from its tasks), or a scenario
@@ -56,6 +82,12 @@ pub fn load(path: &str, until: Option<f64>) -> Result<armada_sim::Scenario, Fail
                 doc.kind()
             )));
         };
+        if plan.design == armada_mission::plan::Design::Runtime {
+            return Err(Failure::bad_input(format!(
+                "{}: a runtime plan is rehearsed in a scenario, which gives the world its leader finds tasks in: name the plan in a scenario's mission (as examples/scenarios/nmc.toml does)",
+                input.name
+            )));
+        }
         let problems = plan.validate();
         if has_errors(&problems) {
             return Err(Failure::BadInput(format!(
@@ -101,6 +133,24 @@ fn report(name: &str, seed: u64, m: &Metrics) -> String {
             let _ = writeln!(out, "  {:w$}  {outcome}", t.id);
         }
     }
+    if !m.auctions.is_empty() {
+        let _ = writeln!(out, "\n  auction  task           outcome");
+        for a in &m.auctions {
+            let outcome =
+                if a.done { format!("done by {}", a.detail) } else { format!("failed: {}", a.detail) };
+            let turns = if a.contractors.len() > 1 {
+                format!(" (held by {})", a.contractors.join(", then "))
+            } else {
+                String::new()
+            };
+            let at = a.at.map(|p| format!(" at ({:.0}, {:.0})", p[0], p[1])).unwrap_or_default();
+            let _ = writeln!(
+                out,
+                "  {:>7}  {:13}  {outcome}{turns}; injected at {:.1} s{at}",
+                a.task, a.name, a.injected
+            );
+        }
+    }
     let w = m.robots.iter().map(|r| r.id.len()).max().unwrap_or(5).max(5);
     let _ =
         writeln!(out, "\n  {:w$}  {:>9}  {:>9}  {:>9}  end", "robot", "distance", "fuel used", "fuel left");
@@ -130,7 +180,12 @@ pub fn run(args: Args) -> Result<(), Failure> {
             return Err(Failure::bad_input(format!("--until: expected a time above 0 seconds, found {u}")));
         }
     }
-    let scenario = load(&args.file, args.until)?;
+    let mut scenario = load(&args.file, args.until)?;
+    scenario.lesion |= args.lesion;
+    for f in &args.fault {
+        scenario.faults.push(parse_fault(f)?);
+    }
+    scenario.check().map_err(|e| Failure::bad_input(format!("{}: {e}", args.file)))?;
     let name = scenario.name.clone();
     let mut world =
         World::new(scenario, args.seed).map_err(|e| Failure::bad_input(format!("{}: {e}", args.file)))?;

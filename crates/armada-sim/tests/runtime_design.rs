@@ -1,0 +1,194 @@
+//! The runtime design rehearsed (the paper's IV-B): the leader auctions tasks as the mission
+//! finds them, contractors renege on faults and the leader re-auctions, the lesioned baseline
+//! loses what reallocation saves, and over a seeded sweep with faults and message loss no task
+//! ever has two contractors at once and every auction ends done or failed with a reason.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
+
+use armada_runtime::{CnpEvent, Event};
+use armada_sim::scenario::{Scenario, ScenarioFile};
+use armada_sim::world::{TraceRecord, World};
+use armada_sim::{Metrics, run};
+use std::path::{Path, PathBuf};
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenarios")
+}
+
+fn load(name: &str) -> Scenario {
+    let dir = examples();
+    let text = std::fs::read_to_string(dir.join(format!("{name}.toml"))).unwrap();
+    ScenarioFile::parse(&text)
+        .unwrap()
+        .resolve(name, &mut |p| {
+            std::fs::read_to_string(dir.join(p)).map(|t| (p.to_string(), t)).map_err(|e| e.to_string())
+        })
+        .unwrap()
+}
+
+/// Each auction in a line: what a person checks first.
+fn auctions(m: &Metrics) -> String {
+    m.auctions
+        .iter()
+        .map(|a| {
+            format!(
+                "{} {} at {:?}: {} {} (contractors {})",
+                a.task,
+                a.name,
+                a.at.map(|p| [p[0].round(), p[1].round()]),
+                if a.done { "done by" } else { "failed:" },
+                a.detail,
+                a.contractors.join(", ")
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn summary(m: &Metrics) -> String {
+    format!(
+        "success {}; tasks {} done, {} failed; reallocations {}; messages {} sent, {} lost\n{}",
+        m.success,
+        m.tasks_done,
+        m.tasks_failed,
+        m.reallocations,
+        m.messages_sent,
+        m.messages_lost,
+        auctions(m)
+    )
+}
+
+#[test]
+fn the_leader_auctions_a_neutralisation_for_each_mine_the_survey_finds() {
+    let (m, _) = run(load("runtime-nmc"), 1, false, None).unwrap();
+    assert!(m.success, "{}", summary(&m));
+    assert_eq!(m.tasks_done, 9);
+    assert_eq!(m.reallocations, 0);
+    assert!(m.auctions.iter().all(|a| a.done && a.name == "EODTask"), "{}", summary(&m));
+    insta::assert_snapshot!("runtime_nmc", summary(&m));
+}
+
+#[test]
+fn a_robot_that_fails_mid_task_reneges_and_another_finishes_it() {
+    let (m, trace) = run(load("runtime-nmc-faults"), 1, true, None).unwrap();
+    assert!(m.success, "{}", summary(&m));
+    assert_eq!(m.reallocations, 1);
+    let saved = m.auctions.iter().find(|a| a.contractors.len() == 2).expect("an auction re-awarded");
+    assert_eq!(saved.contractors[0], "eod1", "eod1's drive fails");
+    assert!(saved.done && saved.detail != "eod1");
+    let reneged = trace.iter().any(|r| {
+        matches!(r, TraceRecord::Robot { robot, event: Event::Cnp(CnpEvent::Reneged { reason, .. }), .. }
+            if robot == "eod1" && reason == "its drive failed")
+    });
+    assert!(reneged, "eod1 reneges, saying why");
+    insta::assert_snapshot!("runtime_nmc_faults", summary(&m));
+}
+
+#[test]
+fn the_lesioned_run_loses_the_task_the_runtime_run_saves() {
+    for name in ["runtime-nmc-faults", "runtime-intercept-faults", "runtime-track-faults"] {
+        let (runtime, _) = run(load(name), 1, false, None).unwrap();
+        let mut lesioned = load(name);
+        lesioned.lesion = true;
+        let (lesioned, _) = run(lesioned, 1, false, None).unwrap();
+        assert!(runtime.success, "{name}: {}", summary(&runtime));
+        assert!(!lesioned.success, "{name}: {}", summary(&lesioned));
+        assert!(runtime.reallocations >= 1 && lesioned.reallocations == 0, "{name}");
+        let lost = &lesioned.auctions[lesioned.auctions.len() - 1];
+        assert!(
+            !lost.done && lost.detail.starts_with("not reported done: the time limit"),
+            "{name}: {}",
+            summary(&lesioned)
+        );
+    }
+    let mut s = load("runtime-nmc-faults");
+    s.lesion = true;
+    insta::assert_snapshot!("runtime_nmc_lesioned", summary(&run(s, 1, false, None).unwrap().0));
+}
+
+#[test]
+fn the_interception_goes_to_a_boat_in_reach_and_the_one_beyond_never_bids() {
+    let (m, trace) = run(load("runtime-intercept"), 1, false, None).unwrap();
+    assert!(m.success, "{}", summary(&m));
+    let bidders = |robot: &str| {
+        trace
+            .iter()
+            .filter(|r| {
+                matches!(r, TraceRecord::Robot { robot: who, event: Event::Cnp(CnpEvent::Bid { .. }), .. } if who == robot)
+            })
+            .count()
+    };
+    assert!(bidders("usv1") > 0 && bidders("usv2") > 0);
+    assert_eq!(bidders("usv3"), 0, "usv3 waits beyond the leader's radio");
+    insta::assert_snapshot!("runtime_intercept", summary(&m));
+}
+
+#[test]
+fn a_track_the_tracker_gives_up_goes_to_a_robot_with_the_sensor_it_lost() {
+    let (m, _) = run(load("runtime-track-faults"), 1, false, None).unwrap();
+    assert!(m.success, "{}", summary(&m));
+    let track = &m.auctions[0];
+    assert_eq!(track.contractors, ["usv1", "uav2"], "usv2 has a camera too, but is slower to the target");
+    insta::assert_snapshot!("runtime_track_faults", summary(&m));
+}
+
+#[test]
+fn with_thirty_percent_message_loss_every_auction_still_ends_with_a_reason() {
+    for name in ["runtime-nmc", "runtime-intercept", "runtime-track"] {
+        for seed in 1..=3 {
+            let mut s = load(name);
+            s.comms.loss = 0.3;
+            let (m, _) = run(s, seed, false, None).unwrap();
+            assert!(m.messages_lost > 0, "{name} seed {seed}");
+            assert!(!m.auctions.is_empty(), "{name} seed {seed}: the leader auctions");
+            for a in &m.auctions {
+                assert!(!a.detail.is_empty(), "{name} seed {seed}: auction {} ends without a reason", a.task);
+            }
+        }
+    }
+}
+
+/// Runs a scenario step by step, checking at every step that no task has two contractors.
+fn run_checked(s: Scenario, seed: u64) -> Metrics {
+    let mut world = World::new(s, seed).unwrap();
+    let mut trace = Vec::new();
+    while !world.is_over() {
+        world.step(&mut trace, false);
+        trace.clear();
+        for (task, holders) in world.contractors() {
+            assert!(holders.len() <= 1, "seed {seed}, t = {}: task {task} held by {holders:?}", world.time);
+        }
+    }
+    world.finish()
+}
+
+#[test]
+fn a_seeded_sweep_keeps_one_contractor_per_task_and_ends_every_auction() {
+    // 1,000 runs of the interception with random faults and lossy, slow radios.
+    let mut reallocated = 0;
+    let mut failed = 0;
+    for seed in 0..1000u64 {
+        let mut s = load("runtime-intercept");
+        s.comms.loss = (seed % 5) as f64 * 0.1;
+        s.comms.latency = (seed % 3) as f64 * 0.5;
+        s.fault_rate = 0.02;
+        s.time_limit = 240.0;
+        let m = run_checked(s, seed);
+        assert!(!m.auctions.is_empty(), "seed {seed}: no auction");
+        for a in &m.auctions {
+            assert!(!a.detail.is_empty(), "seed {seed}: auction {} ends without a reason", a.task);
+        }
+        reallocated += m.reallocations;
+        failed += m.auctions.iter().filter(|a| !a.done).count();
+    }
+    // The sweep must exercise what it checks: reallocations and failures both happen.
+    assert!(reallocated > 0 && failed > 0, "reallocated {reallocated}, failed {failed}");
+}
+
+#[test]
+fn the_same_seed_gives_the_same_run() {
+    let a = run(load("runtime-nmc-faults"), 7, true, None).unwrap();
+    let b = run(load("runtime-nmc-faults"), 7, true, None).unwrap();
+    assert_eq!(a.0, b.0);
+    assert_eq!(a.1, b.1);
+}

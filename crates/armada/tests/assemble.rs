@@ -1,0 +1,237 @@
+//! `armada assemble` end to end: the example team serves every mission type, the runtime
+//! scenarios' plans are what assemble writes, bad arguments get their message and exit 2,
+//! and `simulate --lesion` runs the lesioned baseline.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("armada-assemble-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn armada(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_armada"))
+        .args(args)
+        .arg("--db")
+        .arg(dir.join("cases.db"))
+        .current_dir(root())
+        .output()
+        .unwrap()
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8(b.to_vec()).unwrap()
+}
+
+#[test]
+fn the_example_team_serves_every_mission_type() {
+    let dir = scratch("types");
+    let mut heads = String::new();
+    for t in ["nmc", "intercept", "track", "inspect"] {
+        let out = armada(&dir, &["assemble", "--mission-type", t, "--team", "examples/team.toml"]);
+        assert!(out.status.success(), "{t}: {}", text(&out.stderr));
+        let stdout = text(&out.stdout);
+        // The head: the design, the leader added, and where each FSA came from.
+        for line in stdout.lines().filter(|l| !l.starts_with("  ") || l.starts_with("  warning")) {
+            if !line.is_empty() {
+                heads.push_str(line);
+                heads.push('\n');
+            }
+        }
+        heads.push('\n');
+    }
+    insta::assert_snapshot!("assemble_every_type", heads);
+}
+
+#[test]
+fn the_runtime_scenarios_plans_are_what_assemble_writes() {
+    let dir = scratch("scenarios");
+    for t in ["nmc", "intercept", "track"] {
+        let team = format!("examples/scenarios/runtime-{t}.team.toml");
+        let out_path = dir.join(format!("{t}.json"));
+        let out = armada(
+            &dir,
+            &["assemble", "--mission-type", t, "--team", &team, "-o", out_path.to_str().unwrap()],
+        );
+        assert!(out.status.success(), "{t}: {}", text(&out.stderr));
+        let written = std::fs::read_to_string(&out_path).unwrap();
+        let checked_in =
+            std::fs::read_to_string(root().join(format!("examples/scenarios/runtime-{t}.plan.json")))
+                .unwrap();
+        assert!(
+            written == checked_in,
+            "examples/scenarios/runtime-{t}.plan.json is stale: rerun armada assemble --mission-type {t} --team {team} -o it"
+        );
+    }
+}
+
+#[test]
+fn every_bidder_has_the_same_fsa_but_for_its_deployment() {
+    let dir = scratch("deploy");
+    let out = armada(
+        &dir,
+        &[
+            "assemble",
+            "--mission-type",
+            "nmc",
+            "--team",
+            "examples/scenarios/runtime-nmc.team.toml",
+            "--deploy",
+            "eod2=500,300",
+            "--global",
+            "MaxVelocity=6",
+            "--json",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let plan: serde_json::Value = serde_json::from_str(&text(&out.stdout)).unwrap();
+    assert_eq!(plan["design"], "runtime");
+    assert_eq!(plan["mission_type"], "nmc");
+    assert_eq!(plan["globals"]["MaxVelocity"], 6.0);
+    assert_eq!(plan["provenance"]["c2"]["role"], "leader");
+    assert_eq!(plan["provenance"]["eod1"]["case_id"], "runtime-bidder");
+    let deploy = |r: &str| plan["robots"][r]["state"][1]["params"]["Goal_Location"].clone();
+    assert_eq!(deploy("eod2"), serde_json::json!([500.0, 300.0]));
+    assert_eq!(deploy("eod1"), serde_json::json!([600.0, 90.0]));
+    let strip = |r: &str| {
+        let mut f = plan["robots"][r].clone();
+        f["state"][1]["params"] = serde_json::Value::Null;
+        f["transition"][1]["params"] = serde_json::Value::Null;
+        f
+    };
+    assert_eq!(strip("eod1"), strip("eod2"));
+    assert_eq!(strip("eod1"), strip("eod3"));
+    let eod = &plan["sub_fsas"]["task:EODTask"];
+    assert_eq!(eod["anchor"], serde_json::json!([-99999.0, -99999.0]));
+    assert_eq!(plan["provenance"]["task:EODTask"]["case_id"], "eod-surface");
+}
+
+#[test]
+fn bad_arguments_say_what_was_expected() {
+    let dir = scratch("bad");
+    let team = "examples/scenarios/runtime-nmc.team.toml";
+    let cases: [(&[&str], &str); 5] = [
+        (
+            &["--mission-type", "nmcx", "--team", team],
+            "armada: examples/scenarios/runtime-nmc.team.toml: expected a mission type (nmc, intercept, track, inspect), found \"nmcx\"\n",
+        ),
+        (
+            &["--mission-type", "nmc", "--team", team, "--deploy", "eod1=5"],
+            "armada: --deploy: expected ROBOT=X,Y (such as usv1=600,120), found \"eod1=5\"\n",
+        ),
+        (
+            &["--mission-type", "nmc", "--team", team, "--deploy", "eod9=5,5"],
+            "armada: examples/scenarios/runtime-nmc.team.toml: the team has no robot \"eod9\" (it has c2, eod1, eod2, eod3)\n",
+        ),
+        (
+            &["--mission-type", "nmc", "--team", team, "--global", "MaxVelocity=fast"],
+            "armada: --global MaxVelocity: expected a number from 0.1 to 100 m/s, found \"fast\"\n",
+        ),
+        (&["--mission-type", "nmc", "--team", "examples/scenarios/runtime-nmc-survey.mission.toml"], ""),
+    ];
+    for (args, want) in cases {
+        let mut all = vec!["assemble"];
+        all.extend_from_slice(args);
+        let out = armada(&dir, &all);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", text(&out.stderr));
+        if !want.is_empty() {
+            assert_eq!(text(&out.stderr), want, "{args:?}");
+        }
+        assert!(out.stdout.is_empty(), "{args:?}");
+    }
+}
+
+#[test]
+fn a_runtime_plan_is_rehearsed_in_a_scenario_and_the_lesion_is_a_flag() {
+    let out = Command::new(env!("CARGO_BIN_EXE_armada"))
+        .args(["simulate", "examples/scenarios/runtime-nmc.plan.json"])
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("a runtime plan is rehearsed in a scenario"), "{}", text(&out.stderr));
+    let run = |extra: &[&str]| {
+        let mut args = vec!["simulate", "examples/scenarios/runtime-intercept-faults.toml", "--json"];
+        args.extend_from_slice(extra);
+        let out =
+            Command::new(env!("CARGO_BIN_EXE_armada")).args(&args).current_dir(root()).output().unwrap();
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        serde_json::from_str::<serde_json::Value>(&text(&out.stdout)).unwrap()
+    };
+    let (runtime, lesioned) = (run(&[]), run(&["--lesion"]));
+    assert_eq!((runtime["success"].clone(), runtime["reallocations"].clone()), (true.into(), 1.into()));
+    assert_eq!((lesioned["success"].clone(), lesioned["reallocations"].clone()), (false.into(), 0.into()));
+    assert_eq!(runtime["auctions"][0]["contractors"], serde_json::json!(["usv1", "usv2"]));
+}
+
+#[test]
+fn the_hybrid_plan_recovers_a_pre_mission_task_after_a_fault() {
+    let dir = scratch("hybrid");
+    let plan = |hybrid: bool| {
+        let out_path = dir.join(if hybrid { "hybrid.json" } else { "premission.json" });
+        let mut args = vec![
+            "plan",
+            "examples/shore-patrol.feature.data",
+            "--team",
+            "examples/team.toml",
+            "-o",
+            out_path.to_str().unwrap(),
+        ];
+        if hybrid {
+            args.push("--hybrid");
+        }
+        let out = armada(&dir, &args);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        out_path
+    };
+    let rehearse = |path: &Path| {
+        let out = Command::new(env!("CARGO_BIN_EXE_armada"))
+            .args(["simulate", path.to_str().unwrap(), "--fault", "uuv1=drive@30", "--json"])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        serde_json::from_str::<serde_json::Value>(&text(&out.stdout)).unwrap()
+    };
+    let (hybrid_plan, premission_plan) = (plan(true), plan(false));
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&hybrid_plan).unwrap()).unwrap();
+    assert_eq!(doc["design"], "hybrid");
+    assert_eq!(doc["assignments"][2]["robot"], "uuv1", "the pre-mission allocation stands");
+    assert_eq!(doc["robots"]["leader"]["state"][3]["params"]["awarded_to"], "uuv1");
+    let task3 = |m: &serde_json::Value| {
+        m["tasks"].as_array().unwrap().iter().find(|t| t["id"] == "task-3").cloned().unwrap()
+    };
+    // uuv1's drive fails on the way to its mine hunt: the pre-mission plan loses the task ...
+    let pre = rehearse(&premission_plan);
+    assert_eq!(task3(&pre)["status"], "failed");
+    // ... the hybrid plan re-auctions it, and the idle uuv2 does it.
+    let hyb = rehearse(&hybrid_plan);
+    assert_eq!(task3(&hyb)["status"], "done", "{hyb:#}");
+    assert_eq!(task3(&hyb)["robot"], "uuv2");
+    let auction = hyb["auctions"].as_array().unwrap().iter().find(|a| a["task"] == 3).cloned().unwrap();
+    assert_eq!(auction["contractors"], serde_json::json!(["uuv1", "uuv2"]));
+    assert!(hyb["reallocations"].as_u64().unwrap() >= 1);
+}
+
+#[test]
+fn a_fault_flag_names_what_it_expected() {
+    let out = Command::new(env!("CARGO_BIN_EXE_armada"))
+        .args(["simulate", "examples/scenarios/intercept.toml", "--fault", "usv1=drive"])
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        text(&out.stderr),
+        "armada: --fault: expected ROBOT=KIND@SECONDS (such as uuv1=drive@30), found \"usv1=drive\"\n"
+    );
+}
