@@ -149,7 +149,9 @@ pub fn scenario_from_plan(plan: &Plan, time_limit: Option<f64>) -> Result<Scenar
     let mut tasks = Vec::new();
     for a in &plan.assignments {
         let Some(task) = request.and_then(|r| r.task(a.task_id)) else { continue };
-        let Some(fsa) = plan.robots.get(&a.robot) else { continue };
+        // A hybrid plan keeps each task's own FSA as `task:NAME#ID` (its robots run the bidder's).
+        let own = plan.sub_fsas.get(&format!("task:{}#{}", task.name, task.id));
+        let Some(fsa) = own.or_else(|| plan.robots.get(&a.robot)) else { continue };
         let at = task.via.last().copied().or(task.location).unwrap_or([map.width / 2.0, map.height / 2.0]);
         let id = |what: &str| format!("{what}-{}", task.id);
         let classes = classes_of(fsa);
