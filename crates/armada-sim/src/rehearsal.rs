@@ -250,7 +250,10 @@ pub fn scenario_from_plan(plan: &Plan, time_limit: Option<f64>) -> Result<Scenar
         faults: Vec::new(),
         fault_rate: 0.0,
         comms: CommsSpec::default(),
-        time_limit: time_limit.unwrap_or(DEFAULT_TIME_LIMIT),
+        // The mission's own MissionTime, when it sets one (0 is none).
+        time_limit: time_limit
+            .or_else(|| plan.globals.get("MissionTime").and_then(Value::as_f64).filter(|t| *t > 0.0))
+            .unwrap_or(DEFAULT_TIME_LIMIT),
         dt: 0.5,
     };
     scenario.check()?;

@@ -36,6 +36,8 @@ enum Command {
     Assemble(cmd::assemble::Args),
     /// Rehearse a scenario in the simulator and report how it went.
     Simulate(cmd::simulate::Args),
+    /// Rehearse a plan, find what went wrong, and propose repairs, each rehearsed again.
+    Repair(cmd::repair::Args),
     /// Allocate tasks to robots from a bid matrix (CSV: a row per task in auction order, a
     /// column per robot, 0 a refusal).
     Allocate(cmd::allocate::Args),
@@ -52,6 +54,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Plan(args) => cmd::plan::run(args),
         Command::Assemble(args) => cmd::assemble::run(args),
         Command::Simulate(args) => cmd::simulate::run(args),
+        Command::Repair(args) => cmd::repair::run(args),
         Command::Allocate(args) => cmd::allocate::run(args),
         Command::Cases(args) => cmd::cases::run(args),
     }

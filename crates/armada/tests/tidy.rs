@@ -54,7 +54,8 @@ fn every_file_starts_with_a_doc_comment() {
 }
 
 /// The crates that must stay free of IO, and the IO crates none of them may use.
-const CORE: [&str; 5] = ["armada-mission", "armada-cnp", "armada-runtime", "armada-sim", "armada-planner"];
+const CORE: [&str; 6] =
+    ["armada-mission", "armada-cnp", "armada-runtime", "armada-sim", "armada-planner", "armada-repair"];
 const IO_CRATES: [&str; 9] =
     ["tokio", "zenoh", "axum", "rusqlite", "hyper", "reqwest", "tower-http", "async-std", "mio"];
 

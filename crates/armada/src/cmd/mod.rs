@@ -7,5 +7,6 @@ pub mod export;
 pub mod import;
 pub mod plan;
 pub mod primitives;
+pub mod repair;
 pub mod simulate;
 pub mod validate;

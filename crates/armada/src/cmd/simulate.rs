@@ -42,7 +42,7 @@ pub struct Args {
 }
 
 /// `ROBOT=KIND@T` as a scheduled fault.
-fn parse_fault(arg: &str) -> Result<armada_sim::scenario::FaultSpec, Failure> {
+pub(crate) fn parse_fault(arg: &str) -> Result<armada_sim::scenario::FaultSpec, Failure> {
     let bad = || {
         Failure::bad_input(format!(
             "--fault: expected ROBOT=KIND@SECONDS (such as uuv1=drive@30), found \"{arg}\""

@@ -1,0 +1,639 @@
+//! armada-repair: when a rehearsal goes wrong, what to change (after the CBR Wizard's mission
+//! repair, the paper's reference [15]).
+//!
+//! It rehearses a plan, finds the problems an operator would complain about ([`problems`]),
+//! takes the operator's own complaints ([`complaint`]), proposes concrete edits of the plan
+//! for each ([`edits`]), rehearses every edited plan again on the same seed, and ranks the
+//! edits by what the re-run shows: the problem gone first, then the tasks done, the problems
+//! left and the time. It is pure: the plan and (for a case from the library) a case store come
+//! in; the same plan, seed and complaints give the same report.
+
+pub mod complaint;
+pub mod edits;
+pub mod problems;
+pub mod zones;
+
+use armada_cbr::{Adaptation, CaseStore, Query, RobotSlot, adapt};
+use armada_cnp::{Instant, RobotProfile, TaskSpec};
+use armada_mission::plan::Plan;
+use armada_mission::validate::has_errors;
+use armada_mission::value::Value;
+use armada_runtime::Vec2;
+use armada_sim::Metrics;
+use armada_sim::map::Map;
+use armada_sim::rehearsal::scenario_from_plan;
+use armada_sim::scenario::FaultSpec;
+use armada_sim::world::{TraceRecord, World};
+use complaint::Complaint;
+use edits::{Edit, apply};
+use problems::{PointRef, Problem, ProblemKind, Rehearsed, fsas_of, points_of, terrain_ok};
+use serde::Serialize;
+use zones::{Zone, ZoneKind};
+
+/// How to rehearse and what the operator says.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// The rehearsal's seed.
+    pub seed: u64,
+    /// The time limit, if not the rehearsal's own.
+    pub time_limit: Option<f64>,
+    /// Faults to strike in every rehearsal.
+    pub faults: Vec<FaultSpec>,
+    /// The operator's complaints.
+    pub complaints: Vec<Complaint>,
+}
+
+/// Why a plan cannot be repaired at all.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RepairError {
+    /// The plan cannot be rehearsed.
+    #[error("{0}")]
+    Rehearsal(String),
+}
+
+/// A rehearsal's outcome in brief.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Whether every task was done.
+    pub success: bool,
+    /// Tasks done.
+    pub tasks_done: usize,
+    /// Tasks in all.
+    pub tasks_total: usize,
+    /// Simulated seconds to the end.
+    pub time: f64,
+    /// Problems found.
+    pub problems: usize,
+}
+
+impl Summary {
+    fn of(m: &Metrics, problems: usize) -> Summary {
+        Summary {
+            success: m.success,
+            tasks_done: m.tasks_done,
+            tasks_total: m.tasks_total,
+            time: m.time,
+            problems,
+        }
+    }
+}
+
+/// One repair: an edit, why, and what rehearsing the edited plan showed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Repair {
+    /// Its number, from 1, across the report (what `--apply` takes).
+    pub number: usize,
+    /// The problem it repairs (its index in the report's problems).
+    pub problem: usize,
+    /// The edit.
+    #[serde(flatten)]
+    pub edit: Edit,
+    /// The edit in words.
+    pub description: String,
+    /// Why it is proposed.
+    pub reason: String,
+    /// Whether the re-run no longer shows the problem.
+    pub fixed: bool,
+    /// The re-run.
+    pub after: Summary,
+}
+
+/// What repair found and proposes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Report {
+    /// The rehearsal of the plan as it is.
+    pub before: Summary,
+    /// Its problems, and the operator's complaints.
+    pub problems: Vec<Problem>,
+    /// For each problem, its repairs, best first.
+    pub repairs: Vec<Repair>,
+}
+
+/// A rehearsal with everything the finder reads.
+pub struct Rehearsal {
+    /// The outcome.
+    pub metrics: Metrics,
+    /// The trace, with poses.
+    pub trace: Vec<TraceRecord>,
+    /// The map.
+    pub map: Map,
+    /// The zones robots must keep out of.
+    pub zones: Vec<Zone>,
+    /// What it shows.
+    pub problems: Vec<Problem>,
+}
+
+/// Rehearses a plan (with poses in the trace) and finds its problems.
+pub fn rehearse(plan: &Plan, opts: &Options) -> Result<Rehearsal, RepairError> {
+    let mut scenario = scenario_from_plan(plan, opts.time_limit).map_err(RepairError::Rehearsal)?;
+    scenario.faults.extend(opts.faults.iter().cloned());
+    scenario.check().map_err(RepairError::Rehearsal)?;
+    let map = scenario.map.clone();
+    let mut world = World::new(scenario, opts.seed).map_err(|e| RepairError::Rehearsal(e.to_string()))?;
+    let mut trace = Vec::new();
+    while !world.is_over() {
+        world.step(&mut trace, true);
+    }
+    let metrics = world.finish();
+    let mut zones = zones::of_plan(plan);
+    let mut forbidden = 0;
+    for c in &opts.complaints {
+        if let Complaint::Zone { corners } = c {
+            forbidden += 1;
+            zones.push(Zone {
+                kind: ZoneKind::Forbidden,
+                number: forbidden,
+                corners: corners.iter().map(|p| Vec2::from_point(*p)).collect(),
+            });
+        }
+    }
+    let problems =
+        problems::find(&Rehearsed { plan, map: &map, zones: &zones, metrics: &metrics, trace: &trace });
+    Ok(Rehearsal { metrics, trace, map, zones, problems })
+}
+
+/// Checks that a complaint names what the plan has: its task, its robot, that robot's state.
+pub fn check_complaint(plan: &Plan, c: &Complaint) -> Result<(), String> {
+    let robots = || plan.robots.keys().cloned().collect::<Vec<_>>().join(", ");
+    let robot_ok = |r: &str| {
+        if plan.robots.contains_key(r) {
+            Ok(())
+        } else {
+            Err(format!("the plan has no FSA for robot \"{r}\" (it has {})", robots()))
+        }
+    };
+    match c {
+        Complaint::Task { task_id } => {
+            if plan.assignments.iter().any(|a| a.task_id == *task_id) {
+                Ok(())
+            } else {
+                let ids: Vec<String> = plan.assignments.iter().map(|a| a.task_id.to_string()).collect();
+                Err(format!("the plan gives no robot task {task_id} (its tasks: {})", ids.join(", ")))
+            }
+        }
+        Complaint::Robot { robot } | Complaint::Point { robot, .. } => robot_ok(robot),
+        Complaint::Behavior { robot, state } => {
+            robot_ok(robot)?;
+            if fsas_of(plan, robot).iter().any(|(_, f)| f.state(state).is_some()) {
+                Ok(())
+            } else {
+                Err(format!("robot \"{robot}\" has no state \"{state}\""))
+            }
+        }
+        Complaint::Zone { .. } => Ok(()),
+    }
+}
+
+/// Finds a plan's problems and proposes its repairs, each rehearsed.
+pub fn diagnose(plan: &Plan, store: Option<&dyn CaseStore>, opts: &Options) -> Result<Report, RepairError> {
+    let base = rehearse(plan, opts)?;
+    let mut problems = base.problems.clone();
+    for c in &opts.complaints {
+        if let Some(p) = complaint_problem(plan, &base, c) {
+            problems.push(p);
+        }
+    }
+    let mut repairs = Vec::new();
+    for (k, problem) in problems.iter().enumerate() {
+        let mut ranked: Vec<(Edit, String, bool, Summary, usize)> = Vec::new();
+        for (edit, reason) in candidates(plan, &base, problem, store) {
+            let Ok(edited) = apply(plan, &edit) else { continue };
+            if has_errors(&edited.validate()) {
+                continue;
+            }
+            let Ok(after) = rehearse(&edited, opts) else { continue };
+            let fixed = is_fixed(problem, &after, &edit);
+            let summary = Summary::of(&after.metrics, after.problems.len());
+            ranked.push((edit, reason, fixed, summary, ranked.len()));
+        }
+        ranked.sort_by(|a, b| {
+            b.2.cmp(&a.2)
+                .then(b.3.tasks_done.cmp(&a.3.tasks_done))
+                .then(a.3.problems.cmp(&b.3.problems))
+                .then(a.3.time.total_cmp(&b.3.time))
+                .then(a.4.cmp(&b.4))
+        });
+        for (edit, reason, fixed, after, _) in ranked {
+            repairs.push(Repair {
+                number: repairs.len() + 1,
+                problem: k,
+                description: edit.to_string(),
+                edit,
+                reason,
+                fixed,
+                after,
+            });
+        }
+    }
+    Ok(Report { before: Summary::of(&base.metrics, base.problems.len()), problems, repairs })
+}
+
+/// Whether the re-run no longer shows the problem.
+fn is_fixed(problem: &Problem, after: &Rehearsal, edit: &Edit) -> bool {
+    match &problem.kind {
+        ProblemKind::Complaint { complaint } => match complaint {
+            Complaint::Task { task_id } => after.metrics.tasks.iter().any(|t| {
+                t.id == format!("task-{task_id}")
+                    && matches!(t.status, armada_sim::world::TaskStatus::Done { .. })
+            }),
+            // The operator said what is wrong; the edit changes it, and the re-run must not
+            // lose a task for it.
+            Complaint::Robot { robot } => !after.problems.iter().any(|p| p.robot.as_deref() == Some(robot)),
+            Complaint::Point { .. } | Complaint::Behavior { .. } => {
+                !matches!(edit, Edit::SwapRobot { .. }) && after.metrics.tasks_failed == 0
+            }
+            Complaint::Zone { .. } => true,
+        },
+        _ => !after.problems.iter().any(|p| p.same_as(problem)),
+    }
+}
+
+/// A complaint as a problem of the plan (a zone's complaint shows as the zone's entries).
+fn complaint_problem(plan: &Plan, base: &Rehearsal, c: &Complaint) -> Option<Problem> {
+    let (robot, state) = match c {
+        Complaint::Zone { .. } => return None,
+        Complaint::Task { task_id } => {
+            (plan.assignments.iter().find(|a| a.task_id == *task_id).map(|a| a.robot.clone()), None)
+        }
+        Complaint::Robot { robot } => (Some(robot.clone()), None),
+        Complaint::Point { robot, near, .. } => {
+            (Some(robot.clone()), nearest_point(plan, robot, *near).map(|p| p.state))
+        }
+        Complaint::Behavior { robot, state } => (Some(robot.clone()), Some(state.clone())),
+    };
+    let _ = base;
+    Some(Problem {
+        message: format!("the operator says: {c}"),
+        kind: ProblemKind::Complaint { complaint: c.clone() },
+        robot,
+        state,
+        time: None,
+    })
+}
+
+/// The robot's waypoint nearest a point.
+fn nearest_point(plan: &Plan, robot: &str, near: [f64; 2]) -> Option<PointRef> {
+    let near = Vec2::from_point(near);
+    fsas_of(plan, robot)
+        .into_iter()
+        .flat_map(|(name, f)| points_of(robot, name, f))
+        .min_by(|a, b| Vec2::from_point(a.at).dist(near).total_cmp(&Vec2::from_point(b.at).dist(near)))
+}
+
+/// The nearest point to `p` where `ok` holds, searching rings 5 map units apart out to 500.
+fn nearest_where(p: Vec2, ok: impl Fn(Vec2) -> bool) -> Option<Vec2> {
+    for ring in 1..=100 {
+        let r = ring as f64 * 5.0;
+        let n = 16 + ring * 2;
+        let mut best: Option<Vec2> = None;
+        for k in 0..n {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            let q = p + Vec2::new(a.cos(), a.sin()) * r;
+            if ok(q) && best.is_none_or(|b| q.dist(p) < b.dist(p)) {
+                best = Some(q);
+            }
+        }
+        if best.is_some() {
+            return best;
+        }
+    }
+    None
+}
+
+/// Whether a straight leg stays on terrain the vehicle can be on.
+fn leg_clear(map: &Map, vehicle: armada_mission::team::VehicleType, a: Vec2, b: Vec2) -> bool {
+    let n = (a.dist(b) / 2.0).ceil().max(1.0) as usize;
+    (0..=n).all(|k| terrain_ok(map, vehicle, a + (b - a) * (k as f64 / n as f64)))
+}
+
+/// The points of a robot's state.
+fn state_points(plan: &Plan, robot: &str, state: &str) -> Vec<PointRef> {
+    fsas_of(plan, robot)
+        .into_iter()
+        .flat_map(|(name, f)| points_of(robot, name, f))
+        .filter(|p| p.state == state)
+        .collect()
+}
+
+/// Where the robot was when it entered `state` last before `t`.
+fn position_entering(base: &Rehearsal, robot: &str, state: &str, t: f64) -> Option<Vec2> {
+    let entered = base.trace.iter().rev().find_map(|r| match r {
+        TraceRecord::Robot { t: at, robot: who, event: armada_runtime::Event::Entered { state: s, .. } }
+            if who == robot && s == state && *at <= t + 1e-9 =>
+        {
+            Some(*at)
+        }
+        _ => None,
+    })?;
+    base.trace.iter().find_map(|r| match r {
+        TraceRecord::Pose { t, robot: who, x, y, .. } if who == robot && *t >= entered - 1e-9 => {
+            Some(Vec2::new(*x, *y))
+        }
+        _ => None,
+    })
+}
+
+/// The edits worth trying for a problem, each with why.
+fn candidates(
+    plan: &Plan,
+    base: &Rehearsal,
+    problem: &Problem,
+    store: Option<&dyn CaseStore>,
+) -> Vec<(Edit, String)> {
+    let mut out = Vec::new();
+    let vehicle = |robot: &str| plan.team.robot(robot).map(|r| r.vehicle);
+    match &problem.kind {
+        ProblemKind::WaypointOnLand { point } => {
+            if let Some(v) = vehicle(&point.robot) {
+                let map = &base.map;
+                if let Some(q) = nearest_where(Vec2::from_point(point.at), |q| terrain_ok(map, v, q)) {
+                    out.push((
+                        Edit::MovePoint { point: point.clone(), to: q.point() },
+                        format!("the nearest point a {v} can reach"),
+                    ));
+                }
+            }
+            if point.index.is_some() {
+                out.push((Edit::DeletePoint { point: point.clone() }, "the route goes on without it".into()));
+            }
+        }
+        ProblemKind::NoProgress { at } => {
+            let (Some(robot), Some(state)) = (&problem.robot, &problem.state) else { return out };
+            let Some(v) = vehicle(robot) else { return out };
+            let here = Vec2::from_point(*at);
+            for point in state_points(plan, robot, state) {
+                let goal = Vec2::from_point(point.at);
+                // A way round: a point from which both legs are clear.
+                let mut vias: Vec<Vec2> = Vec::new();
+                for ring in [60.0, 120.0, 200.0] {
+                    for k in 0..16 {
+                        let a = std::f64::consts::TAU * k as f64 / 16.0;
+                        let q = here + Vec2::new(a.cos(), a.sin()) * ring;
+                        if leg_clear(&base.map, v, here, q) && leg_clear(&base.map, v, q, goal) {
+                            vias.push(q);
+                        }
+                    }
+                    if !vias.is_empty() {
+                        break;
+                    }
+                }
+                vias.sort_by(|a, b| (a.dist(here) + a.dist(goal)).total_cmp(&(b.dist(here) + b.dist(goal))));
+                if let Some(via) = vias.first() {
+                    out.push((
+                        Edit::AddWaypoint { before: point.clone(), via: vec![via.point()] },
+                        "a way round what blocks the straight line".into(),
+                    ));
+                }
+            }
+            // A sweep whose area runs off the map: keep it on the map.
+            if let Some((fsa, area)) = survey_area(plan, robot, state) {
+                let m = &base.map;
+                let inside = |p: [f64; 2]| {
+                    [
+                        p[0].clamp(m.origin.x + 5.0, m.origin.x + m.width - 5.0),
+                        p[1].clamp(m.origin.y + 5.0, m.origin.y + m.height - 5.0),
+                    ]
+                };
+                let clipped: Vec<[f64; 2]> = area.iter().map(|p| inside(*p)).collect();
+                if clipped != area {
+                    out.push((
+                        Edit::SetParam {
+                            robot: robot.clone(),
+                            fsa,
+                            state: state.clone(),
+                            param: "Area".into(),
+                            from: Some(Value::List(area.iter().map(|p| Value::point(*p)).collect())),
+                            to: Value::List(clipped.iter().map(|p| Value::point(*p)).collect()),
+                        },
+                        "its area runs off the map: the sweep stops at the edge".into(),
+                    ));
+                }
+            }
+            if let Some(a) = plan.assignments.iter().find(|a| a.robot == *robot) {
+                task_repairs(plan, a.task_id, store, &mut out);
+            }
+            if let Some(fsa_state) = find_state(plan, robot, state) {
+                let (fsa, gain) = fsa_state;
+                let now = gain.unwrap_or(0.5);
+                out.push((
+                    Edit::SetParam {
+                        robot: robot.clone(),
+                        fsa,
+                        state: state.clone(),
+                        param: "avoid_obstacle_gain".into(),
+                        from: gain.map(Value::Float),
+                        to: Value::Float((now * 2.0).clamp(1.0, 10.0)),
+                    },
+                    "steer harder round obstacles".into(),
+                ));
+            }
+        }
+        ProblemKind::ZoneEntered { zone, number, .. } => {
+            let (Some(robot), Some(state)) = (&problem.robot, &problem.state) else { return out };
+            let Some(z) = base.zones.iter().find(|z| z.kind == *zone && z.number == *number) else {
+                return out;
+            };
+            let Some(v) = vehicle(robot) else { return out };
+            let start = problem.time.and_then(|t| position_entering(base, robot, state, t));
+            for point in state_points(plan, robot, state) {
+                let goal = Vec2::from_point(point.at);
+                if z.contains(goal) {
+                    let map = &base.map;
+                    if let Some(q) = nearest_where(goal, |q| !z.contains(q) && terrain_ok(map, v, q)) {
+                        out.push((
+                            Edit::MovePoint { point: point.clone(), to: q.point() },
+                            format!("the nearest point outside the {}", zone.describe()),
+                        ));
+                    }
+                    continue;
+                }
+                let Some(from) = start else { continue };
+                let corners = z.around(30.0);
+                let ok = |c: &Vec2| terrain_ok(&base.map, v, *c);
+                let clear = |a: Vec2, b: Vec2| !z.crosses(a, b) && leg_clear(&base.map, v, a, b);
+                // One corner of the zone's box, or two next to each other, to go round by.
+                let mut routes: Vec<Vec<Vec2>> = corners
+                    .iter()
+                    .filter(|c| ok(c) && clear(from, **c) && clear(**c, goal))
+                    .map(|c| vec![*c])
+                    .collect();
+                if routes.is_empty() {
+                    for i in 0..4 {
+                        for j in [(i + 1) % 4, (i + 3) % 4] {
+                            let (a, b) = (corners[i], corners[j]);
+                            if ok(&a) && ok(&b) && clear(from, a) && clear(a, b) && clear(b, goal) {
+                                routes.push(vec![a, b]);
+                            }
+                        }
+                    }
+                }
+                let length = |r: &Vec<Vec2>| {
+                    let mut d = from.dist(r[0]) + r[r.len() - 1].dist(goal);
+                    for w in r.windows(2) {
+                        d += w[0].dist(w[1]);
+                    }
+                    d
+                };
+                routes.sort_by(|a, b| length(a).total_cmp(&length(b)));
+                for r in routes.into_iter().take(2) {
+                    out.push((
+                        Edit::AddWaypoint {
+                            before: point.clone(),
+                            via: r.iter().map(|c| c.point()).collect(),
+                        },
+                        format!("round the {} instead of through it", zone.describe()),
+                    ));
+                }
+            }
+        }
+        ProblemKind::TaskNotDone { task_id, .. } => task_repairs(plan, *task_id, store, &mut out),
+        ProblemKind::OutOfFuel => {
+            let Some(robot) = &problem.robot else { return out };
+            if let Some(a) = plan.assignments.iter().find(|a| a.robot == *robot) {
+                task_repairs(plan, a.task_id, store, &mut out);
+            }
+        }
+        ProblemKind::Complaint { complaint } => match complaint {
+            Complaint::Task { task_id } => task_repairs(plan, *task_id, store, &mut out),
+            Complaint::Robot { robot } => {
+                if let Some(a) = plan.assignments.iter().find(|a| a.robot == *robot) {
+                    task_repairs(plan, a.task_id, store, &mut out);
+                }
+            }
+            Complaint::Point { robot, near, to } => {
+                if let Some(point) = nearest_point(plan, robot, *near) {
+                    if let Some(to) = to {
+                        out.push((
+                            Edit::MovePoint { point: point.clone(), to: *to },
+                            "where the operator says".into(),
+                        ));
+                    }
+                    if point.index.is_some() {
+                        out.push((Edit::DeletePoint { point }, "the route goes on without it".into()));
+                    }
+                }
+            }
+            Complaint::Behavior { robot, state } => {
+                if let Some((fsa, s)) = fsas_of(plan, robot)
+                    .into_iter()
+                    .find_map(|(name, f)| f.state(state).map(|s| (name.map(String::from), s.clone())))
+                {
+                    let prim = armada_mission::catalogue::catalogue().behavior(&s.behavior);
+                    for spec in prim.map(|p| p.params.clone()).unwrap_or_default() {
+                        if !spec.name.ends_with("_gain") {
+                            continue;
+                        }
+                        let now = s
+                            .params
+                            .get(&spec.name)
+                            .or(spec.default.as_ref())
+                            .and_then(Value::as_f64)
+                            .unwrap_or(0.0);
+                        let (to, why) =
+                            if now > 0.0 { (0.0, "switch it off") } else { (1.0, "switch it on") };
+                        out.push((
+                            Edit::SetParam {
+                                robot: robot.clone(),
+                                fsa: fsa.clone(),
+                                state: state.clone(),
+                                param: spec.name.clone(),
+                                from: s.params.get(&spec.name).cloned(),
+                                to: Value::Float(to),
+                            },
+                            format!("{why}: {} of {}", spec.name, s.behavior),
+                        ));
+                    }
+                }
+            }
+            Complaint::Zone { .. } => {}
+        },
+        ProblemKind::AuctionFailed { .. } | ProblemKind::RenegedTwice { .. } => {}
+    }
+    out
+}
+
+/// A Survey state's area: which FSA, and the corners.
+fn survey_area(plan: &Plan, robot: &str, state: &str) -> Option<(Option<String>, Vec<[f64; 2]>)> {
+    fsas_of(plan, robot).into_iter().find_map(|(name, f)| {
+        let s = f.state(state).filter(|s| s.behavior == "Survey")?;
+        let Value::List(items) = s.params.get("Area")? else { return None };
+        Some((name.map(String::from), items.iter().filter_map(Value::as_point).collect()))
+    })
+}
+
+/// A state of the robot's FSAs: which FSA, and its avoid_obstacle_gain if it sets one.
+fn find_state(plan: &Plan, robot: &str, state: &str) -> Option<(Option<String>, Option<f64>)> {
+    fsas_of(plan, robot).into_iter().find_map(|(name, f)| {
+        let s = f.state(state)?;
+        armada_mission::catalogue::catalogue().behavior(&s.behavior)?.param("avoid_obstacle_gain")?;
+        Some((name.map(String::from), s.params.get("avoid_obstacle_gain").and_then(Value::as_f64)))
+    })
+}
+
+/// The repairs of a task that went wrong: a faster cap, another robot, another case.
+fn task_repairs(plan: &Plan, task_id: u32, store: Option<&dyn CaseStore>, out: &mut Vec<(Edit, String)>) {
+    let Some(a) = plan.assignments.iter().find(|a| a.task_id == task_id) else { return };
+    let Some(task) = plan.request.as_ref().and_then(|r| r.task(task_id)) else { return };
+    let robot = plan.team.robot(&a.robot);
+    if let (Some(cap), Some(r)) = (plan.globals.get("MaxVelocity").and_then(Value::as_f64), robot) {
+        if cap < r.speed() {
+            out.push((
+                Edit::SetGlobal {
+                    name: "MaxVelocity".into(),
+                    from: Some(Value::Float(cap)),
+                    to: Value::Float(r.speed()),
+                },
+                format!("{} can go {} but the mission caps every robot at {cap}", a.robot, r.speed()),
+            ));
+        }
+    }
+    if let Ok(spec) = TaskSpec::from_task(task) {
+        let mut bids: Vec<(f64, String, String)> = plan
+            .team
+            .robots
+            .iter()
+            .filter(|r| !plan.robots.contains_key(&r.id) && !r.leader)
+            .filter_map(|r| {
+                let bid = RobotProfile::of(r).evaluate(&spec, Instant::ZERO).ok()?;
+                Some((
+                    bid.value,
+                    r.id.clone(),
+                    format!("{} bids {:.3} for it and has no task", r.id, bid.value),
+                ))
+            })
+            .collect();
+        bids.sort_by(|x, y| y.0.total_cmp(&x.0).then_with(|| x.1.cmp(&y.1)));
+        for (bid, to, why) in bids.into_iter().take(3) {
+            out.push((Edit::SwapRobot { task_id, from: a.robot.clone(), to, bid }, why));
+        }
+    }
+    let Some(store) = store else { return };
+    let Some(request) = &plan.request else { return };
+    let Some(r) = robot else { return };
+    for m in store.retrieve(&Query::for_task(task, 1), 4) {
+        if m.case_id == a.case_id {
+            continue;
+        }
+        let Ok(case) = store.get(&m.case_id) else { continue };
+        let adaptation = Adaptation::for_task(request, task, vec![RobotSlot::at(&r.id, r.position)]);
+        let Ok(adapted) = adapt(&case, &adaptation) else { continue };
+        let Some(fsa) = adapted.mission.robots.first().map(|rm| rm.fsa.clone()) else { continue };
+        if !adapted.mission.sub_fsas.is_empty() {
+            continue;
+        }
+        out.push((
+            Edit::UseCase {
+                task_id,
+                robot: a.robot.clone(),
+                was: Some(a.case_id.clone()),
+                case_id: m.case_id.clone(),
+                similarity: m.similarity,
+                fsa,
+            },
+            format!("the library's next case for {} ({})", task.name, m.name),
+        ));
+        if out.iter().filter(|(e, _)| matches!(e, Edit::UseCase { .. })).count() >= 2 {
+            break;
+        }
+    }
+}
