@@ -27,6 +27,10 @@ use std::sync::Arc;
 /// The most transitions that fire within one tick (a guard against Immediate loops).
 pub const MAX_HOPS: usize = 32;
 
+/// How long a won task's FSA may search for the target it lost before the robot gives the
+/// task up ("NAMETask reneged.", which MissionLab's won-task sub-FSA reneges on).
+pub const LOST_TARGET_AFTER: f64 = 60.0;
+
 /// Why an executor cannot run a robot's mission.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RuntimeError {
@@ -114,6 +118,10 @@ pub struct Local {
     pub about_face: Option<f64>,
     /// Whether the end of a task run for a won contract has been reported.
     pub task_reported: bool,
+    /// For a state running a won task: whether the task's FSA has closed on its target.
+    pub target_held: bool,
+    /// Since when it has been searching again after losing the target.
+    pub lost_since: Option<f64>,
 }
 
 impl Local {
@@ -203,6 +211,8 @@ struct CnpPart {
     role: Role,
     /// What happened in it this tick, for the tick's events.
     events: Vec<CnpEvent>,
+    /// Whether the won task is being given up because its target was lost.
+    lost_target: bool,
 }
 
 /// Which part a robot's FSA takes in the Contract Net.
@@ -662,6 +672,35 @@ impl Executor {
                 self.finished = true;
             }
         }
+        // A task whose FSA closed on its target and has been searching for it since, too long.
+        if let Some(task) = &task_run {
+            let closing = matches!(
+                state.behavior,
+                BehaviorKind::Follow
+                    | BehaviorKind::Intercept
+                    | BehaviorKind::StayWith
+                    | BehaviorKind::MoveToward
+            );
+            let searching = matches!(state.behavior, BehaviorKind::LookFor | BehaviorKind::Wander);
+            let run = &mut self.stack[depth - 1].local;
+            if closing {
+                run.target_held = true;
+                run.lost_since = None;
+            } else if searching && run.target_held {
+                let since = *run.lost_since.get_or_insert(now);
+                if now - since >= LOST_TARGET_AFTER - 1e-9 && !run.task_reported {
+                    run.task_reported = true;
+                    if let Some(part) = &mut self.cnp {
+                        part.lost_target = true;
+                    }
+                    self.mailbox.push(Notice {
+                        from: self.robot.clone(),
+                        text: format!("{task} reneged."),
+                        object: None,
+                    });
+                }
+            }
+        }
         if let Some(task) = task_run.filter(|_| task_ended) {
             let frame = &mut self.stack[depth];
             if !frame.local.task_reported {
@@ -733,7 +772,14 @@ impl Executor {
             }
             CnpBehavior::NotifyTaskCompleted => part.role.complete(at, &mut part.events),
             CnpBehavior::NotifyTaskReneged => {
-                let (needs, why) = cnp_role::renege_needs(p, false);
+                let (needs, why) = if std::mem::take(&mut part.lost_target) {
+                    (
+                        armada_cnp::Requirements::default(),
+                        format!("lost its target for {LOST_TARGET_AFTER:.0} s"),
+                    )
+                } else {
+                    cnp_role::renege_needs(p, false)
+                };
                 part.role.renege(at, needs, why, &mut part.events);
             }
         }
@@ -894,7 +940,7 @@ impl<'m> Compiler<'m> {
                     reason: "takes part in the Contract Net, but the team has no such robot to bid with"
                         .into(),
                 })?;
-                Some(Box::new(CnpPart { setup: setup.clone(), role, events: Vec::new() }))
+                Some(Box::new(CnpPart { setup: setup.clone(), role, events: Vec::new(), lost_target: false }))
             }
             _ => None,
         };

@@ -192,3 +192,26 @@ fn the_same_seed_gives_the_same_run() {
     assert_eq!(a.0, b.0);
     assert_eq!(a.1, b.1);
 }
+
+#[test]
+fn a_tracker_that_loses_its_target_gives_the_task_up_and_says_why() {
+    // The vessel runs off the map, where no robot can follow: the tracker searches for a
+    // minute, reneges, and the leader auctions the track again.
+    let mut s = load("runtime-track");
+    s.vessels[0].route = vec![[200.0, 500.0], [2500.0, 2500.0]];
+    s.vessels[0].speed = 10.0;
+    s.vessels[0].looping = false;
+    let (m, trace) = run(s, 1, false, None).unwrap();
+    let reneged: Vec<(String, String)> = trace
+        .iter()
+        .filter_map(|r| match r {
+            TraceRecord::Robot { robot, event: Event::Cnp(CnpEvent::Reneged { reason, .. }), .. } => {
+                Some((robot.clone(), reason.clone()))
+            }
+            _ => None,
+        })
+        .collect();
+    assert_eq!(reneged[0], ("usv1".to_string(), "lost its target for 60 s".to_string()));
+    assert_eq!(m.auctions[0].contractors[..2], ["usv1", "uav2"]);
+    assert!(m.reallocations >= 1);
+}
