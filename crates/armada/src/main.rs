@@ -43,6 +43,9 @@ enum Command {
     Allocate(cmd::allocate::Args),
     /// The CBR case library: list, show, add, remove, import, export, query and rate cases.
     Cases(cmd::cases::Args),
+    /// Run one of the paper's experiments (allocation-quality, goms, runtime-vs-lesioned) and
+    /// write its table, runs and plots.
+    Experiment(cmd::experiment::Args),
 }
 
 fn run(cli: Cli) -> Result<(), Failure> {
@@ -57,6 +60,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Repair(args) => cmd::repair::run(args),
         Command::Allocate(args) => cmd::allocate::run(args),
         Command::Cases(args) => cmd::cases::run(args),
+        Command::Experiment(args) => cmd::experiment::run(args),
     }
 }
 

@@ -3,6 +3,7 @@
 pub mod allocate;
 pub mod assemble;
 pub mod cases;
+pub mod experiment;
 pub mod export;
 pub mod import;
 pub mod plan;

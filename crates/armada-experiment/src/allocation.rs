@@ -1,0 +1,548 @@
+//! `allocation-quality`: the paper's sequential auction (`cnp`) against the `optimal`
+//! allocator (the most tasks, then the largest total bid), on random instances of growing size
+//! and on the example requests over the example team.
+//!
+//! Two families of random instance, n tasks and n robots, n = 4, 8, ... 256:
+//! - `uniform`: every robot bids on every task, bids uniform on (0, 1];
+//! - `heterogeneous`: a random team (vehicle type, three random sensors, fuel from 20% to a
+//!   full tank, one robot in four stealthy) and random tasks (an environment or none, a sensor
+//!   half the time, stealth one time in ten, a moving target one time in four) on a
+//!   10,000-unit square map; the robots' own bids ([`armada_cnp::RobotProfile::evaluate`]),
+//!   0 where a hard constraint fails. (The generator of armada-cnp's benchmark.)
+//!
+//! Per instance: each allocator's total bid and tasks allocated, their ratio (cnp total over
+//! optimal total; 1 where both are 0), and each allocator's time, the best of three runs (the
+//! wall clock: the only figures of armada's experiments that depend on it; they are left out
+//! of the determinism test). The example instances are `examples/*.feature.data` over
+//! `examples/team.toml`, allocated as `armada plan` does ([`armada_cnp::allocate_request`]).
+
+use crate::harness;
+use crate::plot::{Chart, Point, Series, Style};
+use crate::report::{Report, Table};
+use crate::stats;
+use armada_cnp::{
+    Allocator, BidMatrix, BidWeights, Environment, Instant, Requirements, RobotProfile, SensorSet, TaskId,
+    TaskSpec, allocate_matrix, allocate_request,
+};
+use armada_mission::{Sensor, VehicleType};
+use rand_chacha::ChaCha8Rng;
+use rand_core::{RngCore, SeedableRng};
+use serde::Serialize;
+
+/// The instance sizes (tasks = robots = n).
+pub const SIZES: [usize; 7] = [4, 8, 16, 32, 64, 128, 256];
+
+/// The default number of random instances per family and size.
+pub const DEFAULT_INSTANCES: usize = 50;
+
+/// A family of random instances.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Family {
+    /// Dense uniform bids.
+    Uniform,
+    /// A random team's own bids for random tasks, with hard constraints.
+    Heterogeneous,
+}
+
+impl Family {
+    /// Both.
+    pub const ALL: [Family; 2] = [Family::Uniform, Family::Heterogeneous];
+
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Family::Uniform => "uniform",
+            Family::Heterogeneous => "heterogeneous",
+        }
+    }
+}
+
+/// What to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Config {
+    /// Random instances per family and size.
+    pub instances: usize,
+    /// The sizes.
+    pub sizes: Vec<usize>,
+    /// The experiment's seed.
+    pub seed: u64,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config { instances: DEFAULT_INSTANCES, sizes: SIZES.to_vec(), seed: 1 }
+    }
+}
+
+fn unit(rng: &mut ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// A uniform instance: n x n bids on (0, 1].
+pub fn uniform(n: usize, seed: u64) -> BidMatrix {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let bids: Vec<f64> = (0..n * n).map(|_| 1.0 - unit(&mut rng)).collect();
+    // n * n bids from 0 to 1, so the matrix is well formed.
+    #[allow(clippy::expect_used)]
+    BidMatrix::new(n, n, bids).expect("n x n bids in (0, 1]")
+}
+
+/// A heterogeneous instance: a random team's bids for random tasks (0 for a refusal).
+pub fn heterogeneous(n: usize, seed: u64) -> BidMatrix {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let robots: Vec<RobotProfile> = (0..n)
+        .map(|_| {
+            let vehicle = VehicleType::ALL[(rng.next_u64() % 4) as usize];
+            let mut sensors = SensorSet::EMPTY;
+            for _ in 0..3 {
+                sensors.insert(Sensor::ALL[(rng.next_u64() % Sensor::ALL.len() as u64) as usize]);
+            }
+            let efficiency = vehicle.default_fuel_efficiency();
+            let fuel = 0.2 + 0.8 * unit(&mut rng);
+            RobotProfile {
+                vehicle,
+                position: [unit(&mut rng) * 10_000.0, unit(&mut rng) * 10_000.0],
+                speed: vehicle.default_max_speed(),
+                range: efficiency * 1000.0 * fuel,
+                full_range: efficiency * 1000.0,
+                sensors,
+                stealthy: rng.next_u64() % 4 == 0,
+                available: None,
+                weights: BidWeights::default(),
+            }
+        })
+        .collect();
+    let tasks: Vec<TaskSpec> = (0..n)
+        .map(|t| {
+            let environment = match rng.next_u64() % 5 {
+                4 => None,
+                e => Some(Environment::ALL[e as usize]),
+            };
+            let mut sensors = SensorSet::EMPTY;
+            if rng.next_u64() % 2 == 0 {
+                sensors.insert(Sensor::ALL[(rng.next_u64() % Sensor::ALL.len() as u64) as usize]);
+            }
+            let requirements = Requirements {
+                environment,
+                stealthy: rng.next_u64() % 10 == 0,
+                sensors,
+                ..Default::default()
+            };
+            let mut spec = TaskSpec::new(TaskId(t as u32), "InterceptTask")
+                .at([unit(&mut rng) * 10_000.0, unit(&mut rng) * 10_000.0])
+                .requiring(requirements);
+            if rng.next_u64() % 4 == 0 {
+                spec.velocity = Some([unit(&mut rng) * 10.0 - 5.0, unit(&mut rng) * 10.0 - 5.0]);
+            }
+            spec
+        })
+        .collect();
+    let mut bids = Vec::with_capacity(n * n);
+    for t in &tasks {
+        for r in &robots {
+            bids.push(r.evaluate(t, Instant::ZERO).map_or(0.0, |b| b.value));
+        }
+    }
+    // Bids are 0 or a robot's bid in (0, 1], n * n of them.
+    #[allow(clippy::expect_used)]
+    BidMatrix::new(n, n, bids).expect("n x n bids in [0, 1]")
+}
+
+/// The best of three timings of `f`, in milliseconds, and its result.
+fn timed<R>(mut f: impl FnMut() -> R) -> (f64, R) {
+    let mut best = f64::INFINITY;
+    let mut out = None;
+    for _ in 0..3 {
+        let t = std::time::Instant::now();
+        let r = f();
+        best = best.min(t.elapsed().as_secs_f64() * 1000.0);
+        out = Some(r);
+    }
+    match out {
+        Some(r) => (best, r),
+        None => (best, f()),
+    }
+}
+
+/// One instance's figures.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Instance {
+    /// `uniform`, `heterogeneous`, or the example request's file.
+    pub family: String,
+    /// Tasks.
+    pub tasks: usize,
+    /// Robots.
+    pub robots: usize,
+    /// Its number within its family and size.
+    pub instance: usize,
+    /// Its seed (0 for an example).
+    pub seed: u64,
+    /// cnp's total bid.
+    pub cnp_total: f64,
+    /// optimal's total bid.
+    pub optimal_total: f64,
+    /// cnp total over optimal total (1 where both are 0).
+    pub ratio: f64,
+    /// Tasks cnp allocated.
+    pub cnp_allocated: usize,
+    /// Tasks optimal allocated.
+    pub optimal_allocated: usize,
+    /// cnp's time, ms (best of three).
+    pub cnp_ms: f64,
+    /// optimal's time, ms (best of three).
+    pub optimal_ms: f64,
+}
+
+fn ratio(cnp: f64, optimal: f64) -> f64 {
+    if optimal > 0.0 { cnp / optimal } else { 1.0 }
+}
+
+fn compare(family: &str, instance: usize, seed: u64, m: &BidMatrix) -> Instance {
+    let (cnp_ms, c) = timed(|| allocate_matrix(m, Allocator::Cnp));
+    let (optimal_ms, o) = timed(|| allocate_matrix(m, Allocator::Optimal));
+    Instance {
+        family: family.to_string(),
+        tasks: m.tasks(),
+        robots: m.robots(),
+        instance,
+        seed,
+        cnp_total: c.total,
+        optimal_total: o.total,
+        ratio: ratio(c.total, o.total),
+        cnp_allocated: c.assignments.len(),
+        optimal_allocated: o.assignments.len(),
+        cnp_ms,
+        optimal_ms,
+    }
+}
+
+/// Why the experiment cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AllocationError {
+    /// The configuration is wrong.
+    #[error("{0}")]
+    Config(String),
+    /// An example does not read.
+    #[error(transparent)]
+    Example(#[from] crate::examples::ExampleError),
+    /// An example's task constraints cannot be read.
+    #[error("examples/{file}: {message}")]
+    Spec {
+        /// The request.
+        file: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// The example requests over the example team, both allocators.
+pub fn example_instances() -> Result<Vec<Instance>, AllocationError> {
+    let team = crate::examples::team("team.toml")?;
+    let mut out = Vec::new();
+    for path in crate::examples::request_paths() {
+        let request = crate::examples::request(path)?;
+        let spec = |e: armada_cnp::SpecError| AllocationError::Spec {
+            file: path.to_string(),
+            message: e.to_string(),
+        };
+        let (cnp_ms, c) = timed(|| allocate_request(&request, &team, Allocator::Cnp));
+        let (optimal_ms, o) = timed(|| allocate_request(&request, &team, Allocator::Optimal));
+        let (c, o) = (c.map_err(spec)?, o.map_err(spec)?);
+        out.push(Instance {
+            family: path.to_string(),
+            tasks: request.tasks.len(),
+            robots: team.robots.len(),
+            instance: 0,
+            seed: 0,
+            cnp_total: c.total,
+            optimal_total: o.total,
+            ratio: ratio(c.total, o.total),
+            cnp_allocated: c.assignments.len(),
+            optimal_allocated: o.assignments.len(),
+            cnp_ms,
+            optimal_ms,
+        });
+    }
+    Ok(out)
+}
+
+/// Runs the experiment (random instances in parallel on the current rayon pool; `progress`
+/// after each).
+pub fn run(
+    config: &Config,
+    progress: &(dyn Fn() + Sync),
+) -> Result<(Vec<Instance>, Report), AllocationError> {
+    if config.instances == 0 {
+        return Err(AllocationError::Config("--runs: expected at least 1 instance per size, found 0".into()));
+    }
+    if let Some(bad) = config.sizes.iter().find(|n| **n == 0 || **n > 2048) {
+        return Err(AllocationError::Config(format!("expected instance sizes from 1 to 2048, found {bad}")));
+    }
+    let conditions: Vec<(Family, usize)> =
+        Family::ALL.iter().flat_map(|f| config.sizes.iter().map(move |n| (*f, *n))).collect();
+    let random = harness::run_all(
+        &conditions,
+        config.instances,
+        config.seed,
+        &harness::by_index(config.instances),
+        progress,
+        |(family, n), id| {
+            let m = match family {
+                Family::Uniform => uniform(*n, id.seed),
+                Family::Heterogeneous => heterogeneous(*n, id.seed),
+            };
+            compare(family.name(), id.trial, id.seed, &m)
+        },
+    );
+    let examples = example_instances()?;
+    let report = report(config, &conditions, &random, &examples);
+    let mut all = random;
+    all.extend(examples);
+    Ok((all, report))
+}
+
+fn ms(x: f64) -> String {
+    if x < 0.1 { format!("{x:.4}") } else { format!("{x:.2}") }
+}
+
+fn report(
+    config: &Config,
+    conditions: &[(Family, usize)],
+    random: &[Instance],
+    examples: &[Instance],
+) -> Report {
+    let k = config.instances;
+    let mut table = Table::new(
+        "Random instances (n tasks, n robots): mean ± 95% half-width (Student's t); times are medians",
+        &[
+            "family",
+            "n",
+            "instances",
+            "cnp / optimal total",
+            "worst ratio",
+            "tasks allocated: cnp",
+            "tasks allocated: optimal",
+            "cnp ms",
+            "optimal ms",
+            "cnp / optimal time",
+        ],
+    );
+    #[derive(Serialize)]
+    struct Row {
+        family: &'static str,
+        n: usize,
+        ratio: stats::Summary,
+        worst_ratio: f64,
+        cnp_allocated: stats::Summary,
+        optimal_allocated: stats::Summary,
+        cnp_ms_median: f64,
+        optimal_ms_median: f64,
+    }
+    let mut rows = Vec::new();
+    for (i, (family, n)) in conditions.iter().enumerate() {
+        let xs = &random[i * k..(i + 1) * k];
+        let col = |g: &dyn Fn(&Instance) -> f64| xs.iter().map(g).collect::<Vec<f64>>();
+        let r = stats::mean_ci(&col(&|x| x.ratio));
+        let worst = col(&|x| x.ratio).into_iter().fold(f64::INFINITY, f64::min);
+        let ca = stats::mean_ci(&col(&|x| x.cnp_allocated as f64));
+        let oa = stats::mean_ci(&col(&|x| x.optimal_allocated as f64));
+        let (cm, om) = (stats::median(&col(&|x| x.cnp_ms)), stats::median(&col(&|x| x.optimal_ms)));
+        table.push(vec![
+            family.name().to_string(),
+            n.to_string(),
+            k.to_string(),
+            r.display(4),
+            format!("{worst:.4}"),
+            ca.display(2),
+            oa.display(2),
+            ms(cm),
+            ms(om),
+            if om > 0.0 { format!("{:.2}", cm / om) } else { "-".into() },
+        ]);
+        rows.push(Row {
+            family: family.name(),
+            n: *n,
+            ratio: r,
+            worst_ratio: worst,
+            cnp_allocated: ca,
+            optimal_allocated: oa,
+            cnp_ms_median: cm,
+            optimal_ms_median: om,
+        });
+    }
+    let mut ex = Table::new(
+        "The example requests over examples/team.toml",
+        &[
+            "request",
+            "tasks",
+            "robots",
+            "cnp total",
+            "optimal total",
+            "cnp / optimal",
+            "allocated: cnp",
+            "allocated: optimal",
+            "cnp ms",
+            "optimal ms",
+        ],
+    );
+    for e in examples {
+        ex.push(vec![
+            e.family.clone(),
+            e.tasks.to_string(),
+            e.robots.to_string(),
+            format!("{:.4}", e.cnp_total),
+            format!("{:.4}", e.optimal_total),
+            format!("{:.4}", e.ratio),
+            e.cnp_allocated.to_string(),
+            e.optimal_allocated.to_string(),
+            ms(e.cnp_ms),
+            ms(e.optimal_ms),
+        ]);
+    }
+    let mut runs = Table::new(
+        "runs",
+        &[
+            "family",
+            "tasks",
+            "robots",
+            "instance",
+            "seed",
+            "cnp_total",
+            "optimal_total",
+            "ratio",
+            "cnp_allocated",
+            "optimal_allocated",
+            "cnp_ms",
+            "optimal_ms",
+        ],
+    );
+    for x in random.iter().chain(examples) {
+        runs.push(vec![
+            x.family.clone(),
+            x.tasks.to_string(),
+            x.robots.to_string(),
+            x.instance.to_string(),
+            x.seed.to_string(),
+            format!("{:.12}", x.cnp_total),
+            format!("{:.12}", x.optimal_total),
+            format!("{:.12}", x.ratio),
+            x.cnp_allocated.to_string(),
+            x.optimal_allocated.to_string(),
+            format!("{:.6}", x.cnp_ms),
+            format!("{:.6}", x.optimal_ms),
+        ]);
+    }
+    let series = |f: &dyn Fn(&Row) -> Point, style: Style, name: &dyn Fn(&str) -> String| -> Vec<Series> {
+        Family::ALL
+            .iter()
+            .map(|fam| Series {
+                name: name(fam.name()),
+                points: rows.iter().filter(|r| r.family == fam.name()).map(f).collect(),
+                style,
+                colour: Some(if fam == &Family::Uniform { 0 } else { 1 }),
+            })
+            .collect()
+    };
+    let ratio_chart = Chart {
+        name: "ratio".into(),
+        title: "cnp total bid over optimal total bid".into(),
+        subtitle: Some(format!("{k} random instances per point; mean and 95% CI")),
+        x_label: "n (tasks = robots)".into(),
+        y_label: "cnp / optimal".into(),
+        x_log2: true,
+        y_range: None,
+        series: series(
+            &|r| Point { x: r.n as f64, y: r.ratio.mean, ci: Some((r.ratio.low, r.ratio.high)) },
+            Style::Line,
+            &|f| f.to_string(),
+        ),
+    };
+    let mut alloc_series = series(
+        &|r| Point { x: r.n as f64, y: r.cnp_allocated.mean / r.n as f64, ci: None },
+        Style::Line,
+        &|f| format!("cnp, {f}"),
+    );
+    alloc_series.extend(series(
+        &|r| Point { x: r.n as f64, y: r.optimal_allocated.mean / r.n as f64, ci: None },
+        Style::Dashed,
+        &|f| format!("optimal, {f}"),
+    ));
+    let allocated_chart = Chart {
+        name: "allocated".into(),
+        title: "share of tasks allocated".into(),
+        subtitle: Some(format!("{k} random instances per point; mean")),
+        x_label: "n (tasks = robots)".into(),
+        y_label: "tasks allocated / n".into(),
+        x_log2: true,
+        y_range: Some((0.0, 1.05)),
+        series: alloc_series,
+    };
+    let mut time_series =
+        series(&|r| Point::at(r.n as f64, r.cnp_ms_median), Style::Line, &|f| format!("cnp, {f}"));
+    time_series.extend(series(&|r| Point::at(r.n as f64, r.optimal_ms_median), Style::Dashed, &|f| {
+        format!("optimal, {f}")
+    }));
+    let time_chart = Chart {
+        name: "time".into(),
+        title: "allocation time (median, best of 3 per instance)".into(),
+        subtitle: Some("wall clock on this machine: figures vary from run to run".into()),
+        x_label: "n (tasks = robots)".into(),
+        y_label: "milliseconds".into(),
+        x_log2: true,
+        y_range: None,
+        series: time_series,
+    };
+    let notes = vec![format!(
+        "{k} random instances per family and size, seed {}; sizes {}. `cnp` is the paper's sequential auction through the protocol machines (one auction per task in order, highest bid wins, a robot holds one task); `optimal` allocates the most tasks, then the largest total bid. Ratios are cnp's total over optimal's (1 where both are 0). Times are the wall clock (best of three runs per instance, median over instances) and vary between runs; every other figure is a function of the seed.",
+        config.seed,
+        config.sizes.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ")
+    )];
+    let json = serde_json::json!({
+        "experiment": "allocation-quality",
+        "seed": config.seed,
+        "instances": k,
+        "sizes": config.sizes,
+        "random": rows,
+        "examples": examples,
+    });
+    Report {
+        experiment: "allocation-quality".into(),
+        title: "Allocation quality: the sequential auction against the optimum".into(),
+        notes,
+        tables: vec![table, ex],
+        runs,
+        charts: vec![ratio_chart, allocated_chart, time_chart],
+        json,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn optimal_is_never_beaten_and_cnp_is_optimal_on_one_task() {
+        for seed in 0..20 {
+            for m in [uniform(6, seed), heterogeneous(6, seed)] {
+                let x = compare("t", 0, seed, &m);
+                assert!(x.optimal_allocated >= x.cnp_allocated);
+                if x.optimal_allocated == x.cnp_allocated {
+                    assert!(x.optimal_total >= x.cnp_total - 1e-12, "{x:?}");
+                }
+            }
+            let x = compare("t", 0, seed, &uniform(1, seed));
+            assert_eq!(x.ratio, 1.0);
+        }
+    }
+
+    #[test]
+    fn the_examples_allocate() {
+        let ex = example_instances().unwrap();
+        assert!(ex.len() >= 2);
+        for e in &ex {
+            assert!(e.optimal_allocated >= e.cnp_allocated, "{e:?}");
+            assert!(e.ratio > 0.0 && e.ratio <= 1.0 + 1e-12, "{e:?}");
+        }
+    }
+}

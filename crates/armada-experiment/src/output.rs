@@ -1,0 +1,124 @@
+//! Writing a report into a directory: `table.md` (the notes and tables), `runs.csv` (every
+//! run), `summary.json`, and each chart as `NAME.svg` and `NAME.png`. This is the crate's IO,
+//! and the only module that touches files (and the font search in [`crate::plot::font`]).
+//! A file is written whole (to a temporary name, then renamed over), so a failed write never
+//! leaves half a file.
+
+use crate::plot;
+use crate::report::Report;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+/// What was written, and what was not and why.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Written {
+    /// The files written, in order.
+    pub files: Vec<PathBuf>,
+    /// What the reader must know: PNGs skipped for want of a font, and the like.
+    pub warnings: Vec<String>,
+}
+
+/// Why a report could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// The directory or a file cannot be written.
+    #[error("{path}: cannot write: {reason}")]
+    Write {
+        /// The path.
+        path: String,
+        /// Why.
+        reason: String,
+    },
+    /// A chart cannot be drawn.
+    #[error("{0}")]
+    Chart(String),
+}
+
+fn write_whole(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let err = |e: std::io::Error| OutputError::Write { path: path.display().to_string(), reason: reason(&e) };
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.armada-tmp-{}", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(err)
+}
+
+fn reason(e: &std::io::Error) -> String {
+    let s = e.to_string();
+    match s.find(" (os error") {
+        Some(i) => s[..i].to_string(),
+        None => s,
+    }
+}
+
+/// Which chart formats to write.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Formats {
+    /// SVG (needs no font).
+    pub svg: bool,
+    /// PNG (needs a TTF; skipped with a warning if none is found).
+    pub png: bool,
+}
+
+impl Default for Formats {
+    fn default() -> Self {
+        Formats { svg: true, png: true }
+    }
+}
+
+/// Writes the report into `dir` (made if missing). PNG charts need a font ([`plot::font`]);
+/// without one they are skipped with a warning and the SVGs written.
+pub fn write_report(report: &Report, dir: &Path, formats: Formats) -> Result<Written, OutputError> {
+    write_report_with(report, dir, formats, plot::font())
+}
+
+/// [`write_report`] with the font search's outcome given.
+pub fn write_report_with(
+    report: &Report,
+    dir: &Path,
+    formats: Formats,
+    font: &plot::FontStatus,
+) -> Result<Written, OutputError> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| OutputError::Write { path: dir.display().to_string(), reason: reason(&e) })?;
+    let mut written = Written { files: Vec::new(), warnings: Vec::new() };
+    let put = |name: &str, bytes: &[u8], written: &mut Written| -> Result<(), OutputError> {
+        let p = dir.join(name);
+        write_whole(&p, bytes)?;
+        written.files.push(p);
+        Ok(())
+    };
+    put("table.md", report.to_markdown().as_bytes(), &mut written)?;
+    put("runs.csv", report.runs.to_csv().as_bytes(), &mut written)?;
+    let json = serde_json::to_string_pretty(&report.json).map_err(|e| OutputError::Chart(e.to_string()))?;
+    put("summary.json", (json + "\n").as_bytes(), &mut written)?;
+    let png_ok = formats.png
+        && match font {
+            plot::FontStatus::Registered { .. } => true,
+            plot::FontStatus::Missing { searched } => {
+                written.warnings.push(format!(
+                    "no TrueType font found, so the charts are written as SVG only (PNG text needs a font; searched {searched})"
+                ));
+                false
+            }
+        };
+    for chart in &report.charts {
+        if formats.svg || !png_ok {
+            let svg = plot::to_svg(chart).map_err(OutputError::Chart)?;
+            put(&format!("{}.svg", chart.name), svg.as_bytes(), &mut written)?;
+        }
+        if png_ok {
+            let png = plot::to_png(chart).map_err(OutputError::Chart)?;
+            put(&format!("{}.png", chart.name), &png, &mut written)?;
+        }
+    }
+    Ok(written)
+}
