@@ -87,6 +87,28 @@ impl From<&Case> for IndexEntry {
     }
 }
 
+/// An index value borrowed from where it was read: what [`CaseIndex::insert_parts`] takes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum ValueRef<'a> {
+    /// `*`.
+    Any,
+    /// A symbol.
+    Symbol(&'a str),
+    /// A number.
+    Number(f64),
+}
+
+impl<'a> ValueRef<'a> {
+    /// The borrowed form of a value.
+    pub(crate) fn of(v: &'a IndexValue) -> ValueRef<'a> {
+        match v {
+            IndexValue::Any => ValueRef::Any,
+            IndexValue::Symbol(s) => ValueRef::Symbol(s),
+            IndexValue::Number(x) => ValueRef::Number(*x),
+        }
+    }
+}
+
 /// A feature of a result: what was asked, what the case has, how similar they are.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FeatureMatch {
@@ -155,18 +177,23 @@ enum Val {
 }
 
 impl Val {
-    fn sort_key(&self) -> (u8, f64, u32) {
-        match *self {
-            Val::Absent => (0, 0.0, 0),
-            Val::Any => (1, 0.0, 0),
-            Val::Num(x) => (2, x, 0),
-            Val::Sym(s) => (3, 0.0, s),
-        }
-    }
-
-    fn cmp(&self, other: &Val) -> Ordering {
-        let (a, b) = (self.sort_key(), other.sort_key());
-        a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2))
+    /// A 66-bit key in the order the tree sorts values: not there, any, numbers (by
+    /// `f64::total_cmp`: their bits mapped so that unsigned order is its order), symbols (by
+    /// id). Equal keys, equal values.
+    fn order_key(&self) -> u128 {
+        let (tag, payload) = match *self {
+            Val::Absent => (0u128, 0u64),
+            Val::Any => (1, 0),
+            Val::Num(x) => {
+                // `f64::total_cmp` compares these bits as signed integers; flipping the sign
+                // bit makes that the unsigned order.
+                let bits = x.to_bits() as i64;
+                let ordered = bits ^ ((((bits >> 63) as u64) >> 1) as i64);
+                (2, (ordered as u64) ^ (1 << 63))
+            }
+            Val::Sym(s) => (3, u64::from(s)),
+        };
+        tag << 64 | u128::from(payload)
     }
 }
 
@@ -323,6 +350,14 @@ impl Summary {
     const EMPTY: Summary =
         Summary { mask: 0, min: f64::INFINITY, max: f64::NEG_INFINITY, min_w: f64::INFINITY };
 
+    /// Takes in another subtree's summary: the summary of both together.
+    fn merge(&mut self, other: &Summary) {
+        self.mask |= other.mask;
+        self.min = self.min.min(other.min);
+        self.max = self.max.max(other.max);
+        self.min_w = self.min_w.min(other.min_w);
+    }
+
     fn add(&mut self, v: Val, w: f64) {
         self.min_w = self.min_w.min(w);
         match v {
@@ -353,6 +388,22 @@ impl Summary {
         };
         own.max(any)
     }
+}
+
+/// Pushes an empty node (no children, no cases, empty summaries) for `build_node` to fill in.
+fn push_node(tree: &mut Tree) -> u32 {
+    tree.nodes.push(Node {
+        level: 0,
+        first_child: 0,
+        n_children: 0,
+        first_case: 0,
+        n_cases: 0,
+        max_excess: 0.0,
+        max_factor: 0.0,
+        min_rank: u32::MAX,
+    });
+    tree.summaries.extend(std::iter::repeat_n(Summary::EMPTY, features::LEVELS.len()));
+    (tree.nodes.len() - 1) as u32
 }
 
 /// The case index: every case's index entry and the decision tree over them.
@@ -478,36 +529,54 @@ impl CaseIndex {
 
     /// Adds a case's entry, or replaces the entry of the same id.
     pub fn insert(&mut self, entry: IndexEntry) -> Result<(), IndexError> {
-        let mut vals = Vec::with_capacity(entry.index.len());
-        for (name, v) in &entry.index {
+        let IndexEntry { id, name, kind, index, weights, rating } = entry;
+        let index: Vec<(&str, ValueRef<'_>)> =
+            index.iter().map(|(k, v)| (k.as_str(), ValueRef::of(v))).collect();
+        let weights: Vec<(&str, f64)> = weights.iter().map(|(k, w)| (k.as_str(), *w)).collect();
+        self.insert_parts(id, name, kind, &index, &weights, rating)
+    }
+
+    /// [`CaseIndex::insert`] from borrowed parts, for a store that reads many entries: `index`
+    /// and `weights` are in name order, each name once (as an [`IndexEntry`]'s maps give them).
+    pub(crate) fn insert_parts(
+        &mut self,
+        id: String,
+        name: String,
+        kind: CaseKind,
+        index: &[(&str, ValueRef<'_>)],
+        weights: &[(&str, f64)],
+        rating: Rating,
+    ) -> Result<(), IndexError> {
+        let mut vals = Vec::with_capacity(index.len());
+        for (name, v) in index {
             let fid = self.feature_id(name)?;
             let val = match v {
-                IndexValue::Any => Val::Any,
-                IndexValue::Number(x) => Val::Num(*x),
-                IndexValue::Symbol(s) => Val::Sym(self.symbol_id(s)),
+                ValueRef::Any => Val::Any,
+                ValueRef::Number(x) => Val::Num(*x),
+                ValueRef::Symbol(s) => Val::Sym(self.symbol_id(s)),
             };
             vals.push((fid, val));
         }
         vals.sort_by_key(|(f, _)| *f);
-        let mut weights = Vec::with_capacity(entry.weights.len());
+        let mut own_weights = Vec::with_capacity(weights.len());
         let mut excess = 0.0;
-        for (name, w) in &entry.weights {
-            weights.push((self.feature_id(name)?, *w));
+        for (name, w) in weights {
+            own_weights.push((self.feature_id(name)?, *w));
             let default = features::default_weight(name);
             excess += (w - default).max(0.0);
         }
-        weights.sort_by_key(|(f, _)| *f);
+        own_weights.sort_by_key(|(f, _)| *f);
         let e = Entry {
-            id: entry.id.clone(),
-            name: entry.name,
-            kind: entry.kind,
+            id: id.clone(),
+            name,
+            kind,
             vals: vals.into(),
-            weights: weights.into(),
-            rating: entry.rating,
-            factor: entry.rating.factor(),
+            weights: own_weights.into(),
+            rating,
+            factor: rating.factor(),
             excess,
         };
-        match self.by_id.get(&entry.id) {
+        match self.by_id.get(&id) {
             Some(pos) => self.slab[*pos as usize] = Some(e),
             None => {
                 let pos = match self.free.pop() {
@@ -520,7 +589,7 @@ impl CaseIndex {
                         (self.slab.len() - 1) as u32
                     }
                 };
-                self.by_id.insert(entry.id, pos);
+                self.by_id.insert(id, pos);
             }
         }
         self.tree = OnceLock::new();
@@ -569,6 +638,7 @@ impl CaseIndex {
         for (r, pos) in self.by_id.values().enumerate() {
             tree.rank[*pos as usize] = r as u32;
         }
+        let mut scratch = Vec::new();
         for kind in CaseKind::ALL {
             let mut cases: Vec<u32> = self
                 .by_id
@@ -579,8 +649,8 @@ impl CaseIndex {
             if cases.is_empty() {
                 continue;
             }
-            let root = self.push_node(&mut tree, 0, &cases);
-            self.build_node(&mut tree, root, &mut cases, 0);
+            let root = push_node(&mut tree);
+            self.build_node(&mut tree, &mut scratch, root, &mut cases, 0);
             tree.roots.push((kind, root));
         }
         tree
@@ -593,66 +663,72 @@ impl CaseIndex {
         self.slab[pos as usize].as_ref().expect("an indexed slab position is occupied")
     }
 
-    /// Pushes a node over `cases` (its children and cases are set by `build_node`), with its
-    /// summaries.
-    fn push_node(&self, tree: &mut Tree, level: usize, cases: &[u32]) -> u32 {
-        let (mut max_excess, mut max_factor, mut min_rank) = (0.0f64, 0.0f64, u32::MAX);
-        let mut summaries = vec![Summary::EMPTY; features::LEVELS.len()];
-        for p in cases {
-            let e = self.entry(*p);
-            max_excess = max_excess.max(e.excess);
-            max_factor = max_factor.max(e.factor);
-            min_rank = min_rank.min(tree.rank[*p as usize]);
-            for (l, fid) in tree.level_fids.iter().enumerate() {
-                let default = features::default_weight(features::LEVELS[l]);
-                match fid {
-                    Some(f) => summaries[l].add(e.val(*f), e.weight(*f, default)),
-                    None => summaries[l].add(Val::Absent, default),
+    /// Fills in node `at` (already pushed) over `cases`, whose values of the levels above
+    /// `level` are all the same, and its subtree; then its bounds and summaries: a leaf's from
+    /// its cases, an inner node's from its children's (the same maxima, minima and unions,
+    /// computed once per node instead of once per case and level above it). `scratch` is room
+    /// for the sort, reused from node to node.
+    fn build_node(
+        &self,
+        tree: &mut Tree,
+        scratch: &mut Vec<(u128, u32)>,
+        at: u32,
+        cases: &mut [u32],
+        level: usize,
+    ) {
+        let n_levels = features::LEVELS.len();
+        let base = at as usize * n_levels;
+        if cases.len() <= BUCKET || level >= n_levels {
+            let (mut max_excess, mut max_factor, mut min_rank) = (0.0f64, 0.0f64, u32::MAX);
+            for p in cases.iter() {
+                let e = self.entry(*p);
+                max_excess = max_excess.max(e.excess);
+                max_factor = max_factor.max(e.factor);
+                min_rank = min_rank.min(tree.rank[*p as usize]);
+                for (l, fid) in tree.level_fids.iter().enumerate() {
+                    let default = features::default_weight(features::LEVELS[l]);
+                    let summary = &mut tree.summaries[base + l];
+                    match fid {
+                        Some(f) => summary.add(e.val(*f), e.weight(*f, default)),
+                        None => summary.add(Val::Absent, default),
+                    }
                 }
             }
-        }
-        tree.nodes.push(Node {
-            level: level as u8,
-            first_child: 0,
-            n_children: 0,
-            first_case: 0,
-            n_cases: 0,
-            max_excess,
-            max_factor,
-            min_rank,
-        });
-        tree.summaries.extend(summaries);
-        (tree.nodes.len() - 1) as u32
-    }
-
-    /// Fills in node `at` (already pushed, its stats set) over `cases`, whose values of the
-    /// levels above `level` are all the same.
-    fn build_node(&self, tree: &mut Tree, at: u32, cases: &mut [u32], level: usize) {
-        if cases.len() <= BUCKET || level >= features::LEVELS.len() {
+            let first_case = tree.leaf_cases.len() as u32;
+            tree.leaf_cases.extend_from_slice(cases);
             let node = &mut tree.nodes[at as usize];
             node.level = level as u8;
-            node.first_case = tree.leaf_cases.len() as u32;
+            node.first_case = first_case;
             node.n_cases = cases.len() as u32;
-            tree.leaf_cases.extend_from_slice(cases);
+            node.max_excess = max_excess;
+            node.max_factor = max_factor;
+            node.min_rank = min_rank;
             return;
         }
+        // Sort by this level's value, then by id order, so groups come out deterministic: each
+        // case's value is looked up once, into a key that orders as `Val::cmp` then the rank.
         let fid = tree.level_fids[level];
-        let val_of = |p: u32| fid.map_or(Val::Absent, |f| self.entry(p).val(f));
-        // Sort by this level's value, then by id order, so groups come out deterministic.
-        cases.sort_by(|a, b| {
-            val_of(*a).cmp(&val_of(*b)).then(tree.rank[*a as usize].cmp(&tree.rank[*b as usize]))
-        });
-        let mut groups: Vec<(Val, usize, usize)> = Vec::new();
+        scratch.clear();
+        scratch.extend(cases.iter().map(|&p| {
+            let v = fid.map_or(Val::Absent, |f| self.entry(p).val(f));
+            (v.order_key() << 32 | u128::from(tree.rank[p as usize]), p)
+        }));
+        // Ranks are distinct, so the keys are: an unstable sort gives the one order.
+        scratch.sort_unstable_by_key(|(k, _)| *k);
+        let mut groups: Vec<(usize, usize)> = Vec::new();
         let mut start = 0;
-        for i in 1..=cases.len() {
-            if i == cases.len() || val_of(cases[i]).cmp(&val_of(cases[start])) != Ordering::Equal {
-                groups.push((val_of(cases[start]), start, i));
+        for i in 1..=scratch.len() {
+            if i == scratch.len() || scratch[i].0 >> 32 != scratch[start].0 >> 32 {
+                groups.push((start, i));
                 start = i;
             }
         }
+        for (slot, (_, p)) in cases.iter_mut().zip(scratch.iter()) {
+            *slot = *p;
+        }
         let first_child = tree.nodes.len() as u32;
-        for (_, s, e) in &groups {
-            self.push_node(tree, level + 1, &cases[*s..*e]);
+        for _ in &groups {
+            push_node(tree);
         }
         {
             let node = &mut tree.nodes[at as usize];
@@ -660,9 +736,24 @@ impl CaseIndex {
             node.first_child = first_child;
             node.n_children = groups.len() as u32;
         }
-        for (i, (_, s, e)) in groups.iter().enumerate() {
-            self.build_node(tree, first_child + i as u32, &mut cases[*s..*e], level + 1);
+        for (i, (s, e)) in groups.iter().enumerate() {
+            self.build_node(tree, scratch, first_child + i as u32, &mut cases[*s..*e], level + 1);
         }
+        let (mut max_excess, mut max_factor, mut min_rank) = (0.0f64, 0.0f64, u32::MAX);
+        for c in first_child as usize..first_child as usize + groups.len() {
+            let child = &tree.nodes[c];
+            max_excess = max_excess.max(child.max_excess);
+            max_factor = max_factor.max(child.max_factor);
+            min_rank = min_rank.min(child.min_rank);
+            for l in 0..n_levels {
+                let summary = tree.summaries[c * n_levels + l];
+                tree.summaries[base + l].merge(&summary);
+            }
+        }
+        let node = &mut tree.nodes[at as usize];
+        node.max_excess = max_excess;
+        node.max_factor = max_factor;
+        node.min_rank = min_rank;
     }
 
     fn compile(&self, q: &Query) -> CQuery {
@@ -965,5 +1056,40 @@ mod tests {
         assert_eq!(m[2].branch, Branch::Nearest { at: "Task".into() });
         assert_eq!(m[1].unmatched[0].found.as_deref(), Some("SURFACE"));
         assert_eq!(m, idx.retrieve_by_scan(&q, 3));
+    }
+
+    #[test]
+    fn order_keys_sort_absent_any_numbers_then_symbols() {
+        let ordered = [
+            Val::Absent,
+            Val::Any,
+            Val::Num(f64::NEG_INFINITY),
+            Val::Num(-1e300),
+            Val::Num(-3.5),
+            Val::Num(-f64::MIN_POSITIVE),
+            Val::Num(-0.0),
+            Val::Num(0.0),
+            Val::Num(f64::MIN_POSITIVE),
+            Val::Num(1.0),
+            Val::Num(2.0),
+            Val::Num(1e9),
+            Val::Num(f64::INFINITY),
+            Val::Sym(0),
+            Val::Sym(1),
+            Val::Sym(u32::MAX),
+        ];
+        for w in ordered.windows(2) {
+            assert!(w[0].order_key() < w[1].order_key(), "{:?} sorts before {:?}", w[0], w[1]);
+        }
+        let numbers = [-7.25, -1.0, -0.0, 0.0, 0.5, 3.0, 8.0, 1e15];
+        for a in numbers {
+            for b in numbers {
+                assert_eq!(
+                    Val::Num(a).order_key().cmp(&Val::Num(b).order_key()),
+                    a.total_cmp(&b),
+                    "{a} and {b}"
+                );
+            }
+        }
     }
 }

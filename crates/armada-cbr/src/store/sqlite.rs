@@ -17,11 +17,13 @@
 //! document is read when asked for.
 
 use super::{CaseStore, CaseSummary, StoreError, check_batch, check_insertable, not_found};
-use crate::case::{Case, CaseKind, IndexValue, Rating, Verdict};
-use crate::index::{CaseIndex, IndexEntry};
+use crate::case::{Case, CaseKind, Rating, Verdict};
+use crate::index::{CaseIndex, IndexEntry, ValueRef};
 use crate::time::Timestamp;
 use rusqlite::{Connection, ErrorCode, OpenFlags, OptionalExtension, params};
-use std::collections::BTreeMap;
+use serde::de::{Deserialize, Deserializer, MapAccess, Visitor};
+use std::borrow::Cow;
+use std::fmt;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -30,7 +32,7 @@ use std::time::Duration;
 pub const APPLICATION_ID: i32 = 0x4152_4d43;
 
 /// The schema version this build writes.
-pub const SCHEMA_VERSION: i64 = 2;
+pub const SCHEMA_VERSION: i64 = 3;
 
 /// The migrations: the SQL that takes a library from version `i` to `i + 1`.
 pub const MIGRATIONS: &[&str] = &[
@@ -60,6 +62,10 @@ pub const MIGRATIONS: &[&str] = &[
          at INTEGER NOT NULL
      );
      CREATE INDEX feedback_case ON feedback (case_id);",
+    // 3: what opening a library reads (every case's index data, in id order) in an index of its
+    // own, so that the open reads it alone and not the case documents stored beside it. SQLite
+    // keeps it in step with the table in every write's transaction: it is never stale.
+    "CREATE INDEX cases_index_data ON cases (id, name, kind, index_json, weights_json, good, bad);",
 ];
 
 /// How long a write waits for another process's write to finish.
@@ -236,12 +242,17 @@ impl SqliteStore {
         {
             let mut stmt = self
                 .conn
-                .prepare("SELECT id, name, kind, index_json, weights_json, good, bad FROM cases ORDER BY id")
+                .prepare(
+                    "SELECT id, name, kind, index_json, weights_json, good, bad \
+                     FROM cases INDEXED BY cases_index_data ORDER BY id",
+                )
                 .map_err(|e| self.err(e))?;
             let mut rows = stmt.query([]).map_err(|e| self.err(e))?;
             while let Some(row) = rows.next().map_err(|e| self.err(e))? {
-                let entry = entry_of(row).map_err(|e| self.err(e))?;
-                index.insert(entry)?;
+                load_entry(&mut index, row).map_err(|e| match e {
+                    LoadError::Row(message) => self.err(message),
+                    LoadError::Index(e) => StoreError::Index(e),
+                })?;
             }
         }
         self.index = index;
@@ -301,28 +312,150 @@ fn inspect(conn: &Connection, path: &Path) -> Result<i64, StoreError> {
     Ok(version)
 }
 
-fn entry_of(row: &rusqlite::Row<'_>) -> Result<IndexEntry, String> {
-    let id: String = row.get(0).map_err(|e| e.to_string())?;
-    let kind_name: String = row.get(2).map_err(|e| e.to_string())?;
-    let kind =
-        kind_of(&kind_name).ok_or_else(|| format!("case \"{id}\" has an unknown kind {kind_name:?}"))?;
-    let index_json: String = row.get(3).map_err(|e| e.to_string())?;
-    let weights_json: String = row.get(4).map_err(|e| e.to_string())?;
-    let index: BTreeMap<String, IndexValue> = serde_json::from_str(&index_json)
-        .map_err(|e| format!("case \"{id}\": its index does not read: {e}"))?;
-    let weights: BTreeMap<String, f64> = serde_json::from_str(&weights_json)
-        .map_err(|e| format!("case \"{id}\": its weights do not read: {e}"))?;
-    Ok(IndexEntry {
-        name: row.get(1).map_err(|e| e.to_string())?,
-        kind,
-        index,
-        weights,
-        rating: Rating {
-            good: row.get(5).map_err(|e| e.to_string())?,
-            bad: row.get(6).map_err(|e| e.to_string())?,
-        },
-        id,
-    })
+/// Why a row of the cases table did not load.
+enum LoadError {
+    /// The row does not read: what is wrong, naming the case.
+    Row(String),
+    /// The index refused it.
+    Index(crate::index::IndexError),
+}
+
+/// Adds a row of the cases table (id, name, kind, index_json, weights_json, good, bad) to the
+/// index. The JSON columns are read in place (their text borrowed, not copied, where it has no
+/// escapes) and given to the index in name order, a name given twice taking its last value:
+/// the entry `IndexEntry` maps read from the same text would give.
+fn load_entry(index: &mut CaseIndex, row: &rusqlite::Row<'_>) -> Result<(), LoadError> {
+    let text = |i: usize| -> Result<&str, LoadError> {
+        row.get_ref(i)
+            .and_then(|v| v.as_str().map_err(rusqlite::Error::from))
+            .map_err(|e| LoadError::Row(e.to_string()))
+    };
+    let id: String = row.get(0).map_err(|e| LoadError::Row(e.to_string()))?;
+    let name: String = row.get(1).map_err(|e| LoadError::Row(e.to_string()))?;
+    let kind_name = text(2)?;
+    let kind = kind_of(kind_name)
+        .ok_or_else(|| LoadError::Row(format!("case \"{id}\" has an unknown kind {kind_name:?}")))?;
+    let raw_index: RawMap<'_, RawValue<'_>> = serde_json::from_str(text(3)?)
+        .map_err(|e| LoadError::Row(format!("case \"{id}\": its index does not read: {e}")))?;
+    let raw_weights: RawMap<'_, f64> = serde_json::from_str(text(4)?)
+        .map_err(|e| LoadError::Row(format!("case \"{id}\": its weights do not read: {e}")))?;
+    let rating = Rating {
+        good: row.get(5).map_err(|e| LoadError::Row(e.to_string()))?,
+        bad: row.get(6).map_err(|e| LoadError::Row(e.to_string()))?,
+    };
+    let (raw_index, raw_weights) = (raw_index.by_name(), raw_weights.by_name());
+    let features: Vec<(&str, ValueRef<'_>)> = raw_index
+        .iter()
+        .map(|(k, v)| {
+            let v = match v {
+                RawValue::Any => ValueRef::Any,
+                RawValue::Symbol(s) => ValueRef::Symbol(s),
+                RawValue::Number(x) => ValueRef::Number(*x),
+            };
+            (k.as_ref(), v)
+        })
+        .collect();
+    let weights: Vec<(&str, f64)> = raw_weights.iter().map(|(k, w)| (k.as_ref(), *w)).collect();
+    index.insert_parts(id, name, kind, &features, &weights, rating).map_err(LoadError::Index)
+}
+
+/// A JSON object of the cases table, its entries in the text's order, names borrowed where
+/// they can be.
+struct RawMap<'a, V>(Vec<(Cow<'a, str>, V)>);
+
+impl<'a, V> RawMap<'a, V> {
+    /// The entries as a map holds them: in name order, a name given twice keeping its last
+    /// value.
+    fn by_name(mut self) -> Vec<(Cow<'a, str>, V)> {
+        if !self.0.is_sorted_by(|a, b| a.0 < b.0) {
+            // Last first, then a stable sort: the first of each name is the one to keep.
+            self.0.reverse();
+            self.0.sort_by(|a, b| a.0.cmp(&b.0));
+            self.0.dedup_by(|later, kept| later.0 == kept.0);
+        }
+        self.0
+    }
+}
+
+/// A value of `index_json`, read as [`IndexValue`] reads it.
+enum RawValue<'a> {
+    Any,
+    Symbol(Cow<'a, str>),
+    Number(f64),
+}
+
+/// A JSON object's name, borrowed where the text allows.
+struct RawName<'a>(Cow<'a, str>);
+
+impl<'de> Deserialize<'de> for RawName<'de> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = RawName<'de>;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a string")
+            }
+            fn visit_borrowed_str<E: serde::de::Error>(self, v: &'de str) -> Result<RawName<'de>, E> {
+                Ok(RawName(Cow::Borrowed(v)))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<RawName<'de>, E> {
+                Ok(RawName(Cow::Owned(v.to_string())))
+            }
+        }
+        d.deserialize_str(V)
+    }
+}
+
+impl<'de> Deserialize<'de> for RawValue<'de> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = RawValue<'de>;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                // As IndexValue's, so a damaged row is reported the same way.
+                f.write_str("a symbol (text), a number, true or false, or \"*\" for any value")
+            }
+            fn visit_borrowed_str<E: serde::de::Error>(self, v: &'de str) -> Result<RawValue<'de>, E> {
+                Ok(if v == "*" { RawValue::Any } else { RawValue::Symbol(Cow::Borrowed(v)) })
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<RawValue<'de>, E> {
+                Ok(if v == "*" { RawValue::Any } else { RawValue::Symbol(Cow::Owned(v.to_string())) })
+            }
+            fn visit_bool<E: serde::de::Error>(self, v: bool) -> Result<RawValue<'de>, E> {
+                Ok(RawValue::Symbol(Cow::Borrowed(if v { "True" } else { "False" })))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<RawValue<'de>, E> {
+                Ok(RawValue::Number(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<RawValue<'de>, E> {
+                Ok(RawValue::Number(v as f64))
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<RawValue<'de>, E> {
+                Ok(RawValue::Number(v))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for RawMap<'de, T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = RawMap<'de, T>;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a map")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<RawMap<'de, T>, A::Error> {
+                let mut out = Vec::with_capacity(map.size_hint().unwrap_or(0));
+                while let Some((k, v)) = map.next_entry::<RawName<'de>, T>()? {
+                    out.push((k.0, v));
+                }
+                Ok(RawMap(out))
+            }
+        }
+        d.deserialize_map(V(std::marker::PhantomData))
+    }
 }
 
 fn insert_row(conn: &Connection, c: &Case) -> rusqlite::Result<()> {
@@ -483,6 +616,8 @@ impl CaseStore for SqliteStore {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::case::IndexValue;
+    use std::collections::BTreeMap;
 
     fn temp(name: &str) -> PathBuf {
         let dir = std::env::temp_dir().join(format!("armada-cbr-unit-{}-{name}", std::process::id()));
@@ -513,5 +648,36 @@ mod tests {
         store.rate(&id, Verdict::Good, Timestamp(10)).unwrap();
         assert_eq!(store.feedback(&id).unwrap(), [(Verdict::Good, Timestamp(10))]);
         let _ = std::fs::remove_dir_all(path.parent().unwrap());
+    }
+
+    #[test]
+    fn raw_index_columns_read_as_the_index_maps_would() {
+        let text = r#"{"Task":"InterceptTask","ENVIRONMENT":"*","EO_IR":true,"NumberOfRobots":2,"MAD":"\u0041","ENVIRONMENT":"AIR","Speed":1.5}"#;
+        let raw: RawMap<'_, RawValue<'_>> = serde_json::from_str(text).unwrap();
+        let ours: Vec<(String, IndexValue)> = raw
+            .by_name()
+            .into_iter()
+            .map(|(k, v)| {
+                let v = match v {
+                    RawValue::Any => IndexValue::Any,
+                    RawValue::Symbol(s) => IndexValue::Symbol(s.into_owned()),
+                    RawValue::Number(x) => IndexValue::Number(x),
+                };
+                (k.into_owned(), v)
+            })
+            .collect();
+        let theirs: BTreeMap<String, IndexValue> = serde_json::from_str(text).unwrap();
+        assert_eq!(ours, theirs.into_iter().collect::<Vec<_>>());
+        let weights = r#"{"b":0.5,"a":1,"b":0.25}"#;
+        let raw: RawMap<'_, f64> = serde_json::from_str(weights).unwrap();
+        let theirs: BTreeMap<String, f64> = serde_json::from_str(weights).unwrap();
+        let ours: Vec<(String, f64)> = raw.by_name().into_iter().map(|(k, w)| (k.into_owned(), w)).collect();
+        assert_eq!(ours, theirs.into_iter().collect::<Vec<_>>());
+        for bad in [r#"{"Task":[1]}"#, r#"["Task"]"#, r#"{"Task":null}"#] {
+            let ours = serde_json::from_str::<RawMap<'_, RawValue<'_>>>(bad).err().map(|e| e.to_string());
+            let theirs =
+                serde_json::from_str::<BTreeMap<String, IndexValue>>(bad).err().map(|e| e.to_string());
+            assert_eq!(ours, theirs, "{bad}");
+        }
     }
 }
