@@ -18,7 +18,7 @@ use armada_cnp::{
 };
 use armada_mission::fsa::Mission;
 use armada_mission::team::{Sensor, Team};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
@@ -90,7 +90,7 @@ pub fn instant(now: f64) -> Instant {
 }
 
 /// Something that happened in the robot's Contract Net, for traces and metrics.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "cnp", rename_all = "snake_case")]
 pub enum CnpEvent {
     /// The leader put a task up for auction.

@@ -20,7 +20,7 @@ use armada_mission::fsa::{Fsa, Mission};
 use armada_mission::validate::{Diagnostic, has_errors, validate_mission};
 use rand_chacha::ChaCha8Rng;
 use rand_core::SeedableRng;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, VecDeque};
 use std::sync::Arc;
 
@@ -55,7 +55,7 @@ pub enum RuntimeError {
 }
 
 /// What happened in a tick, for traces.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "event", rename_all = "snake_case")]
 pub enum Event {
     /// The robot entered a state.

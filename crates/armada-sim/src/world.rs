@@ -5,8 +5,13 @@
 //! obstacles), runs one tick of its FSA and moves (never onto terrain its vehicle cannot be on,
 //! never off the map), burning fuel by distance; its actions act on the world; tasks are
 //! checked. Everything is seeded: same scenario and seed, same run, byte for byte.
+//!
+//! A world may instead have remote robots ([`World::make_remote`]): their FSAs run in other
+//! processes, and [`World::step_remote`] hands each its perception and the messages the radio
+//! model delivers to it, and takes its command (see [`crate::remote`]).
 
 use crate::grid::Grid;
+use crate::remote::{Carried, MessageRef, Remote, RemoteTick, RemoteView, Tag};
 use crate::scenario::{Scenario, TaskGoal};
 use crate::sensors::{self, DESTROY_REACH, Kind, NAKED_EYE, REACH};
 use armada_cnp::Message;
@@ -98,6 +103,15 @@ pub struct SimRobot {
     pub leader: bool,
     /// The mines its teammates have reported to it (a leader's), by index.
     reported_mines: Vec<usize>,
+    /// Whether its FSA runs outside the world (see [`World::make_remote`]).
+    pub remote: bool,
+    /// A remote robot's part as it last reported it: its states and the tasks it holds.
+    remote_state: (Vec<String>, Vec<u32>),
+    /// The messages of remote robots delivered to it, not yet handed over: notices, then
+    /// Contract Net messages.
+    remote_inbox: (Vec<Tag>, Vec<Tag>),
+    /// Whether it is lost only because its remote process is gone (it may rejoin).
+    absent: bool,
 }
 
 impl SimRobot {
@@ -111,7 +125,10 @@ impl SimRobot {
 
     /// The states its FSA is in, outermost first.
     pub fn state_path(&self) -> Vec<String> {
-        self.exec.as_ref().map(|e| e.state_path()).unwrap_or_default()
+        match &self.exec {
+            Some(e) => e.state_path(),
+            None => self.remote_state.0.clone(),
+        }
     }
 }
 
@@ -350,10 +367,10 @@ pub struct World {
     /// The tasks.
     pub tasks: Vec<SimTask>,
     rng: ChaCha8Rng,
-    in_flight: Vec<(f64, usize, Notice)>,
+    in_flight: Vec<(f64, usize, Carried<Notice>)>,
     /// The robot of each CNP agent id.
     agent_robot: Vec<Option<usize>>,
-    cnp_in_flight: Vec<(f64, usize, Message)>,
+    cnp_in_flight: Vec<(f64, usize, Carried<Message>)>,
     /// The tasks auctioned, by the leader's task id.
     auctions: BTreeMap<u32, Auction>,
     reallocations: usize,
@@ -389,6 +406,14 @@ impl Body for WorldBody<'_> {
 /// messages it sends.
 type TickOut = (Command, Vec<Notice>, Vec<Message>);
 
+/// What a robot's step gives the world: a local robot's tick, or what a remote robot
+/// reported (its command, and the notices and Contract Net messages it sent, by reference,
+/// each with its receivers).
+enum StepOut {
+    Local(TickOut),
+    Remote(Command, Vec<MessageRef>, Vec<(MessageRef, Vec<armada_cnp::AgentId>)>),
+}
+
 /// A robot's radio for one tick.
 struct TickRadio {
     inbox: Vec<Notice>,
@@ -421,6 +446,25 @@ fn uses_cnp(mission: &armada_mission::fsa::Mission) -> bool {
     .any(|name| name.starts_with("CNP_"))
 }
 
+/// The Contract Net setup of a scenario's robots, when some FSA of its mission uses one.
+pub fn cnp_setup(scenario: &Scenario) -> Option<CnpSetup> {
+    cnp_setup_of(&scenario.mission, &scenario.team, scenario.lesion)
+}
+
+/// The Contract Net setup of a mission's robots over a team, when some FSA uses one.
+pub fn cnp_setup_of(
+    mission: &armada_mission::fsa::Mission,
+    team: &armada_mission::team::Team,
+    lesion: bool,
+) -> Option<CnpSetup> {
+    uses_cnp(mission).then(|| CnpSetup::new(mission, team, lesion))
+}
+
+/// The seed of the executor of the team's robot `index` in a run seeded `seed`.
+pub fn robot_seed(seed: u64, index: usize) -> u64 {
+    seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(index as u64 + 1)
+}
+
 fn uniform(rng: &mut ChaCha8Rng) -> f64 {
     (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
 }
@@ -429,18 +473,14 @@ impl World {
     /// Builds the world of a scenario, its randomness seeded by `seed`.
     pub fn new(scenario: Scenario, seed: u64) -> Result<World, SimError> {
         let mut robots = Vec::new();
-        let cnp = uses_cnp(&scenario.mission)
-            .then(|| Arc::new(CnpSetup::new(&scenario.mission, &scenario.team, scenario.lesion)));
+        let cnp = cnp_setup(&scenario).map(Arc::new);
         let mut compiler = match &cnp {
             Some(setup) => Compiler::with_cnp(&scenario.mission, setup.clone()),
             None => Compiler::new(&scenario.mission),
         };
         for (i, r) in scenario.team.robots.iter().enumerate() {
             let exec = match scenario.mission.robot(&r.id) {
-                Some(_) => {
-                    let robot_seed = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(i as u64 + 1);
-                    Some(Box::new(compiler.executor(&r.id, robot_seed)?))
-                }
+                Some(_) => Some(Box::new(compiler.executor(&r.id, robot_seed(seed, i))?)),
                 None => None,
             };
             robots.push(SimRobot {
@@ -466,6 +506,10 @@ impl World {
                 tests: Vec::new(),
                 leader: r.leader,
                 reported_mines: Vec::new(),
+                remote: false,
+                remote_state: (Vec::new(), Vec::new()),
+                remote_inbox: (Vec::new(), Vec::new()),
+                absent: false,
             });
         }
         let vessels = scenario
@@ -597,6 +641,70 @@ impl World {
 
     /// Advances the world by one step.
     pub fn step(&mut self, trace: &mut Vec<TraceRecord>, poses: bool) {
+        self.step_with(trace, poses, None);
+    }
+
+    /// Advances the world by one step whose remote robots (see [`World::make_remote`]) think
+    /// through `remote`: it gets every active remote robot's view at once (all robots think on
+    /// the same picture of the world, as in [`World::step`]) and gives back what each did.
+    pub fn step_remote(&mut self, trace: &mut Vec<TraceRecord>, poses: bool, remote: &mut dyn Remote) {
+        self.step_with(trace, poses, Some(remote));
+    }
+
+    /// Makes every robot that runs an FSA a remote robot: its executor here is dropped, and
+    /// from now on [`World::step_remote`] asks for what it does. Returns their ids, in robot
+    /// order. (A world is all local or all remote: a remote robot's messages travel robot to
+    /// robot, and the world knows them by reference only.)
+    pub fn make_remote(&mut self) -> Vec<String> {
+        let mut ids = Vec::new();
+        for r in &mut self.robots {
+            if let Some(exec) = r.exec.take() {
+                r.remote = true;
+                r.remote_state = (exec.state_path(), Vec::new());
+                ids.push(r.id.to_string());
+            }
+        }
+        ids
+    }
+
+    /// A remote robot whose process has gone: it is lost (it hears nothing, is seen by no one
+    /// and does no task) until it rejoins. Returns whether it was a running remote robot.
+    pub fn set_absent(&mut self, id: &str, reason: &str, trace: &mut Vec<TraceRecord>) -> bool {
+        let now = self.time;
+        let Some(r) = self.robots.iter_mut().find(|r| *r.id == *id && r.remote) else { return false };
+        if r.status != Status::Active {
+            return false;
+        }
+        r.status = Status::Lost { reason: reason.to_string() };
+        r.absent = true;
+        r.remote_state.1.clear();
+        r.remote_inbox.0.clear();
+        r.remote_inbox.1.clear();
+        trace.push(TraceRecord::World { t: now, what: format!("lost: {} ({reason})", r.id) });
+        true
+    }
+
+    /// A remote robot whose process is back: it runs again where it stopped, its FSA started
+    /// afresh by its process. Returns whether it was absent.
+    pub fn rejoin(&mut self, id: &str, trace: &mut Vec<TraceRecord>) -> bool {
+        let now = self.time;
+        let Some(r) = self.robots.iter_mut().find(|r| *r.id == *id && r.absent) else { return false };
+        r.absent = false;
+        r.status = Status::Active;
+        r.remote_state = (Vec::new(), Vec::new());
+        trace.push(TraceRecord::World { t: now, what: format!("rejoined: {}", r.id) });
+        true
+    }
+
+    /// What robot `i` perceives now, everything its sensors reach (a remote robot's process
+    /// keeps what its FSA's interest asks for: the same as [`World::step`] would give it).
+    pub fn perception_of(&self, i: usize) -> Perception {
+        let mut p = Perception::default();
+        self.perceive_into(i, &Interest::everything(), &mut p);
+        p
+    }
+
+    fn step_with(&mut self, trace: &mut Vec<TraceRecord>, poses: bool, mut remote: Option<&mut dyn Remote>) {
         let dt = self.scenario.dt;
         let now = self.time;
         // Faults due now.
@@ -635,7 +743,10 @@ impl World {
         let mut waiting = Vec::new();
         for (at, to, n) in std::mem::take(&mut self.in_flight) {
             if at <= now + 1e-9 {
-                self.robots[to].inbox.push(n);
+                match n {
+                    Carried::Here(n) => self.robots[to].inbox.push(n),
+                    Carried::Remote(tag) => self.robots[to].remote_inbox.0.push(tag),
+                }
             } else {
                 waiting.push((at, to, n));
             }
@@ -644,7 +755,10 @@ impl World {
         let mut waiting = Vec::new();
         for (at, to, m) in std::mem::take(&mut self.cnp_in_flight) {
             if at <= now + 1e-9 {
-                self.robots[to].cnp_inbox.push(m);
+                match m {
+                    Carried::Here(m) => self.robots[to].cnp_inbox.push(m),
+                    Carried::Remote(tag) => self.robots[to].remote_inbox.1.push(tag),
+                }
             } else {
                 waiting.push((at, to, m));
             }
@@ -658,11 +772,19 @@ impl World {
         }
         self.gather_reports();
         // Every active robot thinks, on the same picture of the world.
-        let mut commands: Vec<Option<TickOut>> = Vec::with_capacity(self.robots.len());
+        let mut commands: Vec<Option<StepOut>> = Vec::with_capacity(self.robots.len());
+        let mut views: Vec<RemoteView> = Vec::new();
         for i in 0..self.robots.len() {
             // The executor comes out of the robot for its tick, so the body can look at the
             // whole world while the executor changes.
             if self.robots[i].status != Status::Active {
+                commands.push(None);
+                continue;
+            }
+            if self.robots[i].remote {
+                let (notices, cnp) = std::mem::take(&mut self.robots[i].remote_inbox);
+                let perception = self.perception_of(i);
+                views.push(RemoteView { robot: i, id: self.robots[i].id.clone(), perception, notices, cnp });
                 commands.push(None);
                 continue;
             }
@@ -689,17 +811,60 @@ impl World {
                 r.status = Status::Finished;
             }
             r.exec = Some(exec);
-            commands.push(Some((command, radio.outbox, radio.cnp_outbox)));
+            commands.push(Some(StepOut::Local((command, radio.outbox, radio.cnp_outbox))));
+        }
+        if !views.is_empty() {
+            let robots: Vec<usize> = views.iter().map(|v| v.robot).collect();
+            let mut ticks = match remote.as_mut() {
+                Some(remote) => remote.exchange(now, views),
+                None => Vec::new(),
+            }
+            .into_iter();
+            // In robot order, as the local robots' ticks.
+            for i in robots {
+                let tick: RemoteTick = ticks.next().unwrap_or_default();
+                for e in &tick.events {
+                    if let Event::Cnp(c) = e {
+                        self.follow_auction(now, c);
+                    }
+                }
+                let r = &mut self.robots[i];
+                for e in tick.events {
+                    trace.push(TraceRecord::Robot { t: now, robot: r.id.to_string(), event: e });
+                }
+                if tick.answered {
+                    r.remote_state = (tick.state, tick.contracts);
+                    if tick.finished {
+                        r.status = Status::Finished;
+                    }
+                }
+                commands[i] = Some(StepOut::Remote(tick.command, tick.notices, tick.cnp));
+            }
         }
         for (i, c) in commands.into_iter().enumerate() {
-            if let Some((command, outbox, cnp_outbox)) = c {
-                self.apply(i, &command, dt, trace);
-                for n in outbox {
-                    self.send(i, n);
+            match c {
+                Some(StepOut::Local((command, outbox, cnp_outbox))) => {
+                    self.apply(i, &command, dt, trace);
+                    for n in outbox {
+                        self.send(i, Carried::Here(n));
+                    }
+                    for m in cnp_outbox {
+                        let to = self.cnp_receivers(m.receivers.as_slice());
+                        self.send_cnp(i, &to, Carried::Here(m));
+                    }
                 }
-                for m in cnp_outbox {
-                    self.send_cnp(i, m);
+                Some(StepOut::Remote(command, notices, cnp)) => {
+                    self.apply(i, &command, dt, trace);
+                    let from = self.robots[i].id.clone();
+                    for message in notices {
+                        self.send(i, Carried::Remote(Tag { from: from.clone(), message }));
+                    }
+                    for (message, receivers) in cnp {
+                        let to = self.cnp_receivers(&receivers);
+                        self.send_cnp(i, &to, Carried::Remote(Tag { from: from.clone(), message }));
+                    }
                 }
+                None => {}
             }
         }
         self.check_tasks(trace);
@@ -1038,7 +1203,7 @@ impl World {
     }
 
     /// Queues a notice from robot `from` to every robot its radio reaches.
-    fn send(&mut self, from: usize, notice: Notice) {
+    fn send(&mut self, from: usize, notice: Carried<Notice>) {
         let (pos, range, ok) = {
             let r = &self.robots[from];
             (r.position, r.comms_range, r.radio_ok())
@@ -1081,17 +1246,17 @@ impl World {
             && a.comms_range.is_none_or(|c| a.position.dist(b.position) <= c)
     }
 
-    /// Queues a Contract Net message from robot `from` to each of its receivers its radio
-    /// reaches (one transmission per receiver, each lost or delayed on its own).
-    fn send_cnp(&mut self, from: usize, m: Message) {
+    /// The robots of a Contract Net message's receivers, in the message's order.
+    fn cnp_receivers(&self, receivers: &[armada_cnp::AgentId]) -> Vec<usize> {
+        receivers.iter().filter_map(|a| self.agent_robot.get(a.0 as usize).copied().flatten()).collect()
+    }
+
+    /// Queues a Contract Net message from robot `from` to each of its receivers (`to`, in the
+    /// message's order) its radio reaches (one transmission per receiver, each lost or
+    /// delayed on its own).
+    fn send_cnp(&mut self, from: usize, to: &[usize], m: Carried<Message>) {
         let latency = self.scenario.comms.latency;
-        let to: Vec<usize> = m
-            .receivers
-            .as_slice()
-            .iter()
-            .filter_map(|a| self.agent_robot.get(a.0 as usize).copied().flatten())
-            .collect();
-        for j in to {
+        for &j in to {
             if !self.hears(from, j) {
                 continue;
             }
@@ -1182,6 +1347,10 @@ impl World {
         for r in &self.robots {
             if let Some(role) = r.exec.as_ref().and_then(|e| e.cnp_role()) {
                 for task in role.contracts(now) {
+                    held.entry(task).or_default().push(r.id.to_string());
+                }
+            } else if r.remote && r.status == Status::Active {
+                for &task in &r.remote_state.1 {
                     held.entry(task).or_default().push(r.id.to_string());
                 }
             }

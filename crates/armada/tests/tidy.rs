@@ -84,6 +84,28 @@ fn no_core_crate_depends_on_an_io_crate() {
     assert!(bad.is_empty(), "{}", bad.join("\n"));
 }
 
+/// zenoh and its runtime stay inside armada-net: no other crate names it, in any of its
+/// dependency tables, and no core crate depends on armada-net.
+#[test]
+fn zenoh_stays_inside_armada_net() {
+    let mut bad = Vec::new();
+    for krate in crates() {
+        let manifest: toml::Table =
+            toml::from_str(&std::fs::read_to_string(krate.join("Cargo.toml")).unwrap()).unwrap();
+        let name = manifest["package"]["name"].as_str().unwrap().to_string();
+        for table in ["dependencies", "dev-dependencies", "build-dependencies"] {
+            let deps = manifest.get(table).and_then(|d| d.as_table()).cloned().unwrap_or_default();
+            if name != "armada-net" && deps.contains_key("zenoh") {
+                bad.push(format!("{name} names zenoh in [{table}]"));
+            }
+            if CORE.contains(&name.as_str()) && deps.contains_key("armada-net") {
+                bad.push(format!("{name} (a core crate) depends on armada-net in [{table}]"));
+            }
+        }
+    }
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+}
+
 #[test]
 fn every_crate_inherits_the_workspace_lints() {
     let mut bad = Vec::new();

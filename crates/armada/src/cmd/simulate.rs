@@ -111,7 +111,7 @@ pub fn load(path: &str, until: Option<f64>) -> Result<armada_sim::Scenario, Fail
     .map_err(Failure::bad_input)
 }
 
-fn report(name: &str, seed: u64, m: &Metrics) -> String {
+pub(crate) fn report(name: &str, seed: u64, m: &Metrics) -> String {
     let mut out = String::new();
     let verdict = if m.success { "success" } else { "failure" };
     let _ = writeln!(out, "{name}: {verdict} after {:.1} s (seed {seed})", m.time);

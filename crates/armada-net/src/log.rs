@@ -1,0 +1,46 @@
+//! The processes' log: one line per event on stderr, each starting with the process's name
+//! (`armada agent usv1: ...`), so that the lines of a mission's processes can be told apart.
+
+/// Where a process logs.
+#[derive(Debug, Clone)]
+pub struct Log {
+    name: String,
+    quiet: bool,
+}
+
+impl Log {
+    /// The log of process `name`.
+    pub fn new(name: impl Into<String>) -> Log {
+        Log { name: name.into(), quiet: false }
+    }
+
+    /// A log that says nothing but warnings (for benchmarks).
+    pub fn quiet(name: impl Into<String>) -> Log {
+        Log { name: name.into(), quiet: true }
+    }
+
+    /// The process's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Something that happened.
+    pub fn info(&self, line: &str) {
+        if !self.quiet {
+            self.write(line);
+        }
+    }
+
+    /// Something that went wrong (a dropped message, a robot that missed a step).
+    pub fn warn(&self, line: &str) {
+        self.write(line);
+    }
+
+    /// One write per line, so that the lines of processes sharing a stderr (the children of
+    /// `armada run`) never interleave.
+    fn write(&self, line: &str) {
+        use std::io::Write;
+        let text = format!("{}: {line}\n", self.name);
+        let _ = std::io::stderr().lock().write_all(text.as_bytes());
+    }
+}

@@ -1,0 +1,90 @@
+//! The mission as the processes of a network run share it: its FSAs, its team and the lesion
+//! setting; its digest (so that processes started on different files, or different versions
+//! of one, find out before they step); which robots run an FSA; and which one leads.
+
+use crate::config::check_chunk;
+use crate::error::NetError;
+use armada_mission::fsa::Mission;
+use armada_mission::team::Team;
+use armada_runtime::CnpSetup;
+use armada_runtime::cnp_role::Role;
+use sha2::{Digest, Sha256};
+
+/// The id the world takes on the network (no robot may have it).
+pub const WORLD: &str = "world";
+
+/// What every process of a mission must agree on.
+#[derive(Debug, Clone)]
+pub struct MissionSpec {
+    /// The robots' FSAs.
+    pub mission: Mission,
+    /// The team.
+    pub team: Team,
+    /// The lesioned baseline (no reneging, no reallocation).
+    pub lesion: bool,
+}
+
+impl MissionSpec {
+    /// The spec, its robot ids checked (each becomes a chunk of the key expressions).
+    pub fn new(mission: Mission, team: Team, lesion: bool) -> Result<MissionSpec, NetError> {
+        for id in
+            team.robots.iter().map(|r| r.id.as_str()).chain(mission.robots.iter().map(|r| r.id.as_str()))
+        {
+            check_chunk(&format!("robot \"{id}\""), id).map_err(NetError::Robot)?;
+            if id == WORLD {
+                return Err(NetError::Robot(format!(
+                    "robot \"{WORLD}\": expected another id (\"{WORLD}\" is the world process's), found \"{WORLD}\""
+                )));
+            }
+        }
+        Ok(MissionSpec { mission, team, lesion })
+    }
+
+    /// A digest of the FSAs, the team and the lesion setting: 32 hexadecimal digits.
+    pub fn digest(&self) -> String {
+        let mut h = Sha256::new();
+        h.update(serde_json::to_string(&self.mission).unwrap_or_default().as_bytes());
+        h.update([0]);
+        h.update(serde_json::to_string(&self.team).unwrap_or_default().as_bytes());
+        h.update([u8::from(self.lesion)]);
+        h.finalize().iter().take(16).map(|b| format!("{b:02x}")).collect()
+    }
+
+    /// The robots that run an FSA (the ones with a process), in team order.
+    pub fn robots(&self) -> Vec<String> {
+        self.team
+            .robots
+            .iter()
+            .filter(|r| self.mission.robot(&r.id).is_some())
+            .map(|r| r.id.clone())
+            .collect()
+    }
+
+    /// Every robot id the mission knows (team and FSAs).
+    pub fn known(&self) -> Vec<String> {
+        let mut ids: Vec<String> = self
+            .team
+            .robots
+            .iter()
+            .map(|r| r.id.clone())
+            .chain(self.mission.robots.iter().map(|r| r.id.clone()))
+            .collect();
+        ids.sort();
+        ids.dedup();
+        ids
+    }
+
+    /// The Contract Net setup, when the mission uses one.
+    pub fn setup(&self) -> Option<CnpSetup> {
+        armada_sim::world::cnp_setup_of(&self.mission, &self.team, self.lesion)
+    }
+
+    /// The leader: the robot whose FSA injects tasks (it runs the Contract Net's initiators).
+    pub fn leader(&self) -> Option<String> {
+        self.robots().into_iter().find(|id| {
+            armada_sim::remote::executor(&self.mission, &self.team, self.lesion, 0, id, 0)
+                .ok()
+                .is_some_and(|e| matches!(e.cnp_role(), Some(Role::Leader(_))))
+        })
+    }
+}

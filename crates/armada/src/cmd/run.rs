@@ -1,0 +1,200 @@
+//! `armada run PLAN.json|SCENARIO.toml --processes`: the mission on the network, on this
+//! machine: it starts the world, the leader and one agent per robot as child processes on
+//! loopback (a free port, a fresh mission key unless one is given), waits for the mission to
+//! end, stops them all, and reports as `armada simulate` does (the same `--json` keys). With
+//! every message delivered, the outcome is `simulate`'s on the same plan and seed. A robot
+//! process killed from outside is lost and the mission goes on without it (its task is
+//! auctioned again); one that fails (bad input, a network error) stops the run.
+
+use super::net::{NetArgs, load_spec, net_failure, seconds};
+use crate::failure::Failure;
+use crate::io::write_output;
+use armada_net::auth::KEY_ENV;
+use armada_net::supervise::{Children, free_port, raised, random_key, stop_flag};
+use armada_net::{Log, Part};
+use std::os::unix::process::ExitStatusExt;
+use std::time::{Duration, Instant};
+
+/// Arguments of `armada run`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The scenario (or pre-mission plan) to run.
+    pub file: String,
+    /// One process per robot, the leader's and the world's (the only way `run` runs).
+    #[arg(long)]
+    pub processes: bool,
+    /// The seed of the run's randomness.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Stop at this simulated time (seconds), if before the scenario's time limit.
+    #[arg(long)]
+    pub until: Option<f64>,
+    /// Print the metrics as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Write a JSON Lines trace (as `armada simulate --trace`).
+    #[arg(long)]
+    pub trace: Option<String>,
+    /// The lesioned baseline.
+    #[arg(long)]
+    pub lesion: bool,
+    /// A fault to strike: ROBOT=KIND@SECONDS. May be given more than once.
+    #[arg(long, value_name = "ROBOT=KIND@T")]
+    pub fault: Vec<String>,
+    /// Run at most this many simulated seconds per second of wall-clock time.
+    #[arg(long, value_name = "X")]
+    pub pace: Option<f64>,
+    /// Give up (and stop every process) after this many seconds of wall-clock time.
+    #[arg(long, value_name = "S", default_value_t = 3600.0)]
+    pub timeout: f64,
+    #[command(flatten)]
+    pub net: NetArgs,
+}
+
+/// Runs `armada run`.
+pub fn run(args: Args) -> Result<(), Failure> {
+    if !args.processes {
+        return Err(Failure::bad_input(
+            "armada run: expected --processes (the world, the leader and each robot as processes on this machine); `armada simulate FILE` runs them in one process",
+        ));
+    }
+    if !args.net.listen.is_empty() || !args.net.connect.is_empty() {
+        return Err(Failure::bad_input(
+            "armada run: --listen and --connect are chosen by run (loopback, a free port); start `armada world`, `lead` and `agent` yourself to choose them",
+        ));
+    }
+    let timeout = seconds("timeout", args.timeout)?;
+    // Read it as the children will, so that bad input fails here, once.
+    let spec = load_spec(&args.file, args.lesion)?;
+    let mut scenario = super::simulate::load(&args.file, args.until)?;
+    for f in &args.fault {
+        scenario.faults.push(super::simulate::parse_fault(f)?);
+    }
+    scenario.check().map_err(|e| Failure::bad_input(format!("{}: {e}", args.file)))?;
+    let net = args.net.config(Part::World)?;
+    let stop = stop_flag().map_err(net_failure)?;
+    let exe = std::env::current_exe()
+        .map_err(|e| Failure::Internal(format!("cannot find the armada binary: {e}")))?;
+    let port = free_port().map_err(net_failure)?;
+    let mission = match &args.net.mission {
+        Some(m) => m.clone(),
+        None => format!("run-{}-{port}", std::process::id()),
+    };
+    let mut env = Vec::new();
+    if net.key.is_none() {
+        env.push((KEY_ENV.to_string(), random_key().map_err(net_failure)?));
+    }
+    let dir = std::env::temp_dir().join(format!("armada-run-{}-{port}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| {
+        Failure::Internal(format!("{}: cannot create: {}", dir.display(), crate::io::io_reason(&e)))
+    })?;
+    let out_path = dir.join("world.out");
+    let out = std::fs::File::create(&out_path).map_err(|e| {
+        Failure::Internal(format!("{}: cannot create: {}", out_path.display(), crate::io::io_reason(&e)))
+    })?;
+    let log = Log::new("armada run");
+    let mut children = Children::new(log.clone());
+    let common = |extra: &[String]| -> Vec<String> {
+        let mut a = extra.to_vec();
+        a.extend([
+            "--seed".into(),
+            args.seed.to_string(),
+            "--mission".into(),
+            mission.clone(),
+            "--exit-with-stdin".into(),
+        ]);
+        if args.lesion {
+            a.push("--lesion".into());
+        }
+        a.extend(args.net.child_args());
+        a
+    };
+    let mut world =
+        common(&["world".into(), args.file.clone(), "--listen".into(), format!("tcp/127.0.0.1:{port}")]);
+    if let Some(u) = args.until {
+        world.extend(["--until".into(), u.to_string()]);
+    }
+    if let Some(p) = args.pace {
+        world.extend(["--pace".into(), p.to_string()]);
+    }
+    if args.json {
+        world.push("--json".into());
+    }
+    if let Some(t) = &args.trace {
+        world.extend(["--trace".into(), t.clone()]);
+    }
+    for f in &args.fault {
+        world.extend(["--fault".into(), f.clone()]);
+    }
+    children.spawn("world", &exe, &world, &env, Some(out)).map_err(net_failure)?;
+    let connect = [
+        "--connect".to_string(),
+        format!("tcp/127.0.0.1:{port}"),
+        "--listen".into(),
+        "tcp/127.0.0.1:0".into(),
+    ];
+    let leader = spec.leader();
+    for robot in spec.robots() {
+        let mut a = if leader.as_deref() == Some(robot.as_str()) {
+            common(&["lead".into(), "--plan".into(), args.file.clone()])
+        } else {
+            common(&["agent".into(), "--plan".into(), args.file.clone(), "--robot".into(), robot.clone()])
+        };
+        a.extend(connect.iter().cloned());
+        children.spawn(&robot, &exe, &a, &env, None).map_err(net_failure)?;
+    }
+    log.info(&format!(
+        "started the world and {} robot process(es) on tcp/127.0.0.1:{port}, mission {mission}",
+        spec.robots().len()
+    ));
+    let start = Instant::now();
+    let mut failed = None;
+    let world_status = loop {
+        for (name, status) in children.ended() {
+            if name == "world" || status.success() || failed.is_some() {
+                continue;
+            }
+            match status.signal() {
+                // Killed from outside (a crash, kill -9): the robot is lost, and the world and
+                // the leader go on without it, as they would in the field.
+                Some(signal) => log.warn(&format!(
+                    "{name}'s process was killed (signal {signal}): the mission goes on without it"
+                )),
+                None => {
+                    failed = Some(format!("{name}'s process ended with {status} (its lines above say why)"))
+                }
+            }
+        }
+        if let Some(s) = children.has_ended("world") {
+            break Some(s);
+        }
+        if failed.is_some() {
+            break None;
+        }
+        if raised(&stop) {
+            failed = Some("stopped by a signal".into());
+            break None;
+        }
+        if start.elapsed() >= timeout {
+            failed =
+                Some(format!("the mission did not end within {:.0} s (--timeout)", timeout.as_secs_f64()));
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    children.stop_all(Duration::from_secs(3));
+    drop(children);
+    let text = std::fs::read_to_string(&out_path).unwrap_or_default();
+    let _ = std::fs::remove_dir_all(&dir);
+    if let Some(why) = failed {
+        return Err(Failure::Internal(format!("armada run: {why}")));
+    }
+    match world_status {
+        Some(s) if s.success() => write_output(None, &text),
+        Some(s) => {
+            write_output(None, &text)?;
+            Err(Failure::Reported(s.code().and_then(|c| u8::try_from(c).ok()).unwrap_or(1)))
+        }
+        None => Err(Failure::Internal("armada run: the world did not end".into())),
+    }
+}
