@@ -23,6 +23,7 @@ pub mod index;
 pub mod query;
 pub mod render;
 pub mod store;
+pub mod synthetic;
 pub mod time;
 
 pub use adapt::{Adaptation, Adapted, Change, RobotSlot, adapt};

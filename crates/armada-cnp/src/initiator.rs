@@ -159,6 +159,24 @@ pub enum Failure {
     },
 }
 
+impl fmt::Display for RoundEnd {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let list = |ids: &[AgentId]| ids.iter().map(|a| a.0.to_string()).collect::<Vec<_>>().join(", ");
+        match self {
+            RoundEnd::Reneged { contractor, reason, .. } => write!(f, "{contractor} reneged ({reason})"),
+            RoundEnd::Lost { contractor } => write!(f, "{contractor} went silent past its progress deadline"),
+            RoundEnd::Lapsed { contractor } => {
+                write!(f, "the award reached {contractor} after its proposal lapsed")
+            }
+            RoundEnd::Withdrew { contractor } => write!(f, "{contractor} cancelled"),
+            RoundEnd::Unanswered { silent } => {
+                write!(f, "no proposal came; agents {} were silent", list(silent))
+            }
+            RoundEnd::Revised { subset } => write!(f, "a revised call went to agents {}", list(subset)),
+        }
+    }
+}
+
 impl fmt::Display for Failure {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -172,7 +190,7 @@ impl fmt::Display for Failure {
             }
             Failure::Cancelled { .. } => f.write_str("cancelled by the initiator"),
             Failure::OutOfRounds { rounds, last } => {
-                write!(f, "gave up after {rounds} rounds; the last ended: {last:?}")
+                write!(f, "gave up after {rounds} rounds; in the last, {last}")
             }
         }
     }
@@ -863,5 +881,25 @@ fn lapse(r: &mut Round, now: Instant) {
                 *slot = Slot::Pending;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failure_reads_as_a_sentence_not_a_debug_dump() {
+        let f = Failure::OutOfRounds {
+            rounds: 3,
+            last: RoundEnd::Reneged {
+                contractor: AgentId(4),
+                needs: Requirements::default(),
+                reason: "out of fuel".into(),
+            },
+        };
+        assert_eq!(f.to_string(), "gave up after 3 rounds; in the last, agent 4 reneged (out of fuel)");
+        let silent = RoundEnd::Unanswered { silent: vec![AgentId(1), AgentId(2)] };
+        assert_eq!(silent.to_string(), "no proposal came; agents 1, 2 were silent");
     }
 }

@@ -11,6 +11,7 @@
 //! - the pre-mission allocators, the paper's sequential auction (`cnp`, run through the
 //!   machines) and the `optimal` one (a linear assignment solver), with one result type
 //!   ([`allocate`], [`lap`]);
+//! - seeded synthetic instances for benchmarks and experiments ([`synthetic`]);
 //! - a deterministic multi-party harness that runs the machines over a simulated network with
 //!   virtual time, latency, loss, duplication, reordering, partitions and crashes ([`harness`]).
 //!
@@ -28,6 +29,7 @@ pub mod lap;
 pub mod message;
 pub mod participant;
 mod queue;
+pub mod synthetic;
 pub mod task;
 pub mod time;
 

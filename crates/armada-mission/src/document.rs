@@ -294,10 +294,10 @@ pub fn summary(doc: &Document, format: Format) -> String {
             };
             let _ = writeln!(
                 out,
-                "a plan \"{}\" ({}, {:?} design): {status}; {}, {}",
+                "a plan \"{}\" ({}, {} design): {status}; {}, {}",
                 p.name,
                 format.describe(),
-                p.design,
+                p.design.describe(),
                 plural(p.assignments.len(), "assignment", "assignments"),
                 plural(p.robots.len(), "robot FSA", "robot FSAs")
             );

@@ -32,6 +32,17 @@ pub enum Design {
     Hybrid,
 }
 
+impl Design {
+    /// The design's name as the paper gives it: pre-mission, runtime or hybrid.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Design::Premission => "pre-mission",
+            Design::Runtime => "runtime",
+            Design::Hybrid => "hybrid",
+        }
+    }
+}
+
 /// Whether every task found a robot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

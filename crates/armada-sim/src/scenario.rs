@@ -4,7 +4,8 @@
 //!
 //! A scenario file names its map (a built-in one, or a MissionLab overlay with land boxes),
 //! its team file and its mission file by path; the caller reads those files (this crate does
-//! no IO) through the loader it passes to [`ScenarioFile::resolve`].
+//! no IO) through the loader it passes to [`ScenarioFile::resolve`]. [`synthetic`] generates the
+//! benchmark's sweep scenario of any team size.
 
 use crate::map::{Land, Map, parse_land_boxes, parse_overlay};
 use armada_mission::document::{self, Document};
@@ -13,6 +14,8 @@ use armada_mission::fsa::Mission;
 use armada_mission::team::{Robot, Team};
 use armada_runtime::Vec2;
 use serde::{Deserialize, Serialize};
+
+pub mod synthetic;
 
 /// The version of the scenario document.
 pub const SCENARIO_VERSION: u32 = 1;

@@ -46,6 +46,19 @@ enum Command {
     /// Run one of the paper's experiments (allocation-quality, goms, runtime-vs-lesioned) and
     /// write its table, runs and plots.
     Experiment(cmd::experiment::Args),
+    /// Serve the map-based mission wizard and its JSON API in the browser: open the address it
+    /// prints.
+    Serve(cmd::serve::Args),
+    /// Run the simulator as the robots' world on the network (zenoh): it publishes their
+    /// perception, applies their commands and keeps the clock.
+    World(cmd::world::Args),
+    /// Run one robot's process on the network: its FSA and its Contract Net participant.
+    Agent(cmd::agent::Args),
+    /// Run the leader's process on the network: its FSA and the initiators of its auctions.
+    Lead(cmd::lead::Args),
+    /// Run a mission as processes on this machine (--processes): the world, the leader and an
+    /// agent per robot, then report as simulate does.
+    Run(cmd::run::Args),
 }
 
 fn run(cli: Cli) -> Result<(), Failure> {
@@ -61,6 +74,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Allocate(args) => cmd::allocate::run(args),
         Command::Cases(args) => cmd::cases::run(args),
         Command::Experiment(args) => cmd::experiment::run(args),
+        Command::Serve(args) => cmd::serve::run(args),
+        Command::World(args) => cmd::world::run(args),
+        Command::Agent(args) => cmd::agent::run(args),
+        Command::Lead(args) => cmd::lead::run(args),
+        Command::Run(args) => cmd::run::run(args),
     }
 }
 

@@ -1,19 +1,13 @@
-//! Simulator throughput: robot-steps per second at 10, 100 and 1,000 robots, each running a
+//! A synthetic rehearsal for benchmarks: `n` surface robots each running a
 //! search-and-neutralise FSA (wander with sonar, close on a mine, neutralise it, broadcast a
 //! notice; keep clear of teammates as MissionLab's NMC mission does) on an open sea whose size
-//! grows with the team (constant density), the radio losing 5% of messages.
-//!
-//! Run: `cargo bench -p armada-sim --bench steps` (add `-- --quick` for a short run).
+//! grows with the team (constant density: about 100 x 100 per robot, a mine for every two),
+//! the radio losing 5% of messages. The same scenario for the same `n`.
 
-// A benchmark prints its figures, and stops loudly if its fixed inputs were wrong.
-#![allow(clippy::print_stdout, clippy::unwrap_used)]
-
+use crate::map::Map;
+use crate::scenario::{CommsSpec, MineSpec, Scenario};
 use armada_mission::fsa::Mission;
 use armada_mission::team::{Robot, Sensor, Team, VehicleType};
-use armada_sim::map::Map;
-use armada_sim::scenario::{CommsSpec, MineSpec, Scenario};
-use armada_sim::world::World;
-use std::time::Instant;
 
 const MISSION: &str = r#"
 kind = "mission"
@@ -78,10 +72,15 @@ to = "Sweep"
 trigger = "MessageSent"
 "#;
 
-fn scenario(n: usize) -> Scenario {
+/// The sweep scenario for a team of `n` robots.
+pub fn sweep(n: usize) -> Scenario {
     // About 100 x 100 of sea per robot, and a mine for every two robots.
     let side = (n as f64).sqrt() * 100.0 + 200.0;
-    let template = Mission::from_toml(MISSION).unwrap();
+    let template = match Mission::from_toml(MISSION) {
+        Ok(m) => m,
+        // A fixed text, checked by this module's test.
+        Err(e) => unreachable!("the sweep mission parses: {e}"),
+    };
     let mut mission = Mission::new("bench");
     let mut team = Team::default();
     let mut mines = Vec::new();
@@ -127,42 +126,22 @@ fn scenario(n: usize) -> Scenario {
     }
 }
 
-fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let quick = args.iter().any(|a| a == "--quick");
-    // `--only N` measures one team size (for profiling).
-    let only: Option<usize> =
-        args.iter().position(|a| a == "--only").and_then(|i| args.get(i + 1)).and_then(|n| n.parse().ok());
-    println!(
-        "robots  runs x steps  robot-steps/s  (one core; {} mode)",
-        if quick { "quick" } else { "full" }
-    );
-    let mut rates = Vec::new();
-    for n in [10usize, 100, 1000].into_iter().filter(|n| only.is_none_or(|o| o == *n)) {
-        // Every size runs the same stretch of simulated time (the same phases of the mission:
-        // mines found and cleared early, wandering after), repeated on fresh worlds until the
-        // robot-steps reach the target.
-        let steps = if quick { 400 } else { 2000 };
-        let target = if quick { 400_000 } else { 4_000_000 };
-        let runs = (target / (n * steps)).max(1);
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::World;
+
+    #[test]
+    fn the_sweep_runs_and_is_the_same_for_the_same_size() {
+        let s = sweep(10);
+        assert_eq!(s.team.robots.len(), 10);
+        assert_eq!(s.mines.len(), 5);
+        assert_eq!(format!("{s:?}"), format!("{:?}", sweep(10)));
+        let mut world = World::new(s, 1).unwrap();
         let mut trace = Vec::new();
-        let mut secs = 0.0;
-        for run in 0..runs {
-            let mut world = World::new(scenario(n), run as u64 + 1).unwrap();
-            let start = Instant::now();
-            for _ in 0..steps {
-                world.step(&mut trace, false);
-                trace.clear();
-            }
-            secs += start.elapsed().as_secs_f64();
+        for _ in 0..20 {
+            world.step(&mut trace, false);
         }
-        let rate = (runs * steps * n) as f64 / secs;
-        rates.push((n, rate));
-        println!("{n:>6}  {runs:>4} x {steps:<5}  {rate:>13.0}");
+        assert!(!trace.is_empty());
     }
-    let per = |n: usize| rates.iter().find(|(m, _)| *m == n).map(|(_, r)| *r).unwrap_or(0.0);
-    println!(
-        "growth: the rate at 1,000 robots is {:.2} of the rate at 100 (1.00 = linear cost)",
-        per(1000) / per(100)
-    );
 }
