@@ -20,13 +20,7 @@ use crate::harness;
 use crate::plot::{Chart, Point, Series, Style};
 use crate::report::{Report, Table};
 use crate::stats;
-use armada_cnp::{
-    Allocator, BidMatrix, BidWeights, Environment, Instant, Requirements, RobotProfile, SensorSet, TaskId,
-    TaskSpec, allocate_matrix, allocate_request,
-};
-use armada_mission::{Sensor, VehicleType};
-use rand_chacha::ChaCha8Rng;
-use rand_core::{RngCore, SeedableRng};
+use armada_cnp::{Allocator, BidMatrix, Instant, allocate_matrix, allocate_request};
 use serde::Serialize;
 
 /// The instance sizes (tasks = robots = n).
@@ -75,69 +69,15 @@ impl Default for Config {
     }
 }
 
-fn unit(rng: &mut ChaCha8Rng) -> f64 {
-    (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-}
-
-/// A uniform instance: n x n bids on (0, 1].
+/// A uniform instance: n x n bids on (0, 1] (armada-cnp's seeded synthetic matrix).
 pub fn uniform(n: usize, seed: u64) -> BidMatrix {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let bids: Vec<f64> = (0..n * n).map(|_| 1.0 - unit(&mut rng)).collect();
-    // n * n bids from 0 to 1, so the matrix is well formed.
-    #[allow(clippy::expect_used)]
-    BidMatrix::new(n, n, bids).expect("n x n bids in (0, 1]")
+    armada_cnp::synthetic::uniform_matrix(n, seed)
 }
 
-/// A heterogeneous instance: a random team's bids for random tasks (0 for a refusal).
+/// A heterogeneous instance: a random team's bids for random tasks (0 for a refusal), from
+/// armada-cnp's seeded synthetic team and task list.
 pub fn heterogeneous(n: usize, seed: u64) -> BidMatrix {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let robots: Vec<RobotProfile> = (0..n)
-        .map(|_| {
-            let vehicle = VehicleType::ALL[(rng.next_u64() % 4) as usize];
-            let mut sensors = SensorSet::EMPTY;
-            for _ in 0..3 {
-                sensors.insert(Sensor::ALL[(rng.next_u64() % Sensor::ALL.len() as u64) as usize]);
-            }
-            let efficiency = vehicle.default_fuel_efficiency();
-            let fuel = 0.2 + 0.8 * unit(&mut rng);
-            RobotProfile {
-                vehicle,
-                position: [unit(&mut rng) * 10_000.0, unit(&mut rng) * 10_000.0],
-                speed: vehicle.default_max_speed(),
-                range: efficiency * 1000.0 * fuel,
-                full_range: efficiency * 1000.0,
-                sensors,
-                stealthy: rng.next_u64() % 4 == 0,
-                available: None,
-                weights: BidWeights::default(),
-            }
-        })
-        .collect();
-    let tasks: Vec<TaskSpec> = (0..n)
-        .map(|t| {
-            let environment = match rng.next_u64() % 5 {
-                4 => None,
-                e => Some(Environment::ALL[e as usize]),
-            };
-            let mut sensors = SensorSet::EMPTY;
-            if rng.next_u64() % 2 == 0 {
-                sensors.insert(Sensor::ALL[(rng.next_u64() % Sensor::ALL.len() as u64) as usize]);
-            }
-            let requirements = Requirements {
-                environment,
-                stealthy: rng.next_u64() % 10 == 0,
-                sensors,
-                ..Default::default()
-            };
-            let mut spec = TaskSpec::new(TaskId(t as u32), "InterceptTask")
-                .at([unit(&mut rng) * 10_000.0, unit(&mut rng) * 10_000.0])
-                .requiring(requirements);
-            if rng.next_u64() % 4 == 0 {
-                spec.velocity = Some([unit(&mut rng) * 10.0 - 5.0, unit(&mut rng) * 10.0 - 5.0]);
-            }
-            spec
-        })
-        .collect();
+    let (tasks, robots) = armada_cnp::synthetic::instance(n, n, seed);
     let mut bids = Vec::with_capacity(n * n);
     for t in &tasks {
         for r in &robots {

@@ -5,7 +5,6 @@
 
 use armada_cbr::Timestamp;
 use armada_cbr::case::{Case, CaseKind, IndexValue, Rating};
-use armada_mission::fsa::{Editor, Fsa, Mission, Params, RobotMission, State, Transition};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -39,47 +38,7 @@ impl Drop for TempDir {
 
 /// A small valid task case: go to the task's location and stop.
 pub fn goto_case(id: &str, index: &[(&str, IndexValue)]) -> Case {
-    let goal = armada_mission::Value::point([100.0, 100.0]);
-    let state = |id: &str, behavior: &str, params: Params| State {
-        id: id.into(),
-        behavior: behavior.into(),
-        params,
-        run: None,
-        editor: Editor::default(),
-    };
-    let mut mission = Mission::new(id);
-    mission.robots.push(RobotMission {
-        id: "robot1".into(),
-        actuator: Params::new(),
-        editor: Editor::default(),
-        fsa: Fsa {
-            name: None,
-            start: "Start".into(),
-            editor: Editor::default(),
-            anchor: None,
-            states: vec![
-                state("Start", "Stop", Params::new()),
-                state("Go", "GoTo", [("Goal_Location".to_string(), goal.clone())].into()),
-                state("Done", "Stop", Params::new()),
-            ],
-            transitions: vec![
-                Transition {
-                    from: "Start".into(),
-                    to: "Go".into(),
-                    trigger: "Immediate".into(),
-                    params: Params::new(),
-                    editor: Editor::default(),
-                },
-                Transition {
-                    from: "Go".into(),
-                    to: "Done".into(),
-                    trigger: "AtGoal".into(),
-                    params: [("Goal_Location".to_string(), goal)].into(),
-                    editor: Editor::default(),
-                },
-            ],
-        },
-    });
+    let mission = armada_cbr::synthetic::goto_mission(id);
     Case {
         id: id.into(),
         name: format!("go to the task ({id})"),
