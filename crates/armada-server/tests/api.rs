@@ -1,12 +1,19 @@
 //! The JSON API on a real listener (port 0), as a client sees it: every endpoint's good path,
 //! and bad, oversized and hostile input answered with a JSON 4xx that names the field; the
-//! token and the loopback rule; and the case store under concurrent writes.
+//! token and the loopback rule; the case store under concurrent writes; repair, with its
+//! complaints (a zone among them), and a repair that does not keep the case store locked while
+//! it rehearses.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
 
 mod support;
 
+use armada_cbr::case::{Case, Rating, Verdict};
+use armada_cbr::{CaseIndex, CaseStore, CaseSummary, Match, Query, StoreError, Timestamp};
 use serde_json::{Value, json};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::sync::{Arc, Mutex};
 use support::{Server, example, raw, request};
 
 fn shore_patrol() -> Value {
@@ -673,4 +680,217 @@ fn repair_finds_the_problems_ranks_repairs_and_applies_one_on_the_same_seed() {
     bad(json!({ "plan": runtime }), "plan");
     assert_error(&s.post("/api/repair", &json!({ "plan": plan, "complain": [] })), 400, Some("complain"));
     assert_error(&s.post("/api/repair", &json!({ "plan": plan, "seed": "one" })), 400, Some("seed"));
+}
+
+#[test]
+fn a_zone_complaint_names_the_robots_that_entered_it_when_and_in_which_state() {
+    let s = Server::start();
+    let plan = s.post("/api/plan", &json!({ "request": shore_patrol() })).json();
+    // A box across uav1's way to its radar imaging.
+    let zone = "zone:40,300;260,300;260,420;40,420";
+    let r = s.post("/api/repair", &json!({ "plan": plan, "complaints": [zone] }));
+    assert_eq!(r.status, 200, "{}", r.text());
+    let r = r.json();
+    let problems = r["problems"].as_array().unwrap();
+    let k = problems
+        .iter()
+        .position(|p| p["kind"] == "zone_entered" && p["zone"] == "forbidden" && p["robot"] == "uav1")
+        .unwrap_or_else(|| panic!("uav1 enters the zone: {r:#}"));
+    let p = &problems[k];
+    assert_eq!(p["number"], 1);
+    assert!(p["state"].as_str().is_some_and(|st| !st.is_empty()), "{p:#}");
+    let t = p["time"].as_f64().unwrap();
+    assert!(t > 0.0, "{p:#}");
+    let message = p["message"].as_str().unwrap();
+    assert!(message.starts_with("uav1 entered forbidden zone 1 at ("), "{message}");
+    assert!(message.ends_with(&format!("in state {}", p["state"].as_str().unwrap())), "{message}");
+    // Where it entered is inside the box.
+    let at = p["at"].as_array().unwrap();
+    let (x, y) = (at[0].as_f64().unwrap(), at[1].as_f64().unwrap());
+    assert!((40.0..=260.0).contains(&x) && (300.0..=420.0).contains(&y), "{p:#}");
+    // Its repairs go round the zone, and the best one keeps uav1 out.
+    let best = r["repairs"].as_array().unwrap().iter().find(|x| x["problem"] == k).unwrap();
+    assert_eq!(best["fixed"], true, "{best:#}");
+    assert!(best["reason"].as_str().unwrap().contains("round the forbidden zone"), "{best:#}");
+    let applied =
+        s.post("/api/repair", &json!({ "plan": plan, "complaints": [zone], "apply": best["number"] })).json();
+    let again =
+        s.post("/api/repair", &json!({ "plan": applied["applied"]["plan"], "complaints": [zone] })).json();
+    assert!(
+        !again["problems"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|p| p["kind"] == "zone_entered" && p["robot"] == "uav1"),
+        "{again:#}"
+    );
+
+    // A zone that does not read, or that lies off any map, is named.
+    for (bad, field) in [
+        (json!(["task:1", "zone:0,0;10,0"]), "complaints[1]"),
+        (json!(["zone:0,0;10,zero;10,10"]), "complaints[0]"),
+        (json!(["zone:0,0;1e300,0;10,10"]), "complaints[0]"),
+    ] {
+        let v = assert_error(
+            &s.post("/api/repair", &json!({ "plan": plan, "complaints": bad })),
+            422,
+            Some(field),
+        );
+        assert!(v["message"].as_str().unwrap().starts_with(&format!("{field}: ")), "{v}");
+    }
+}
+
+/// What the case store saw: calls in order, and a planner's retrieval held inside the store
+/// (so inside the server's lock on it) until the test lets it go.
+struct Gate {
+    /// Whether the next `best` (the planner's retrieval; repair's snapshot never calls it)
+    /// waits inside the store.
+    armed: AtomicBool,
+    calls: Mutex<Sender<&'static str>>,
+    held: Mutex<Sender<()>>,
+    release: Mutex<Receiver<()>>,
+}
+
+/// A case store that tells a [`Gate`] of its calls.
+struct Gated {
+    inner: Box<dyn CaseStore + Send>,
+    gate: Arc<Gate>,
+}
+
+impl Gated {
+    fn saw(&self, call: &'static str) {
+        let _ = self.gate.calls.lock().unwrap().send(call);
+    }
+}
+
+impl CaseStore for Gated {
+    fn index(&self) -> &CaseIndex {
+        self.saw("index");
+        self.inner.index()
+    }
+    fn get(&self, id: &str) -> Result<Case, StoreError> {
+        self.saw("get");
+        self.inner.get(id)
+    }
+    fn list(&self) -> Result<Vec<CaseSummary>, StoreError> {
+        self.saw("list");
+        self.inner.list()
+    }
+    fn insert(&mut self, case: Case) -> Result<(), StoreError> {
+        self.inner.insert(case)
+    }
+    fn insert_all(&mut self, cases: Vec<Case>) -> Result<(), StoreError> {
+        self.inner.insert_all(cases)
+    }
+    fn remove(&mut self, id: &str) -> Result<Case, StoreError> {
+        self.inner.remove(id)
+    }
+    fn rate(&mut self, id: &str, verdict: Verdict, now: Timestamp) -> Result<Rating, StoreError> {
+        self.inner.rate(id, verdict, now)
+    }
+    fn retrieve(&self, query: &Query, n: usize) -> Vec<Match> {
+        self.saw("retrieve");
+        self.inner.retrieve(query, n)
+    }
+    fn best(&self, query: &Query) -> Result<Option<(Match, Case)>, StoreError> {
+        self.saw("best");
+        if self.gate.armed.swap(false, Ordering::SeqCst) {
+            self.gate.held.lock().unwrap().send(()).unwrap();
+            self.gate.release.lock().unwrap().recv().unwrap();
+        }
+        self.inner.best(query)
+    }
+}
+
+#[test]
+fn a_repair_answers_while_a_plan_request_holds_the_case_store() {
+    let (calls_tx, calls) = channel();
+    let (held_tx, held) = channel();
+    let (release, release_rx) = channel();
+    let gate = Arc::new(Gate {
+        armed: AtomicBool::new(false),
+        calls: Mutex::new(calls_tx),
+        held: Mutex::new(held_tx),
+        release: Mutex::new(release_rx),
+    });
+    let s = Server::start_with({
+        let gate = gate.clone();
+        move |mut c| {
+            let inner = std::mem::replace(&mut c.store, Box::new(armada_cbr::MemoryStore::new()));
+            c.store = Box::new(Gated { inner, gate });
+            c
+        }
+    });
+    let mut plan = s.post("/api/plan", &json!({ "request": shore_patrol() })).json();
+    plan["globals"]["MaxVelocity"] = json!(1.0);
+    plan["globals"]["MissionTime"] = json!(300.0);
+    let body = serde_json::to_vec(&json!({ "plan": plan })).unwrap();
+    let expected = s.post("/api/repair", &json!({ "plan": plan })).json();
+    assert!(
+        expected["repairs"].as_array().unwrap().iter().any(|r| r["edit"] == "use_case"),
+        "the repair reads the library: {expected:#}"
+    );
+    let addr = s.addr;
+    let post = move |path: &'static str, body: Vec<u8>| {
+        std::thread::spawn(move || {
+            request(addr, "POST", path, &[("Content-Type", "application/json")], Some(&body))
+        })
+    };
+
+    // The order of events, not their timing, is the evidence: the repair's snapshot of the
+    // library is taken first; then a plan request takes the store's lock and keeps it, held
+    // inside the store; then the repair answers. Were the rehearsals run under the lock, the
+    // repair could answer only after the plan request let the lock go. A scheduler that gets
+    // the plan request to the lock only after the repair is done shows nothing either way, so
+    // the experiment is tried again (rarely needed: the lock is free within a moment of the
+    // snapshot, and the repair's rehearsals take far longer).
+    let plan_body = serde_json::to_vec(&json!({ "request": shore_patrol() })).unwrap();
+    let mut shown = false;
+    for _attempt in 0..5 {
+        while calls.try_recv().is_ok() {}
+        let (answered_tx, answered) = channel();
+        let repair = {
+            let body = body.clone();
+            std::thread::spawn(move || {
+                let r = request(
+                    addr,
+                    "POST",
+                    "/api/repair",
+                    &[("Content-Type", "application/json")],
+                    Some(&body),
+                );
+                answered_tx.send(()).unwrap();
+                r
+            })
+        };
+        // The repair is in the store, taking its snapshot.
+        calls.recv().unwrap();
+        gate.armed.store(true, Ordering::SeqCst);
+        let planning = post("/api/plan", plan_body.clone());
+        held.recv().unwrap();
+        // The plan request holds the lock. A repair still at work must answer now; a deadlock
+        // is turned into a failure after a bound no passing run comes near.
+        let answered_while_held = match answered.try_recv() {
+            Ok(()) => false,
+            Err(_) => {
+                let r = answered.recv_timeout(std::time::Duration::from_secs(600));
+                if r.is_err() {
+                    release.send(()).unwrap();
+                    panic!("the repair waited for the case store held by a plan request");
+                }
+                true
+            }
+        };
+        release.send(()).unwrap();
+        let repaired = repair.join().unwrap();
+        assert_eq!(repaired.status, 200, "{}", repaired.text());
+        assert_eq!(repaired.json(), expected, "the same report as with nothing else running");
+        let planned = planning.join().unwrap();
+        assert_eq!(planned.status, 200, "{}", planned.text());
+        if answered_while_held {
+            shown = true;
+            break;
+        }
+    }
+    assert!(shown, "the repair never answered while a plan request held the case store");
 }

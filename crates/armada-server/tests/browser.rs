@@ -7,7 +7,10 @@
 //! apply a repair that re-runs the rehearsal on the same seed, before and after; assemble a
 //! runtime mission from a deployment point; save an FSA as a case, find it in the library and
 //! rate it; open a `.feature.data` file; add a robot to the team (a bad value refused) and
-//! remove one. Screenshots go to the target directory's test scratch space
+//! remove one. A second session draws zones on the rehearsal map (its corners clicked, closed
+//! on the first; a drawing cancelled with Escape), complains that the robots must keep out of
+//! it, sees who entered it, when and in which state, applies the way round and undoes it, and
+//! draws a no-fly zone. Screenshots go to the target directory's test scratch space
 //! (`CARGO_TARGET_TMPDIR`), never into the repository.
 //!
 //! Without Chromium and chromedriver the test says it is skipped; with `CI` set it must run.
@@ -306,6 +309,128 @@ fn an_operator_plans_inspects_rehearses_repairs_and_assembles_in_the_browser() {
     d.click("#pre-team .robot-row[data-robot=\"ugv2\"] button[title=\"remove\"]");
     wait_count(&d, "#pre-team .robot-row", 8);
     assert_eq!(count(&d, "#pre-team .robot-row[data-robot=\"usv9\"]"), 1);
+
+    let errors = d.exec("return window.__armadaErrors;", json!([]));
+    assert_eq!(errors, json!([]), "the page's scripts raised no error");
+}
+
+/// Clicks the rehearsal map at a point in map units (WebDriver's offsets are from the centre of
+/// the element's part in view).
+fn click_sim_map(d: &Driver, p: [f64; 2]) {
+    let off = d.exec(
+        "const svg = document.querySelector('#sim-map-svg'); const [sx, sy] = views.sim.at(arguments[0]); \
+         const pt = svg.createSVGPoint(); pt.x = sx; pt.y = sy; const q = pt.matrixTransform(svg.getScreenCTM()); \
+         const r = svg.getClientRects()[0]; const l = Math.max(r.left, 0), t = Math.max(r.top, 0); \
+         const rr = Math.min(r.right, innerWidth), b = Math.min(r.bottom, innerHeight); \
+         return [Math.round(q.x - (l + rr) / 2), Math.round(q.y - (t + b) / 2)];",
+        json!([p]),
+    );
+    d.click_at("#sim-map-svg", off[0].as_i64().unwrap(), off[1].as_i64().unwrap());
+}
+
+fn draw_zone(d: &Driver, corners: &[[f64; 2]]) {
+    d.click("#zone-draw");
+    for (k, c) in corners.iter().enumerate() {
+        click_sim_map(d, *c);
+        wait_count(d, "#sim-map-svg .zone-draft circle", k as u64 + 1);
+    }
+    assert_eq!(count(d, "#sim-map-svg .zone-draft polygon"), 1, "the polygon shows while it is drawn");
+    // Closed by clicking its first corner.
+    click_sim_map(d, corners[0]);
+    d.find("#zone-kind");
+}
+
+#[test]
+fn an_operator_draws_a_zone_on_the_rehearsal_and_repairs_what_enters_it() {
+    let Some((chromium, chromedriver)) = browser_or_skip("the zone browser test") else { return };
+    let server = Server::start();
+    let d = Driver::start(&chromium, &chromedriver, 1400, 1000);
+    d.goto(&server.url("/"));
+    d.wait_for("the wizard to start", "return document.body.dataset.ready === 'true';");
+    let patrol = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("shore-patrol.feature.data");
+    std::fs::write(&patrol, support::example("shore-patrol.feature.data")).unwrap();
+    d.choose_file("#file-input", &patrol);
+    wait_count(&d, "#pre-map-svg .task", 7);
+    d.click("#plan-button");
+    d.wait_for(
+        "the shore patrol's plan",
+        "const v = document.querySelector('#pre-results .verdict'); return v && v.textContent.startsWith('Every task has a robot');",
+    );
+    d.click("#tabs button[data-tab=\"rehearse\"]");
+    d.click("#simulate-button");
+    d.wait_for(
+        "the clean rehearsal",
+        "const v = document.querySelector('#repair-verdict'); return v && v.textContent.startsWith('No problems');",
+    );
+
+    // A drawing cancelled with Escape leaves nothing behind.
+    d.click("#zone-draw");
+    click_sim_map(&d, [500.0, 500.0]);
+    click_sim_map(&d, [560.0, 500.0]);
+    wait_count(&d, "#sim-map-svg .zone-draft circle", 2);
+    d.exec(
+        "document.dispatchEvent(new KeyboardEvent('keydown', { key: 'Escape', bubbles: true }));",
+        json!([]),
+    );
+    wait_count(&d, "#sim-map-svg .zone-draft", 0);
+    assert_eq!(count(&d, "#complaints .complaint"), 0);
+    let shown = d.exec(
+        "return ['#zone-draw', '#zone-close', '#zone-cancel'].map(b => document.querySelector(b).offsetParent !== null);",
+        json!([]),
+    );
+    assert_eq!(shown, json!([true, false, false]), "only Draw a zone shows when not drawing");
+
+    // A box across uav1's way to its radar imaging, forbidden to every robot.
+    let corners = [[40.0, 300.0], [260.0, 300.0], [260.0, 420.0], [40.0, 420.0]];
+    draw_zone(&d, &corners);
+    let kinds =
+        d.exec("return [...document.querySelectorAll('#zone-kind option')].map(o => o.value);", json!([]));
+    assert_eq!(kinds, json!(["forbidden", "no_fly", "no_comm"]));
+    d.choose("#zone-kind", "forbidden");
+    d.click("#zone-submit");
+    let entered = d.wait_for(
+        "uav1 seen entering the zone, and a repair that fixes it",
+        "const p = [...document.querySelectorAll('#problems .problem')].find(p => p.textContent.includes('uav1 entered forbidden zone 1')); if (!p) return null; const r = [...p.querySelectorAll('.repair')].find(r => r.querySelector('.fixes')); return r ? [p.querySelector('.where').textContent, r.dataset.repair, document.querySelector('#complaints .complaint[data-zone=\"forbidden-1\"]').textContent] : null;",
+    );
+    let place = entered[0].as_str().unwrap();
+    assert!(place.starts_with("robot uav1 \u{b7} state ") && place.ends_with(" s"), "{place}");
+    let listed = entered[2].as_str().unwrap();
+    assert!(listed.contains("forbidden zone 1") && listed.contains("entered by uav1 at "), "{listed}");
+    assert_eq!(count(&d, "#sim-map-svg .drawn-zone"), 1, "the zone is drawn on the map");
+    save_screenshot(&d, "armada-wizard-drawn-zone.png");
+
+    // The way round applied: the re-run keeps the zone, and uav1 keeps out of it.
+    d.click(&format!("#problems .apply-repair[data-repair=\"{}\"]", entered[1].as_str().unwrap()));
+    d.wait_for("the repair applied", "return document.querySelector('#repair-applied');");
+    d.wait_for(
+        "uav1 out of the zone",
+        "const v = document.querySelector('#repair-verdict'); return document.querySelector('#playback-state').textContent === 'ready' && v && document.querySelector('#complaints .complaint[data-zone=\"forbidden-1\"]') && ![...document.querySelectorAll('#problems .problem')].some(p => p.textContent.includes('uav1 entered forbidden zone'));",
+    );
+    assert_eq!(count(&d, "#sim-map-svg .drawn-zone"), 1, "the zone stays after the repair");
+    save_screenshot(&d, "armada-wizard-drawn-zone-repaired.png");
+    // Undo: the plan as it was, and uav1 in the zone again.
+    d.click("#repair-undo");
+    d.wait_for(
+        "uav1 in the zone again",
+        "return document.querySelector('#playback-state').textContent === 'ready' && [...document.querySelectorAll('#problems .problem')].some(p => p.textContent.includes('uav1 entered forbidden zone 1'));",
+    );
+
+    // The same box as a no-fly zone: only aircraft must keep out, and the request carries it.
+    draw_zone(&d, &corners);
+    d.choose("#zone-kind", "no_fly");
+    d.click("#zone-submit");
+    d.wait_for(
+        "the no-fly zone entered",
+        "return [...document.querySelectorAll('#problems .problem')].some(p => p.textContent.includes('uav1 entered no-fly zone 1')) && document.querySelector('#complaints .complaint[data-zone=\"no_fly-1\"]');",
+    );
+    assert_eq!(count(&d, "#sim-map-svg .drawn-zone"), 2);
+    // Withdrawn, it goes from the map and the problems.
+    d.click("#complaints .complaint[data-zone=\"no_fly-1\"] button");
+    d.wait_for(
+        "the no-fly zone withdrawn",
+        "return document.querySelector('#repair-verdict') && ![...document.querySelectorAll('#problems .problem')].some(p => p.textContent.includes('no-fly zone'));",
+    );
+    assert_eq!(count(&d, "#sim-map-svg .drawn-zone"), 1);
 
     let errors = d.exec("return window.__armadaErrors;", json!([]));
     assert_eq!(errors, json!([]), "the page's scripts raised no error");

@@ -4,7 +4,8 @@
 // leader and bidder FSAs), inspect and modify (an FSA's states, triggers and parameters,
 // validated by the server as you type; save and download), rehearse (the simulator on the
 // server, played back on the map; what went wrong, the operator's complaints made by clicking
-// the rehearsal, ranked repairs, and a repair applied and rehearsed again), and the case library. Every decision is the server's: the
+// the rehearsal or drawing a zone on it, ranked repairs, and a repair applied and rehearsed
+// again), and the case library. Every decision is the server's: the
 // page only gathers what the operator says and shows what comes back.
 'use strict';
 
@@ -15,7 +16,7 @@ const S = {
   runtime: { missionType: null, deploy: [] },
   doc: null, sel: null, diagnostics: [],
   faults: [], rehearsal: null, play: { t: 0, playing: false, last: 0, index: -1 },
-  complaints: [], repair: null, beforeRepair: null,
+  complaints: [], repair: null, beforeRepair: null, zoneDraw: null,
   caseSel: null,
 };
 const $ = (id) => document.getElementById(id);
@@ -44,7 +45,12 @@ function openDialog(title, body, buttons) {
   return err;
 }
 
-function closeDialog() { $('dialog-backdrop').hidden = true; $('dialog').replaceChildren(); }
+function closeDialog() {
+  $('dialog-backdrop').hidden = true;
+  $('dialog').replaceChildren();
+  // A zone drawn on the rehearsal shows until its dialog closes (as a complaint, or not at all).
+  if (views.sim && !S.zoneDraw) views.sim.clear('draw');
+}
 
 // ---------------------------------------------------------------- the request and globals
 
@@ -959,13 +965,42 @@ function setupRehearse() {
     renderFaults();
   });
   $('simulate-button').addEventListener('click', guarded(() => simulate()));
-  views.sim.onclick = (pt) => { if (S.rehearsal) pointComplaint(pt); };
+  views.sim.onclick = (pt) => {
+    if (S.zoneDraw) { addZoneCorner(pt); return; }
+    if (S.rehearsal) pointComplaint(pt);
+  };
   $('sim-map-svg').addEventListener('click', (e) => {
     if (!S.rehearsal || !e.target.closest) return;
+    if (S.zoneDraw) {
+      // While drawing, a click on the first corner closes the zone; one on a robot or a
+      // waypoint is a corner like any other.
+      if (e.target.closest('.zone-first')) closeZone();
+      else if (e.target.closest('.clickable')) addZoneCorner(views.sim.fromEvent(e));
+      return;
+    }
     const g = e.target.closest('#sim-map-svg .robot');
     if (g) { robotComplaint(g.dataset.robot); return; }
     const w = e.target.closest('#sim-map-svg .waypoint');
     if (w) pointComplaint([Number(w.dataset.x), Number(w.dataset.y)], w.dataset.robot);
+  });
+  $('sim-map-svg').addEventListener('mousemove', (e) => {
+    if (!S.zoneDraw || !S.zoneDraw.corners.length) return;
+    S.zoneDraw.pointer = views.sim.fromEvent(e);
+    drawZoneDraft();
+  });
+  $('zone-draw').addEventListener('click', startZone);
+  $('zone-close').addEventListener('click', closeZone);
+  $('zone-cancel').addEventListener('click', cancelZone);
+  document.addEventListener('keydown', (e) => {
+    if (!S.zoneDraw) return;
+    const typing = ['INPUT', 'SELECT', 'TEXTAREA'].includes(document.activeElement && document.activeElement.tagName);
+    if (e.key === 'Escape') cancelZone();
+    else if (e.key === 'Enter' && !typing) { e.preventDefault(); closeZone(); } else if (e.key === 'Backspace' && !typing && S.zoneDraw.corners.length) {
+      e.preventDefault();
+      S.zoneDraw.corners.pop();
+      zoneTools();
+      drawZoneDraft();
+    }
   });
   $('play-button').addEventListener('click', () => (S.play.playing ? pause() : play()));
   $('timeline').addEventListener('input', (e) => {
@@ -1014,6 +1049,7 @@ async function simulate(opts = {}) {
   if (!opts.keepCompare) { S.beforeRepair = null; $('repair-compare').replaceChildren(); }
   $('problems').replaceChildren();
   pause();
+  if (S.zoneDraw) cancelZone();
   status('rehearsing on the server\u2026');
   $('playback-state').textContent = 'running';
   const body = rehearsalBody();
@@ -1130,11 +1166,36 @@ function summaryText(s) {
   return `${s.success ? 'success' : 'failure'}: ${s.tasks_done} of ${s.tasks_total} tasks done in ${fmt(s.time, 1)} s, ${s.problems} problem${s.problems === 1 ? '' : 's'}`;
 }
 
+// The body of /api/repair: the rehearsal's, the complaints in the command line's words, and
+// the no-fly and no-comm zones drawn on the map added to (a copy of) the plan's request, where
+// armada-repair reads those kinds of zone from.
+function repairBody() {
+  const body = rehearsalBody();
+  body.complaints = S.complaints.filter((c) => c.text).map((c) => c.text);
+  const drawn = S.complaints.filter((c) => c.zone && c.zone.feature);
+  if (drawn.length && body.plan.request) {
+    body.plan = JSON.parse(JSON.stringify(body.plan));
+    const globals = body.plan.request.globals = body.plan.request.globals || [];
+    for (const c of drawn) {
+      let g = globals.find((f) => f.name === c.zone.feature && f.value && f.value.type === 'polygons');
+      if (!g) {
+        const spec = S.vocab.global.find((x) => x.name === c.zone.feature);
+        g = { id: spec ? spec.id : 0, name: c.zone.feature, value: { type: 'polygons', polygons: [], selected: 0 } };
+        globals.push(g);
+      }
+      g.value.polygons.push(c.zone.corners);
+    }
+  }
+  return body;
+}
+
 async function findRepairs() {
   if (!S.doc || S.doc.kind !== 'plan' || !S.rehearsal) return;
   $('problems').replaceChildren(el('div', { class: 'hint' }, 'looking for problems and repairs\u2026'));
-  const body = rehearsalBody();
-  body.complaints = S.complaints.map((c) => c.text);
+  S.repair = null;
+  renderComplaints();
+  drawProblemMarks();
+  const body = repairBody();
   let out;
   try { out = await Api.post('/api/repair', body); } catch (e) { $('problems').replaceChildren(el('div', { class: 'error' }, e.message)); throw e; }
   S.repair = out;
@@ -1143,8 +1204,14 @@ async function findRepairs() {
 }
 
 function renderComplaints() {
-  fill($('complaints'), ...S.complaints.map((c, i) => el('div', { class: 'complaint' }, `complaint: ${c.label}`,
+  fill($('complaints'), ...S.complaints.map((c, i) => el('div', { class: 'complaint', dataset: c.zone ? { zone: `${c.zone.kind}-${drawnZoneNumber(c)}` } : {} },
+    el('span', {}, `complaint: ${complaintLabel(c)}`, c.zone ? el('span', { class: 'entries' }, ` \u2014 ${zoneEntriesText(c)}`) : null),
     el('button', { class: 'small', title: 'withdraw it', onclick: guarded(async () => { S.complaints.splice(i, 1); await findRepairs(); }) }, '\u2715'))));
+}
+
+function complaintLabel(c) {
+  if (!c.zone) return c.label;
+  return `robots keep out of ${zoneKind(c.zone.kind).words} ${drawnZoneNumber(c)} (${c.zone.corners.length} corners)`;
 }
 
 function renderRepairs() {
@@ -1180,8 +1247,19 @@ function renderRepairs() {
 function drawProblemMarks() {
   const v = views.sim;
   v.clear('notes');
-  if (!S.repair || !S.rehearsal) return;
+  if (!S.rehearsal) return;
   const u = v.unit;
+  for (const c of S.complaints) {
+    if (!c.zone) continue;
+    const n = drawnZoneNumber(c);
+    const words = `${zoneKind(c.zone.kind).words} ${n}`;
+    const [x, y] = v.at(c.zone.corners[0]);
+    v.layer('notes').append(svgEl('g', { class: 'drawn-zone', dataset: { zone: `${c.zone.kind}-${n}` } },
+      svgEl('polygon', { points: c.zone.corners.map((p) => v.at(p).join(',')).join(' ') }),
+      svgEl('text', { x, y: y - u * 0.6, 'font-size': u * 1.4 }, words),
+      svgEl('title', {}, `${words}: ${zoneKind(c.zone.kind).forbids}`)));
+  }
+  if (!S.repair) return;
   const placed = [];
   S.repair.problems.forEach((p, k) => {
     const at = problemPlace(p);
@@ -1202,10 +1280,139 @@ function drawProblemMarks() {
   }
 }
 
-function complain(text, label, at) {
+function complain(text, label, at, zone) {
   closeDialog();
-  S.complaints.push({ text, label, at });
+  S.complaints.push({ text, label, at, zone });
   return findRepairs();
+}
+
+// ---------------------------------------------------------------- a zone drawn on the rehearsal
+
+// The kinds of zone armada-repair knows: a forbidden zone is the operator's complaint
+// (`zone:X,Y;...`); no-fly and no-comm zones are the request's NoFlyZone and NoCommZone.
+const ZONE_KINDS = [
+  { kind: 'forbidden', words: 'forbidden zone', forbids: 'no robot may enter', label: 'forbidden: no robot may enter' },
+  { kind: 'no_fly', feature: 'NoFlyZone', words: 'no-fly zone', forbids: 'no aircraft may enter', label: 'no-fly: no aircraft may enter (a NoFlyZone of the request)' },
+  { kind: 'no_comm', feature: 'NoCommZone', words: 'no-comm zone', forbids: 'no robot should enter: its radio would be cut off', label: 'no-comm: radio is cut off inside (a NoCommZone of the request)' },
+];
+
+function zoneKind(kind) { return ZONE_KINDS.find((k) => k.kind === kind) || ZONE_KINDS[0]; }
+
+// The number armada-repair gives a drawn zone: forbidden zones in the order drawn; a no-fly or
+// no-comm zone after the request's own zones of its kind.
+function drawnZoneNumber(c) {
+  const same = S.complaints.filter((o) => o.zone && o.zone.kind === c.zone.kind);
+  let own = 0;
+  const request = S.doc && S.doc.value && S.doc.value.request;
+  if (c.zone.feature && request) {
+    const g = (request.globals || []).find((f) => f.name === c.zone.feature && f.value && f.value.type === 'polygons');
+    own = g ? (g.value.polygons || []).filter((p) => Array.isArray(p) && p.length >= 3).length : 0;
+  }
+  return own + same.indexOf(c) + 1;
+}
+
+// The robots the repair found entering a drawn zone: who, when, in which state.
+function zoneEntries(c) {
+  if (!S.repair) return null;
+  const n = drawnZoneNumber(c);
+  return S.repair.problems.filter((p) => p.kind === 'zone_entered' && p.zone === c.zone.kind && p.number === n);
+}
+
+function zoneEntriesText(c) {
+  const entries = zoneEntries(c);
+  if (!entries) return 'looking for the robots that enter it\u2026';
+  if (!entries.length) return 'no robot enters it';
+  return `entered by ${entries.map((p) => `${p.robot} at ${fmt(p.time, 1)} s in ${p.state}`).join(', ')}`;
+}
+
+function startZone() {
+  const plan = S.doc && S.doc.value;
+  if (!S.rehearsal || !plan) { status('rehearse the plan first: a zone is drawn on its rehearsal', true); return; }
+  if (plan.design === 'runtime') { status('repair takes a pre-mission or hybrid plan', true); return; }
+  pause();
+  S.zoneDraw = { corners: [], pointer: null };
+  zoneTools();
+  drawZoneDraft();
+  status('click the zone\u2019s corners on the map; click its first corner, Close zone or Enter to close it; Backspace drops the last corner, Escape cancels');
+}
+
+function zoneTools() {
+  const drawing = !!S.zoneDraw;
+  $('zone-draw').hidden = drawing;
+  $('zone-close').hidden = !drawing;
+  $('zone-cancel').hidden = !drawing;
+  $('zone-close').disabled = !drawing || S.zoneDraw.corners.length < 3;
+  $('sim-map-svg').classList.toggle('drawing', drawing);
+}
+
+function addZoneCorner(pt) {
+  S.zoneDraw.corners.push(pt);
+  zoneTools();
+  drawZoneDraft();
+}
+
+// The zone being drawn: its corners (the first one larger: click it to close), the polygon so
+// far, and a line from the last corner to the pointer.
+function drawZoneDraft(closed) {
+  const v = views.sim;
+  v.clear('draw');
+  const z = S.zoneDraw;
+  if (!z) return;
+  const u = v.unit;
+  const pts = z.corners.map((c) => v.at(c));
+  const g = svgEl('g', { class: 'zone-draft' });
+  if (pts.length >= 3 || (closed && pts.length)) g.append(svgEl('polygon', { points: pts.map((p) => p.join(',')).join(' ') }));
+  else if (pts.length === 2) g.append(svgEl('polyline', { points: pts.map((p) => p.join(',')).join(' ') }));
+  if (!closed && pts.length && z.pointer) {
+    const [lx, ly] = pts[pts.length - 1];
+    const [px, py] = v.at(z.pointer);
+    g.append(svgEl('line', { class: 'rubber', x1: lx, y1: ly, x2: px, y2: py }));
+  }
+  pts.forEach((p, i) => g.append(svgEl('circle', {
+    cx: p[0], cy: p[1], r: u * (i === 0 ? 0.9 : 0.6), class: i === 0 ? 'zone-first clickable' : 'zone-corner',
+  })));
+  v.layer('draw').append(g);
+}
+
+function closeZone() {
+  const z = S.zoneDraw;
+  if (!z) return;
+  if (z.corners.length < 3) { status('a zone needs three corners or more: click the map to add one', true); return; }
+  const corners = z.corners.slice();
+  drawZoneDraft(true);
+  S.zoneDraw = null;
+  zoneTools();
+  const request = S.doc.value.request;
+  const kind = el('select', { id: 'zone-kind' }, ZONE_KINDS.map((k) => el('option', {
+    value: k.kind, disabled: !!k.feature && !request, title: k.feature && !request ? 'the plan carries no request to add it to' : k.forbids,
+  }, k.label)));
+  openDialog(`A zone of ${corners.length} corners the robots must keep out of`,
+    el('div', {},
+      el('div', { class: 'form-grid' }, el('label', { for: 'zone-kind' }, 'what it forbids'), kind, el('span')),
+      el('div', { class: 'hint' }, `corners: ${corners.map((c) => `(${fmt(c[0], 0)}, ${fmt(c[1], 0)})`).join(' ')}`),
+      el('div', { class: 'hint' }, 'Repair lists the robots that enter it (when, in which state) and ways round it, each rehearsed again.')),
+    [el('button', { id: 'zone-submit', class: 'primary', onclick: guarded(() => submitZone(corners, kind.value)) }, 'Complain'),
+      el('button', { id: 'zone-dialog-cancel', onclick: cancelZone }, 'Cancel')]);
+}
+
+async function submitZone(corners, kind) {
+  const k = zoneKind(kind);
+  const zone = { kind: k.kind, feature: k.feature || null, corners };
+  const text = k.feature ? null : `zone:${corners.map((c) => `${c[0]},${c[1]}`).join(';')}`;
+  status(`looking for the robots that enter the ${k.words}\u2026`);
+  await complain(text, null, null, zone);
+  const c = S.complaints.find((o) => o.zone === zone);
+  if (c) status(`${k.words} ${drawnZoneNumber(c)}: ${zoneEntriesText(c)}`);
+}
+
+function cancelZone() {
+  const open = !!$('dialog').querySelector('#zone-kind');
+  if (!S.zoneDraw && !open) return;
+  S.zoneDraw = null;
+  zoneTools();
+  if (open) closeDialog();
+  views.sim.clear('draw');
+  status('no zone drawn');
 }
 
 function robotComplaint(robot) {
@@ -1255,14 +1462,20 @@ function pointComplaint(pt, whose) {
 
 async function applyRepair(number) {
   status(`applying repair ${number}\u2026`);
-  const body = rehearsalBody();
-  body.complaints = S.complaints.map((c) => c.text);
+  const body = repairBody();
   body.apply = number;
   const out = await Api.post('/api/repair', body);
   const a = out.applied;
+  // The drawn no-fly and no-comm zones went in a copy of the request; no repair changes the
+  // request, so the repaired plan keeps the plan's own.
+  a.plan.request = S.doc.value.request;
   const before = { doc: S.doc, metrics: S.rehearsal.metrics, faults: S.faults.slice() };
+  // A drawn zone is about the world, not the plan: it stays, so the re-run shows whether the
+  // repaired plan keeps out of it (the other complaints were about the plan as it was).
+  const zones = S.complaints.filter((c) => c.zone);
   setDoc({ kind: 'plan', value: a.plan });
   S.faults = before.faults;
+  S.complaints = zones;
   renderFaults();
   S.beforeRepair = before;
   await simulate({ keepCompare: true });
@@ -1283,8 +1496,10 @@ async function applyRepair(number) {
 async function undoRepair() {
   const b = S.beforeRepair;
   if (!b) return;
+  const zones = S.complaints.filter((c) => c.zone);
   setDoc(b.doc);
   S.faults = b.faults;
+  S.complaints = zones;
   renderFaults();
   await simulate();
   status('the repair is undone: the plan as it was');

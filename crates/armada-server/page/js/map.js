@@ -1,6 +1,7 @@
 // armada's page: the map, drawn in SVG from a built-in map's overlay (the mission area, land,
 // named places, mines, a grid and a scale), north up, with layers the wizard draws on (tasks,
-// robots, allocation lines, deployment points, the rehearsal's playback).
+// robots, allocation lines, deployment points, the rehearsal's playback, its problems and
+// complaints, and on top a zone being drawn).
 'use strict';
 
 const ROBOT_COLOURS = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#8c564b', '#e377c2', '#17becf', '#bcbd22',
@@ -88,7 +89,7 @@ class MapView {
         svgEl('title', {}, `${m.id} at ${fmt(m.position[0])}, ${fmt(m.position[1])}`)));
     }
     this.drawScale();
-    for (const name of ['zones', 'lines', 'tasks', 'robots', 'deploy', 'play', 'notes']) this.layer(name);
+    for (const name of ['zones', 'lines', 'tasks', 'robots', 'deploy', 'play', 'notes', 'draw']) this.layer(name);
   }
 
   drawScale() {
