@@ -1,6 +1,6 @@
 //! The one encoding of a [`Message`], versioned: a compact binary form and JSON.
 //!
-//! Binary (version 1): the version byte, the performative's code, then the envelope
+//! Binary (version 2): the version byte, the performative's code, then the envelope
 //! (sender; the receivers, counted; the conversation's initiator, task and round; a flags byte
 //! saying which of reply-with, in-reply-to and reply-by follow) and the content. Whole numbers
 //! are LEB128 varints written in their shortest form, reals are IEEE-754 doubles little-endian,
@@ -10,13 +10,13 @@
 //! whenever `decode(b)` succeeds. A count is checked against the bytes left before anything is
 //! allocated for it.
 //!
-//! JSON: `{"version": 1, "sender": ..., "receivers": [...], "conversation": {...}, ...,
+//! JSON: `{"version": 2, "sender": ..., "receivers": [...], "conversation": {...}, ...,
 //! "body": {"performative": "propose", "content": {...}}}`, checked as soundly.
 
 use crate::bid::{Bid, BidTerms, Terms};
 use crate::message::{
     AgentId, Body, ConversationId, FailureContent, Message, MessageId, Performative, Receivers, RejectReason,
-    Report,
+    Report, Sighting,
 };
 use crate::task::{ConstraintSet, Environment, Refusal, Requirements, SensorSet, TaskId, TaskSpec};
 use crate::time::Instant;
@@ -24,7 +24,10 @@ use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 /// The version of both encodings.
-pub const VERSION: u8 = 1;
+///
+/// Version 2 added the challenge inform, the yielded failure and a renege's sighting of a
+/// moving target; robots of one mission must run the same version.
+pub const VERSION: u8 = 2;
 
 /// A message could not be decoded: where, and what was wrong.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -124,14 +127,27 @@ pub fn encode_into(msg: &Message, out: &mut Vec<u8>) {
                 w.string(text);
             }
             Report::Progress => w.byte(2),
+            Report::Challenge(bid) => {
+                w.byte(3);
+                w.bid(bid);
+            }
         },
         Body::Failure(f) => match f.as_ref() {
-            FailureContent::Renege { needs, reason } => {
-                w.byte(0);
+            FailureContent::Renege { needs, reason, target } => {
+                // Kind 2 is a renege that says where the moving target was.
+                w.byte(if target.is_some() { 2 } else { 0 });
                 w.requirements(needs);
                 w.string(reason);
+                if let Some(t) = target {
+                    w.point(t.location);
+                    w.point(t.velocity);
+                }
             }
             FailureContent::Lapsed => w.byte(1),
+            FailureContent::Yielded { reason } => {
+                w.byte(3);
+                w.string(reason);
+            }
         },
         Body::Cancel => {}
         Body::NotUnderstood(text) => w.string(text),
@@ -320,10 +336,11 @@ pub fn decode(bytes: &[u8]) -> Result<Message, DecodeError> {
                 0 => Body::Inform(Report::Done),
                 1 => Body::Inform(Report::Result(r.string("the result")?)),
                 2 => Body::Inform(Report::Progress),
+                3 => Body::Inform(Report::Challenge(r.bid()?)),
                 c => {
                     return Err(DecodeError::Invalid {
                         at,
-                        expected: "an inform kind 0 (done), 1 (result) or 2 (progress)",
+                        expected: "an inform kind 0 (done), 1 (result), 2 (progress) or 3 (challenge)",
                         found: c.to_string(),
                     });
                 }
@@ -332,16 +349,24 @@ pub fn decode(bytes: &[u8]) -> Result<Message, DecodeError> {
         Performative::Failure => {
             let at = r.at;
             match r.byte("a failure kind")? {
-                0 => {
+                kind @ (0 | 2) => {
                     let needs = r.requirements()?;
                     let reason = r.string("the renege's reason")?;
-                    Body::Failure(Box::new(FailureContent::Renege { needs, reason }))
+                    let target = if kind == 2 {
+                        let location = r.point("the target's location")?;
+                        let velocity = r.point("the target's velocity")?;
+                        Some(Sighting { location, velocity })
+                    } else {
+                        None
+                    };
+                    Body::Failure(Box::new(FailureContent::Renege { needs, reason, target }))
                 }
                 1 => Body::Failure(Box::new(FailureContent::Lapsed)),
+                3 => Body::Failure(Box::new(FailureContent::Yielded { reason: r.string("the reason")? })),
                 c => {
                     return Err(DecodeError::Invalid {
                         at,
-                        expected: "a failure kind 0 (renege) or 1 (lapsed)",
+                        expected: "a failure kind 0 (renege), 1 (lapsed), 2 (renege with the target) or 3 (yielded)",
                         found: c.to_string(),
                     });
                 }

@@ -14,8 +14,8 @@
 //! ChaCha generator: the same seed gives the same run.
 //!
 //! [`run_ops`] drives a small fixed scenario by a byte string of operations (deliver, drop,
-//! duplicate, advance time, crash, restart, complete, renege, cancel): the fuzz target and a
-//! property test use it.
+//! duplicate, advance time, crash, restart, complete, renege, cancel, challenge): the fuzz
+//! target and a property test use it.
 
 use crate::bid::{Bidder, RobotProfile};
 use crate::initiator::{Initiator, InitiatorConfig, InitiatorEvent, Outcome};
@@ -198,6 +198,9 @@ pub struct Sim<B: Bidder + Clone = RobotProfile> {
     ended: BTreeMap<TaskId, Outcome>,
     /// Messages sent, and lost, in all.
     pub counts: (u64, u64),
+    /// Whether the leader challenges every running contract with a robot that has just
+    /// completed a task (as the runtime leader does).
+    pub challenge_when_free: bool,
 }
 
 impl<B: Bidder + Clone> Sim<B> {
@@ -221,6 +224,7 @@ impl<B: Bidder + Clone> Sim<B> {
             violations: Vec::new(),
             ended: BTreeMap::new(),
             counts: (0, 0),
+            challenge_when_free: false,
         }
     }
 
@@ -394,16 +398,29 @@ impl<B: Bidder + Clone> Sim<B> {
     /// Drains the leader's initiators: messages out, events recorded.
     pub fn flush_leader(&mut self) {
         let tasks: Vec<TaskId> = self.initiators.keys().copied().collect();
-        for task in tasks {
+        let mut freed = Vec::new();
+        for &task in &tasks {
             while let Some(i) = self.initiators.get_mut(&task) {
                 if let Some(m) = i.poll_transmit() {
                     self.send(self.leader, m);
                 } else if let Some(e) = i.poll_event() {
+                    if let InitiatorEvent::Ended(Outcome::Done { contractor, .. }) = &e {
+                        freed.push(*contractor);
+                    }
                     self.trace.push(Trace::Initiator { at: self.now, task, event: e });
                 } else {
                     break;
                 }
             }
+        }
+        if self.challenge_when_free && !freed.is_empty() {
+            let now = self.now;
+            for task in tasks {
+                if let Some(i) = self.initiators.get_mut(&task) {
+                    let _ = i.challenge(now, freed.iter().copied());
+                }
+            }
+            self.flush_leader();
         }
     }
 
@@ -600,6 +617,8 @@ pub fn run_ops(ops: &[u8]) -> Result<(), String> {
         award_grace: Duration([1000, 0, 300, 4000][((setup >> 2) & 3) as usize]),
         progress_interval: Duration([2000, 700, 1500, 5000][((setup >> 4) & 3) as usize]),
         incarnation: 0,
+        // Every other setup, contractors yield to a challenger that bids a fifth more.
+        yield_margin: (setup & 0x40 != 0).then_some(120),
     };
     let table = match (variant >> 2) & 3 {
         0 => [vec![0.9, 0.4], vec![0.9, 0.0], vec![0.5, 0.7]],
@@ -760,6 +779,10 @@ pub fn run_ops(ops: &[u8]) -> Result<(), String> {
             9 => {
                 if arg % 4 == 0 {
                     let _ = inits[pick(2)].cancel(now);
+                } else if arg % 8 == 5 {
+                    // (A code that the inputs kept as regressions do not use: they replay as
+                    // they did before challenges existed.)
+                    let _ = inits[(arg as usize / 8) % 2].challenge(now, agents.iter().copied());
                 } else if !awards.is_empty() {
                     let (agent, conv) = awards[pick(awards.len())];
                     if let Some(Some(p)) = robots.get_mut(agent.0 as usize) {

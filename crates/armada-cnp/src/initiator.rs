@@ -16,6 +16,13 @@
 //! - a round with no proposal is retried while some robot was silent and rounds remain;
 //! - the task ends failed, with every robot's reason, when no robot will take it, when no robot
 //!   is left to ask, when cancelled, or when its rounds run out; never dropped;
+//! - a running contract may be challenged ([`Initiator::challenge`]: a robot became free, a
+//!   new asset in the paper's words): a CFP of a new round goes to the robots named, and the
+//!   best proposal is sent to the contractor (inform, challenge); the contractor yields the
+//!   task (failure, yielded: the challenger is awarded it at once, the yielder not excluded)
+//!   or keeps it (progress, quoting the challenge); a challenge that fails does not use up a
+//!   round;
+//! - a renege may say where the moving target was (a sighting): the next round's CFP has it;
 //! - iterated contract net (FIPA SC00030): with `hold_award`, a closed round waits for
 //!   [`Initiator::award`] or [`Initiator::revise`], which sends a revised CFP to a subset of the
 //!   bidders.
@@ -107,6 +114,13 @@ pub enum RoundEnd {
         /// Who.
         contractor: AgentId,
     },
+    /// The contractor yielded the task to a better placed robot it was told of.
+    Yielded {
+        /// Who yielded.
+        contractor: AgentId,
+        /// Why (the two bids).
+        reason: String,
+    },
     /// The contractor cancelled.
     Withdrew {
         /// Who.
@@ -169,6 +183,7 @@ impl fmt::Display for RoundEnd {
                 write!(f, "the award reached {contractor} after its proposal lapsed")
             }
             RoundEnd::Withdrew { contractor } => write!(f, "{contractor} cancelled"),
+            RoundEnd::Yielded { contractor, reason } => write!(f, "{contractor} yielded the task ({reason})"),
             RoundEnd::Unanswered { silent } => {
                 write!(f, "no proposal came; agents {} were silent", list(silent))
             }
@@ -256,6 +271,15 @@ pub enum InitiatorError {
     /// The task has ended already, or not started.
     #[error("the task has {0}")]
     Inactive(&'static str),
+    /// `challenge` when the task has no contractor.
+    #[error("the task is not awarded")]
+    NotAwarded,
+    /// `challenge` while a challenge is under way.
+    #[error("a challenge of the contract is under way")]
+    Challenging,
+    /// `challenge` with no robot to ask (all excluded, or only the contractor named).
+    #[error("no robot to challenge the contractor")]
+    NoChallengers,
 }
 
 /// An addressed robot's answer so far (small: one per addressed robot).
@@ -297,6 +321,65 @@ impl Round {
         })
     }
 
+    /// Records a proposal of this round: whether it was the last answer awaited, or why it
+    /// is rejected.
+    fn propose(&mut self, now: Instant, msg: &Message, bid: Bid) -> Result<bool, RejectReason> {
+        let i = self.index(msg.sender).ok_or(RejectReason::NotAddressed)?;
+        if now > self.reply_by {
+            return Err(RejectReason::Late);
+        }
+        if !matches!(self.slots[i], Slot::Pending) {
+            return Ok(false);
+        }
+        self.slots[i] = Slot::Proposed(self.proposals.len() as u32);
+        self.proposals.push(Proposal { index: i as u32, bid, reply_by: msg.reply_by, id: msg.reply_with });
+        self.answered += 1;
+        Ok(self.answered == self.slots.len())
+    }
+
+    /// Records an answer other than a proposal: whether it was the last awaited.
+    fn answer(&mut self, now: Instant, from: AgentId, slot: Slot) -> bool {
+        if now > self.reply_by {
+            return false;
+        }
+        let Some(i) = self.index(from) else { return false };
+        if !matches!(self.slots[i], Slot::Pending) {
+            return false;
+        }
+        self.slots[i] = slot;
+        self.answered += 1;
+        self.answered == self.slots.len()
+    }
+
+    /// A bidder withdraws (cancels): its proposal no longer counts, or its silence becomes
+    /// this answer. Whether it was the last answer awaited.
+    fn withdraw(&mut self, now: Instant, from: AgentId, slot: Slot) -> bool {
+        let Some(i) = self.addressed.binary_search(&from).ok() else { return false };
+        match self.slots[i] {
+            Slot::Pending => self.answer(now, from, slot),
+            Slot::Proposed(_) => {
+                self.slots[i] = slot;
+                false
+            }
+            _ => false,
+        }
+    }
+
+    /// The best live proposal: the highest bid, ties to the lower id.
+    fn best(&self) -> Option<(AgentId, Proposal)> {
+        let mut best: Option<(AgentId, Proposal)> = None;
+        for (agent, p) in self.live() {
+            let better = match &best {
+                None => true,
+                Some((a, q)) => p.bid.value > q.bid.value || (p.bid.value == q.bid.value && agent < *a),
+            };
+            if better {
+                best = Some((agent, *p));
+            }
+        }
+        best
+    }
+
     fn index(&mut self, agent: AgentId) -> Option<usize> {
         // Answers tend to come in the order the CFP listed its receivers: try the place after
         // the last answer first.
@@ -316,8 +399,29 @@ enum State {
     Idle,
     Bidding(Round),
     Deciding(Round),
-    Awarded { round: u32, contractor: AgentId, deadline: Option<Instant> },
+    Awarded { round: u32, contractor: AgentId, deadline: Option<Instant>, challenge: Option<Box<Challenge>> },
     Ended,
+}
+
+/// A challenge to a running contract.
+#[derive(Debug)]
+enum Challenge {
+    /// Its CFP is out.
+    Bidding(Round),
+    /// Its best proposal went to the contractor (in message `asked`): it yields or keeps.
+    Offered { round: Round, challenger: AgentId, proposal: Proposal, asked: Option<MessageId> },
+}
+
+impl Challenge {
+    /// When it must be acted on: its round's close, or the offered proposal's lapse.
+    fn timer(&self) -> Instant {
+        match self {
+            Challenge::Bidding(r) => r.reply_by + Duration(1),
+            Challenge::Offered { round, proposal, .. } => {
+                proposal.reply_by.unwrap_or(round.reply_by) + Duration(1)
+            }
+        }
+    }
 }
 
 /// One task's auctions, as a sans-IO state machine.
@@ -337,6 +441,9 @@ pub struct Initiator {
     config: InitiatorConfig,
     state: State,
     next_round: u32,
+    /// Challenge rounds that did not change the contractor: they do not count against
+    /// `max_rounds`.
+    spare_rounds: u32,
     next_id: u64,
     outbox: Queue<Message>,
     events: Queue<InitiatorEvent>,
@@ -361,6 +468,7 @@ impl Initiator {
             config,
             state: State::Idle,
             next_round: 0,
+            spare_rounds: 0,
             next_id: 1,
             outbox: Queue::new(),
             events: Queue::new(),
@@ -387,7 +495,7 @@ impl Initiator {
         i.next_round = 1;
         let deadline = i.config.progress_timeout.map(|t| now + t);
         i.send(0, Receivers::One(contractor), None, deadline, Body::AcceptProposal(i.task.clone()));
-        i.state = State::Awarded { round: 0, contractor, deadline };
+        i.state = State::Awarded { round: 0, contractor, deadline, challenge: None };
         i.events.push(InitiatorEvent::Awarded { round: 0, contractor, bid });
         i
     }
@@ -446,7 +554,13 @@ impl Initiator {
         match &self.state {
             // The reply-by is the last instant an answer is on time.
             State::Bidding(r) => Some(r.reply_by + Duration(1)),
-            State::Awarded { deadline, .. } => *deadline,
+            State::Awarded { deadline, challenge, .. } => {
+                let timer = challenge.as_ref().map(|c| c.timer());
+                match (*deadline, timer) {
+                    (Some(d), Some(t)) => Some(d.min(t)),
+                    (d, t) => d.or(t),
+                }
+            }
             _ => None,
         }
     }
@@ -460,6 +574,11 @@ impl Initiator {
                 let contractor = *contractor;
                 self.reauction(now, RoundEnd::Lost { contractor }, Some(contractor), None);
             }
+            State::Awarded { challenge: Some(c), .. } if now >= c.timer() => match c.as_ref() {
+                Challenge::Bidding(_) => self.close_challenge(now),
+                // The contractor did not answer while the offer held: it keeps the task.
+                Challenge::Offered { .. } => self.drop_challenge(RejectReason::Outbid),
+            },
             _ => {}
         }
     }
@@ -486,7 +605,20 @@ impl Initiator {
                     return;
                 }
                 match report {
+                    Report::Challenge(_) => {
+                        let text = "an initiator does not take a challenge".to_string();
+                        let nu = self.reply(msg, Body::NotUnderstood(text), None);
+                        self.outbox.push(nu);
+                    }
                     Report::Progress => {
+                        // Progress quoting the challenge: the contractor keeps the task.
+                        if let State::Awarded { challenge: Some(c), .. } = &self.state {
+                            if let Challenge::Offered { asked: Some(q), .. } = c.as_ref() {
+                                if msg.in_reply_to == Some(*q) {
+                                    self.drop_challenge(RejectReason::Outbid);
+                                }
+                            }
+                        }
                         if matches!(self.state, State::Awarded { deadline: Some(d), .. } if now >= d) {
                             // Too late: the contractor is presumed lost, whatever it says now.
                             self.handle_timeout(now);
@@ -512,11 +644,18 @@ impl Initiator {
                     return;
                 }
                 match content.as_ref() {
-                    FailureContent::Renege { needs, reason } => {
+                    FailureContent::Renege { needs, reason, target } => {
+                        if let Some(seen) = target {
+                            let task = Arc::make_mut(&mut self.task);
+                            task.location = Some(seen.location);
+                            let moving = seen.velocity[0].hypot(seen.velocity[1]) > 1e-9;
+                            task.velocity = moving.then_some(seen.velocity);
+                        }
                         let after =
                             RoundEnd::Reneged { contractor: from, needs: *needs, reason: reason.clone() };
                         self.reauction(now, after, Some(from), Some(*needs));
                     }
+                    FailureContent::Yielded { reason } => self.on_yield(now, from, reason.clone()),
                     FailureContent::Lapsed => {
                         self.reauction(now, RoundEnd::Lapsed { contractor: from }, None, None);
                     }
@@ -583,11 +722,51 @@ impl Initiator {
             State::Bidding(r) | State::Deciding(r) => {
                 self.send(r.round, Receivers::Many(r.addressed.clone()), None, None, Body::Cancel);
             }
-            State::Awarded { round, contractor, .. } => {
+            State::Awarded { round, contractor, challenge, .. } => {
                 self.send(round, Receivers::One(contractor), None, None, Body::Cancel);
+                if let Some(c) = challenge {
+                    self.reject_challenge(*c, RejectReason::Closed);
+                }
             }
         }
         self.end(Outcome::Failed(Failure::Cancelled { round }));
+        Ok(())
+    }
+
+    /// Challenges the running contract: a CFP of a new round goes to those of `candidates`
+    /// that may take the task (not excluded, not the contractor), e.g. a robot that has just
+    /// become free. When the round closes, its best proposal is sent to the contractor, which
+    /// yields the task to it if it is much better placed (see
+    /// [`ParticipantConfig::yield_margin`](crate::ParticipantConfig::yield_margin)) or keeps
+    /// it. A challenge that changes nothing does not count against `max_rounds`.
+    pub fn challenge(
+        &mut self,
+        now: Instant,
+        candidates: impl IntoIterator<Item = AgentId>,
+    ) -> Result<(), InitiatorError> {
+        let State::Awarded { contractor, challenge, .. } = &self.state else {
+            return Err(InitiatorError::NotAwarded);
+        };
+        if challenge.is_some() {
+            return Err(InitiatorError::Challenging);
+        }
+        let contractor = *contractor;
+        let mut addressed: Vec<AgentId> = candidates
+            .into_iter()
+            .filter(|a| *a != contractor && *a != self.me && !self.task.excludes(*a))
+            .filter(|a| self.participants.binary_search(a).is_ok())
+            .collect();
+        addressed.sort_unstable();
+        addressed.dedup();
+        if addressed.is_empty() {
+            return Err(InitiatorError::NoChallengers);
+        }
+        let round = self.next_round;
+        self.next_round += 1;
+        let r = self.open_round(now, round, addressed);
+        if let State::Awarded { challenge, .. } = &mut self.state {
+            *challenge = Some(Box::new(Challenge::Bidding(r)));
+        }
         Ok(())
     }
 
@@ -600,29 +779,32 @@ impl Initiator {
     fn on_propose(&mut self, now: Instant, msg: &Message, bid: Bid) {
         let from = msg.sender;
         let round = msg.conversation.round;
+        let mut complete = None;
         let reason = match &mut self.state {
-            State::Bidding(r) if r.round == round => match r.index(from) {
-                None => Some(RejectReason::NotAddressed),
-                Some(_) if now > r.reply_by => Some(RejectReason::Late),
-                Some(i) => {
-                    if matches!(r.slots[i], Slot::Pending) {
-                        r.slots[i] = Slot::Proposed(r.proposals.len() as u32);
-                        r.proposals.push(Proposal {
-                            index: i as u32,
-                            bid,
-                            reply_by: msg.reply_by,
-                            id: msg.reply_with,
-                        });
-                        r.answered += 1;
-                        if r.answered == r.slots.len() {
-                            self.close(now);
-                        }
-                    }
+            State::Bidding(r) if r.round == round => match r.propose(now, msg, bid) {
+                Ok(last) => {
+                    complete = last.then_some(false);
                     None
                 }
+                Err(e) => Some(e),
             },
             // A duplicate of the winning proposal changes nothing.
             State::Awarded { round: r, contractor, .. } if *r == round && *contractor == from => None,
+            State::Awarded { challenge: Some(c), .. } => match c.as_mut() {
+                Challenge::Bidding(r) if r.round == round => match r.propose(now, msg, bid) {
+                    Ok(last) => {
+                        complete = last.then_some(true);
+                        None
+                    }
+                    Err(e) => Some(e),
+                },
+                Challenge::Offered { round: r, challenger, .. }
+                    if r.round == round && *challenger == from =>
+                {
+                    None
+                }
+                _ => Some(RejectReason::Late),
+            },
             // A duplicate of a proposal held for the decision changes nothing; any other is late.
             State::Deciding(r) if r.round == round => match r.addressed.binary_search(&from) {
                 Ok(i) if matches!(r.slots[i], Slot::Proposed(_)) => None,
@@ -635,35 +817,53 @@ impl Initiator {
             let rej = self.reply(msg, Body::RejectProposal(reason), None);
             self.outbox.push(rej);
         }
+        self.close_completed(now, complete);
     }
 
     fn on_answer(&mut self, now: Instant, from: AgentId, round: u32, slot: Slot) {
-        if let State::Bidding(r) = &mut self.state {
-            if r.round == round && now <= r.reply_by {
-                if let Some(i) = r.index(from) {
-                    if matches!(r.slots[i], Slot::Pending) {
-                        r.slots[i] = slot;
-                        r.answered += 1;
-                        if r.answered == r.slots.len() {
-                            self.close(now);
-                        }
-                    }
-                }
-            }
-        }
+        // Which round the answer completed, if any: the auction's (false) or a challenge's.
+        let complete = match &mut self.state {
+            State::Bidding(r) if r.round == round => r.answer(now, from, slot).then_some(false),
+            State::Awarded { challenge: Some(c), .. } => match c.as_mut() {
+                Challenge::Bidding(r) if r.round == round => r.answer(now, from, slot).then_some(true),
+                _ => None,
+            },
+            _ => None,
+        };
+        self.close_completed(now, complete);
     }
 
     fn withdraw_bid(&mut self, now: Instant, from: AgentId, round: u32, slot: Slot) {
-        if let State::Bidding(r) = &mut self.state {
-            if r.round == round {
-                if let Some(i) = r.index(from) {
-                    match r.slots[i] {
-                        Slot::Pending => self.on_answer(now, from, round, slot),
-                        Slot::Proposed(_) => r.slots[i] = slot,
-                        _ => {}
-                    }
+        let mut challenger_left = false;
+        let complete = match &mut self.state {
+            State::Bidding(r) if r.round == round => r.withdraw(now, from, slot).then_some(false),
+            State::Awarded { challenge: Some(c), .. } => match c.as_mut() {
+                Challenge::Bidding(r) if r.round == round => r.withdraw(now, from, slot).then_some(true),
+                Challenge::Offered { round: r, challenger, .. } => {
+                    challenger_left = r.round == round && *challenger == from;
+                    None
                 }
+                _ => None,
+            },
+            _ => None,
+        };
+        if challenger_left {
+            // The challenger withdrew: the contractor keeps the task (its answer, if it yields
+            // after all, re-auctions it).
+            if let State::Awarded { challenge, .. } = &mut self.state {
+                *challenge = None;
             }
+            self.spare_rounds += 1;
+        }
+        self.close_completed(now, complete);
+    }
+
+    /// Closes the round an answer completed: the auction's (false) or a challenge's (true).
+    fn close_completed(&mut self, now: Instant, complete: Option<bool>) {
+        match complete {
+            Some(false) => self.close(now),
+            Some(true) => self.close_challenge(now),
+            None => {}
         }
     }
 
@@ -731,6 +931,12 @@ impl Initiator {
             self.end(Outcome::Failed(Failure::NoRobots { round, excluded }));
             return;
         }
+        let r = self.open_round(now, round, addressed);
+        self.state = State::Bidding(r);
+    }
+
+    /// Sends round `round`'s CFP to `addressed` (in id order, not empty).
+    fn open_round(&mut self, now: Instant, round: u32, addressed: Vec<AgentId>) -> Round {
         let reply_by = now + self.config.bid_window;
         let addressed: Arc<[AgentId]> = addressed.into();
         let receivers = match *addressed {
@@ -739,15 +945,108 @@ impl Initiator {
         };
         self.send(round, receivers, None, Some(reply_by), Body::Cfp(self.task.clone()));
         let slots = vec![Slot::Pending; addressed.len()];
-        self.state = State::Bidding(Round {
-            round,
-            reply_by,
-            addressed,
-            slots,
-            proposals: Vec::new(),
-            answered: 0,
-            next_answer: 0,
+        Round { round, reply_by, addressed, slots, proposals: Vec::new(), answered: 0, next_answer: 0 }
+    }
+
+    /// Rounds used so far, failed challenges not counted.
+    fn rounds_used(&self) -> u32 {
+        self.next_round - self.spare_rounds
+    }
+
+    /// A challenge's round closed: its best proposal goes to the contractor, or, with none,
+    /// the challenge ends.
+    fn close_challenge(&mut self, now: Instant) {
+        let State::Awarded { round: contract, contractor, challenge, .. } = &mut self.state else { return };
+        let (contract, contractor) = (*contract, *contractor);
+        let Some(c) = challenge.take() else { return };
+        let Challenge::Bidding(mut r) = *c else {
+            *challenge = Some(c);
+            return;
+        };
+        lapse(&mut r, now);
+        let Some((challenger, proposal)) = r.best() else {
+            self.spare_rounds += 1;
+            return;
+        };
+        let losers: Vec<AgentId> = r.live().map(|(a, _)| a).filter(|a| *a != challenger).collect();
+        self.send_reject(r.round, losers, RejectReason::Outbid);
+        let asked = Some(self.next_message_id());
+        self.outbox.push(Message {
+            sender: self.me,
+            receivers: Receivers::One(contractor),
+            conversation: self.conversation(contract),
+            reply_with: asked,
+            in_reply_to: None,
+            reply_by: proposal.reply_by,
+            body: Body::Inform(Report::Challenge(proposal.bid)),
         });
+        if let State::Awarded { challenge, .. } = &mut self.state {
+            *challenge = Some(Box::new(Challenge::Offered { round: r, challenger, proposal, asked }));
+        }
+    }
+
+    /// Ends a challenge under way, rejecting its live proposals with `reason`.
+    fn drop_challenge(&mut self, reason: RejectReason) {
+        let c = match &mut self.state {
+            State::Awarded { challenge, .. } => challenge.take(),
+            _ => None,
+        };
+        if let Some(c) = c {
+            self.spare_rounds += 1;
+            self.reject_challenge(*c, reason);
+        }
+    }
+
+    fn reject_challenge(&mut self, c: Challenge, reason: RejectReason) {
+        match c {
+            Challenge::Bidding(r) => {
+                let live: Vec<AgentId> = r.live().map(|(a, _)| a).collect();
+                self.send_reject(r.round, live, reason);
+            }
+            Challenge::Offered { round, challenger, .. } => {
+                self.send_reject(round.round, vec![challenger], reason)
+            }
+        }
+    }
+
+    /// The contractor yielded: the challenger it was offered takes the task if its proposal
+    /// still holds; otherwise the task is auctioned again (the yielder not excluded).
+    fn on_yield(&mut self, now: Instant, from: AgentId, reason: String) {
+        let after = RoundEnd::Yielded { contractor: from, reason };
+        let challenge = match &mut self.state {
+            State::Awarded { challenge, .. } => challenge.take(),
+            _ => None,
+        };
+        match challenge.map(|c| *c) {
+            Some(Challenge::Offered { round, challenger, proposal, .. })
+                if proposal.reply_by.is_none_or(|t| now <= t) =>
+            {
+                self.events.push(InitiatorEvent::Reauction { round: round.round, after });
+                let deadline = self.config.progress_timeout.map(|t| now + t);
+                let task = self.task.clone();
+                self.send(
+                    round.round,
+                    Receivers::One(challenger),
+                    proposal.id,
+                    deadline,
+                    Body::AcceptProposal(task),
+                );
+                self.state =
+                    State::Awarded { round: round.round, contractor: challenger, deadline, challenge: None };
+                self.events.push(InitiatorEvent::Awarded {
+                    round: round.round,
+                    contractor: challenger,
+                    bid: proposal.bid,
+                });
+            }
+            other => {
+                if let Some(c) = other {
+                    self.spare_rounds += 1;
+                    self.reject_challenge(c, RejectReason::Revised);
+                }
+                self.reauction(now, after, None, None);
+            }
+        }
     }
 
     fn close(&mut self, now: Instant) {
@@ -777,7 +1076,7 @@ impl Initiator {
             .filter(|(_, s)| matches!(s, Slot::Pending))
             .map(|(a, _)| *a)
             .collect();
-        if !silent.is_empty() && self.next_round < self.config.max_rounds {
+        if !silent.is_empty() && self.rounds_used() < self.config.max_rounds {
             self.events.push(InitiatorEvent::Reauction {
                 round: self.next_round,
                 after: RoundEnd::Unanswered { silent },
@@ -805,18 +1104,7 @@ impl Initiator {
 
     fn award_best(&mut self, now: Instant, mut r: Round) {
         lapse(&mut r, now);
-        // Highest bid; ties to the lower id.
-        let mut best: Option<(AgentId, Proposal)> = None;
-        for (agent, p) in r.live() {
-            let better = match &best {
-                None => true,
-                Some((a, q)) => p.bid.value > q.bid.value || (p.bid.value == q.bid.value && agent < *a),
-            };
-            if better {
-                best = Some((agent, *p));
-            }
-        }
-        let Some((contractor, Proposal { bid, id, .. })) = best else {
+        let Some((contractor, Proposal { bid, id, .. })) = r.best() else {
             self.no_bids(now, r);
             return;
         };
@@ -824,7 +1112,7 @@ impl Initiator {
         let deadline = self.config.progress_timeout.map(|t| now + t);
         self.send(r.round, Receivers::One(contractor), id, deadline, Body::AcceptProposal(self.task.clone()));
         self.send_reject(r.round, losers, RejectReason::Outbid);
-        self.state = State::Awarded { round: r.round, contractor, deadline };
+        self.state = State::Awarded { round: r.round, contractor, deadline, challenge: None };
         self.events.push(InitiatorEvent::Awarded { round: r.round, contractor, bid });
     }
 
@@ -846,6 +1134,7 @@ impl Initiator {
         needs: Option<Requirements>,
         only: Option<Vec<AgentId>>,
     ) {
+        self.drop_challenge(RejectReason::Revised);
         if exclude.is_some() || needs.is_some() {
             let task = Arc::make_mut(&mut self.task);
             if let Some(a) = exclude {
@@ -855,9 +1144,9 @@ impl Initiator {
                 task.requirements = task.requirements.tightened(&n);
             }
         }
-        if self.next_round >= self.config.max_rounds {
+        if self.rounds_used() >= self.config.max_rounds {
             self.state = State::Ended;
-            self.end(Outcome::Failed(Failure::OutOfRounds { rounds: self.next_round, last: after }));
+            self.end(Outcome::Failed(Failure::OutOfRounds { rounds: self.rounds_used(), last: after }));
             return;
         }
         self.events.push(InitiatorEvent::Reauction { round: self.next_round, after });
@@ -865,6 +1154,7 @@ impl Initiator {
     }
 
     fn end(&mut self, outcome: Outcome) {
+        self.drop_challenge(RejectReason::Closed);
         self.state = State::Ended;
         self.events.push(InitiatorEvent::Ended(outcome.clone()));
         self.outcome = Some(outcome);

@@ -42,7 +42,7 @@ pub use codec::DecodeError;
 pub use initiator::{Failure, Initiator, InitiatorConfig, InitiatorEvent, Outcome};
 pub use message::{
     AgentId, Body, ConversationId, FailureContent, Message, MessageId, Performative, Receivers, RejectReason,
-    Report,
+    Report, Sighting,
 };
 pub use participant::{LostReason, Participant, ParticipantConfig, ParticipantEvent};
 pub use task::{

@@ -8,6 +8,7 @@
 use crate::bid::Bid;
 use crate::task::{Refusal, Requirements, TaskId, TaskSpec};
 use crate::time::Instant;
+use armada_mission::Point;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::num::NonZeroU64;
@@ -193,15 +194,37 @@ pub enum RejectReason {
 }
 
 /// What an `inform` reports.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Report {
     /// The task is done.
     Done,
     /// The task is done, with its result.
     Result(String),
-    /// The contractor is still at it (asks for the award's deadline to be renewed).
+    /// The contractor is still at it (asks for the award's deadline to be renewed). Sent in
+    /// answer to a [`Report::Challenge`], it says the contractor keeps the task.
     Progress,
+    /// From the initiator to its contractor: another robot now bids this for the task the
+    /// contractor holds. A contractor much worse placed yields the task
+    /// ([`FailureContent::Yielded`]); one that keeps it answers with progress.
+    Challenge(Bid),
+}
+
+/// A moving target as a contractor last saw it: where it is as of the message, and how it
+/// moves (map units per second).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Sighting {
+    /// Where it is.
+    pub location: Point,
+    /// Its velocity.
+    pub velocity: Point,
+}
+
+impl Sighting {
+    /// Whether both are finite.
+    pub fn is_sound(&self) -> bool {
+        self.location.iter().chain(&self.velocity).all(|v| v.is_finite())
+    }
 }
 
 /// What a `failure` says.
@@ -213,6 +236,15 @@ pub enum FailureContent {
         /// The constraints needed to continue the task.
         needs: Requirements,
         /// Why, for the operator.
+        reason: String,
+        /// The moving target as the contractor last saw it, for the next round's CFP.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        target: Option<Sighting>,
+    },
+    /// The contractor gives the task up to a much better placed robot (it was sent a
+    /// [`Report::Challenge`]); unlike a renege it is not excluded from the task.
+    Yielded {
+        /// Why, for the operator: the two bids.
         reason: String,
     },
     /// The award came after the proposal's reply-by: the bidder had taken it as rejected.
@@ -299,9 +331,12 @@ impl Message {
             Body::Propose(b) => b.is_sound(),
             Body::Refuse(r) => !r.unmet.is_empty(),
             Body::Failure(f) => match f.as_ref() {
-                FailureContent::Renege { needs, .. } => needs.is_sound(),
-                FailureContent::Lapsed => true,
+                FailureContent::Renege { needs, target, .. } => {
+                    needs.is_sound() && target.is_none_or(|t| t.is_sound())
+                }
+                FailureContent::Yielded { .. } | FailureContent::Lapsed => true,
             },
+            Body::Inform(Report::Challenge(b)) => b.is_sound(),
             _ => true,
         };
         receivers && body

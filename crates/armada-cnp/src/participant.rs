@@ -20,11 +20,16 @@
 //! - a conversation this side ended is remembered (the last 64): a late or duplicated award
 //!   for it gets the final message again, not "lapsed";
 //! - a CFP for a later round of a task it holds means the initiator has moved on: the
-//!   contract is dropped.
+//!   contract is dropped; a CFP not addressed to this participant is ignored;
+//! - a challenge (inform, another robot's bid for the task held) is weighed against the
+//!   participant's own bid now: with `yield_margin` set and the other bid at least that many
+//!   times its own (or the task no longer one it would bid on), it yields the task (failure,
+//!   yielded); otherwise it keeps it (progress, quoting the challenge).
 
 use crate::bid::{Bid, Bidder};
 use crate::message::{
     AgentId, Body, ConversationId, FailureContent, Message, MessageId, Receivers, RejectReason, Report,
+    Sighting,
 };
 use crate::queue::Queue;
 use crate::task::{Constraint, Refusal, Requirements, TaskSpec};
@@ -48,16 +53,21 @@ pub struct ParticipantConfig {
     /// take a new one (a boot counter), so that an award meant for a proposal of its earlier
     /// life, still in flight, is not taken for one of its own. Message ids carry it.
     pub incarnation: u32,
+    /// How much better, in percent of its own bid, a challenger's bid must be for this
+    /// participant to yield a task it holds (150: half as good again); none: it never yields.
+    pub yield_margin: Option<u32>,
 }
 
 impl Default for ParticipantConfig {
-    /// One task at a time, 2 s of grace, a progress report every 2 s, the first life.
+    /// One task at a time, 2 s of grace, a progress report every 2 s, the first life, never
+    /// yielding.
     fn default() -> Self {
         ParticipantConfig {
             capacity: 1,
             award_grace: Duration::from_secs(2),
             progress_interval: Duration::from_secs(2),
             incarnation: 0,
+            yield_margin: None,
         }
     }
 }
@@ -98,6 +108,13 @@ pub enum ParticipantEvent {
     Expired {
         /// The conversation.
         conversation: ConversationId,
+    },
+    /// It yielded a contract to a much better placed robot: stop working on it.
+    Yielded {
+        /// The conversation.
+        conversation: ConversationId,
+        /// Why: the two bids.
+        reason: String,
     },
 }
 
@@ -295,6 +312,7 @@ impl<B: Bidder> Participant<B> {
                 }
             }
             Body::NotUnderstood(_) => {}
+            Body::Inform(Report::Challenge(offer)) => self.on_challenge(now, msg, *offer),
             Body::Propose(_) | Body::Refuse(_) | Body::Inform(_) | Body::Failure(_) => {
                 let text = format!("a participant does not take {}", msg.performative());
                 self.reply(msg, Body::NotUnderstood(text), None);
@@ -320,8 +338,23 @@ impl<B: Bidder> Participant<B> {
         needs: Requirements,
         reason: impl Into<String>,
     ) -> Result<(), NotHeld> {
-        let body = Body::Failure(Box::new(FailureContent::Renege { needs, reason: reason.into() }));
+        let body =
+            Body::Failure(Box::new(FailureContent::Renege { needs, reason: reason.into(), target: None }));
         self.end_contract(now, conversation, body)
+    }
+
+    /// Reneges on a contract to follow a moving target, saying where the target was last
+    /// seen so that the next round's CFP has it.
+    pub fn renege_tracking(
+        &mut self,
+        now: Instant,
+        conversation: ConversationId,
+        needs: Requirements,
+        reason: impl Into<String>,
+        target: Sighting,
+    ) -> Result<(), NotHeld> {
+        let content = FailureContent::Renege { needs, reason: reason.into(), target: Some(target) };
+        self.end_contract(now, conversation, Body::Failure(Box::new(content)))
     }
 
     /// Cancels a contract or an open bid.
@@ -412,8 +445,47 @@ impl<B: Bidder> Participant<B> {
         Ok(())
     }
 
+    fn on_challenge(&mut self, now: Instant, msg: &Message, offer: Bid) {
+        let conv = msg.conversation;
+        let Some(i) = self.find(conv) else { return };
+        let Open::Contracted { task, lease, .. } = &self.open[i].open else { return };
+        if lease.is_some_and(|l| now >= l) {
+            return;
+        }
+        let task = task.clone();
+        let reason = match (self.config.yield_margin, self.bidder.bid(&task, now)) {
+            (None, _) => None,
+            (Some(margin), Ok(own)) => (offer.value * 100.0 >= own.value * f64::from(margin)).then(|| {
+                format!(
+                    "another robot bids {:.3}, {:.1} times its own {:.3}",
+                    offer.value,
+                    offer.value / own.value,
+                    own.value
+                )
+            }),
+            (Some(_), Err(refusal)) => {
+                Some(format!("another robot bids {:.3}; it no longer meets {}", offer.value, refusal.unmet))
+            }
+        };
+        match reason {
+            Some(reason) => {
+                self.open.remove(i);
+                let body = Body::Failure(Box::new(FailureContent::Yielded { reason: reason.clone() }));
+                let last = self.send_to(conv, msg.reply_with, body);
+                self.remember(conv, last);
+                self.events.push(ParticipantEvent::Yielded { conversation: conv, reason });
+            }
+            None => {
+                self.send_to(conv, msg.reply_with, Body::Inform(Report::Progress));
+            }
+        }
+    }
+
     fn on_cfp(&mut self, now: Instant, msg: &Message, task: &Arc<TaskSpec>) {
         let conv = msg.conversation;
+        if !msg.receivers.as_slice().contains(&self.me) {
+            return;
+        }
         if self.finished.iter().any(|(c, _)| *c == conv) {
             return;
         }

@@ -7,7 +7,7 @@ use armada_cnp::codec::{self, VERSION};
 use armada_cnp::{
     AgentId, Bid, BidTerms, Body, Constraint, ConstraintSet, ConversationId, DecodeError, Environment,
     FailureContent, Instant, Message, MessageId, Receivers, Refusal, RejectReason, Report, Requirements,
-    SensorSet, TaskId, TaskSpec, Terms,
+    SensorSet, Sighting, TaskId, TaskSpec, Terms,
 };
 use proptest::prelude::*;
 use std::sync::Arc;
@@ -96,8 +96,13 @@ fn body() -> impl Strategy<Value = Body> {
         Just(Body::Inform(Report::Done)),
         Just(Body::Inform(Report::Progress)),
         "\\PC{0,20}".prop_map(|s| Body::Inform(Report::Result(s))),
-        (requirements(), "\\PC{0,20}")
-            .prop_map(|(needs, reason)| Body::Failure(Box::new(FailureContent::Renege { needs, reason }))),
+        bid().prop_map(|b| Body::Inform(Report::Challenge(b))),
+        (requirements(), "\\PC{0,20}", proptest::option::of((finite(), finite(), finite(), finite())))
+            .prop_map(|(needs, reason, seen)| {
+                let target = seen.map(|(x, y, vx, vy)| Sighting { location: [x, y], velocity: [vx, vy] });
+                Body::Failure(Box::new(FailureContent::Renege { needs, reason, target }))
+            }),
+        "\\PC{0,20}".prop_map(|reason| Body::Failure(Box::new(FailureContent::Yielded { reason }))),
         Just(Body::Failure(Box::new(FailureContent::Lapsed))),
         Just(Body::Cancel),
         "\\PC{0,20}".prop_map(Body::NotUnderstood),
@@ -181,10 +186,10 @@ fn the_binary_form_is_compact() {
 #[test]
 fn decode_errors_say_where_and_what() {
     let mut bytes = codec::encode(&propose(0.5));
-    bytes[0] = 2;
+    bytes[0] = 1;
     assert_eq!(
         codec::decode(&bytes).unwrap_err().to_string(),
-        "this armada reads CNP messages of version 1, found version 2"
+        "this armada reads CNP messages of version 2, found version 1"
     );
     let mut bytes = codec::encode(&propose(0.5));
     bytes[1] = 9;
@@ -202,11 +207,11 @@ fn decode_errors_say_where_and_what() {
     );
     assert_eq!(codec::decode(&[]).unwrap_err(), DecodeError::Empty);
     assert_eq!(
-        codec::decode(&[1, 0, 0x80]).unwrap_err().to_string(),
+        codec::decode(&[2, 0, 0x80]).unwrap_err().to_string(),
         "byte 3: expected the sender, found the end of the message"
     );
     assert_eq!(
-        codec::decode(&[1, 0, 0x80, 0x00]).unwrap_err().to_string(),
+        codec::decode(&[2, 0, 0x80, 0x00]).unwrap_err().to_string(),
         "byte 2: expected the sender, found a number not in its shortest form"
     );
 }
@@ -216,9 +221,9 @@ fn json_is_versioned_and_checked() {
     let json = codec::to_json(&propose(0.5));
     assert_eq!(
         json,
-        r#"{"version":1,"sender":3,"receivers":[9],"conversation":{"initiator":9,"task":2,"round":0},"reply_with":1,"reply_by":4000,"body":{"performative":"propose","content":{"value":0.5,"terms":"external"}}}"#
+        r#"{"version":2,"sender":3,"receivers":[9],"conversation":{"initiator":9,"task":2,"round":0},"reply_with":1,"reply_by":4000,"body":{"performative":"propose","content":{"value":0.5,"terms":"external"}}}"#
     );
-    let newer = json.replace("\"version\":1", "\"version\":7");
+    let newer = json.replace("\"version\":2", "\"version\":7");
     assert_eq!(codec::from_json(&newer), Err(DecodeError::Version { found: 7 }));
     let unsound = json.replace("0.5", "2.5");
     assert!(codec::from_json(&unsound).unwrap_err().to_string().contains("a bid in (0, 1]"));

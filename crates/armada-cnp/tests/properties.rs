@@ -2,7 +2,7 @@
 //! loss, duplication, reordering, crashes and restarts, and over random operation sequences:
 //! at no instant does a task have two contractors (nor a robot two tasks); every task ends,
 //! done or failed with a reason; nothing that arrives after a conversation has ended changes
-//! its outcome.
+//! its outcome; with challenges of running contracts as well.
 //!
 //! `ARMADA_CNP_CASES=N` sets the number of cases of each property (default 3000 and 2000).
 
@@ -31,6 +31,9 @@ struct Scenario {
     bids: Vec<Vec<f64>>, // robots x tasks
     crashes: Vec<(usize, u64, Option<u64>)>,
     renege: f64,
+    /// The leader challenges running contracts with each robot that becomes free, and
+    /// contractors yield to a bid a fifth better.
+    challenge: bool,
 }
 
 fn scenario() -> impl Strategy<Value = Scenario> {
@@ -43,18 +46,22 @@ fn scenario() -> impl Strategy<Value = Scenario> {
             proptest::collection::vec(proptest::collection::vec(0.0..1.0f64, tasks), robots),
             proptest::collection::vec((0..robots, 0u64..30_000, proptest::option::of(0u64..15_000)), 0..3),
             0.0..0.4f64,
+            any::<bool>(),
         )
-            .prop_map(|(seed, loss, duplicate, max_latency, bids, crashes, renege)| Scenario {
-                seed,
-                loss,
-                duplicate,
-                max_latency,
-                bids: bids
-                    .into_iter()
-                    .map(|r| r.into_iter().map(|b| if b < 0.2 { 0.0 } else { b }).collect())
-                    .collect(),
-                crashes,
-                renege,
+            .prop_map(|(seed, loss, duplicate, max_latency, bids, crashes, renege, challenge)| {
+                Scenario {
+                    seed,
+                    loss,
+                    duplicate,
+                    max_latency,
+                    bids: bids
+                        .into_iter()
+                        .map(|r| r.into_iter().map(|b| if b < 0.2 { 0.0 } else { b }).collect())
+                        .collect(),
+                    crashes,
+                    renege,
+                    challenge,
+                }
             })
     })
 }
@@ -63,6 +70,7 @@ fn run(s: &Scenario) -> Sim<TableBidder> {
     let link =
         LinkConfig { latency: (Duration(0), Duration(s.max_latency)), loss: s.loss, duplicate: s.duplicate };
     let mut sim: Sim<TableBidder> = Sim::new(s.seed, LEADER, link);
+    sim.challenge_when_free = s.challenge;
     sim.work = Some(WorkModel {
         duration: (Duration(500), Duration(8000)),
         renege: s.renege,
@@ -73,6 +81,7 @@ fn run(s: &Scenario) -> Sim<TableBidder> {
         award_grace: Duration(2000),
         progress_interval: Duration(1500),
         incarnation: 0,
+        yield_margin: s.challenge.then_some(120),
     };
     for b in &s.bids {
         sim.add_robot(TableBidder { bids: b.clone() }, pconfig);
@@ -152,6 +161,7 @@ fn the_same_seed_gives_the_same_run() {
         bids: vec![vec![0.5, 0.9], vec![0.7, 0.0], vec![0.3, 0.3]],
         crashes: vec![(0, 2500, Some(4000))],
         renege: 0.3,
+        challenge: true,
     };
     let mut a = run(&s);
     let mut b = run(&s);
@@ -159,4 +169,41 @@ fn the_same_seed_gives_the_same_run() {
     b.run(Instant(3_600_000));
     assert_eq!(a.trace, b.trace);
     assert!(a.counts.1 > 0, "the run lost messages");
+}
+
+#[test]
+fn challenged_runs_yield_and_keep_every_invariant() {
+    // The property above draws challenges in half its runs; this sweep shows that they do
+    // move tasks (so that property is not vacuous) and keep the invariants.
+    let mut yields = 0;
+    for seed in 0..300u64 {
+        let bid = |k: u64| ((seed * 7919 + k * 104_729) % 97) as f64 / 100.0 + 0.02;
+        let s = Scenario {
+            seed,
+            loss: (seed % 4) as f64 * 0.05,
+            duplicate: 0.05,
+            max_latency: 300,
+            bids: (0..4).map(|r| (0..3).map(|t| bid(r * 3 + t)).collect()).collect(),
+            crashes: vec![],
+            renege: 0.1,
+            challenge: true,
+        };
+        let mut sim = run(&s);
+        assert!(sim.run(Instant(4 * 3600 * 1000)), "seed {seed}: a task never ended");
+        assert!(sim.violations.is_empty(), "seed {seed}: {:?}", sim.violations);
+        yields += sim
+            .trace
+            .iter()
+            .filter(|t| {
+                matches!(
+                    t,
+                    armada_cnp::harness::Trace::Participant {
+                        event: armada_cnp::ParticipantEvent::Yielded { .. },
+                        ..
+                    }
+                )
+            })
+            .count();
+    }
+    assert!(yields > 20, "only {yields} yields in 300 runs");
 }

@@ -708,3 +708,147 @@ fn a_pre_mission_award_is_taken_and_a_renege_re_auctions_it_to_the_others() {
     let again = lost.poll_transmit().unwrap();
     assert!(matches!(again.body, Body::Cfp(_)) && again.conversation == conversation(1));
 }
+
+/// Robot 0 bids `slow` for task 7; robot 1 bids `fast` for it but is busy with task 3 first.
+/// Both yield at 150%; the leader challenges running contracts with a robot that is freed.
+fn busy_better_robot(slow: f64, fast: f64, rounds: u32) -> Sim<TableBidder> {
+    let mut sim = Sim::new(5, LEADER, LinkConfig::default());
+    sim.work = None;
+    sim.challenge_when_free = true;
+    let pconfig = ParticipantConfig { yield_margin: Some(150), ..ParticipantConfig::default() };
+    let mut slow_table = vec![0.0; 8];
+    slow_table[7] = slow;
+    let mut fast_table = vec![0.0; 8];
+    fast_table[3] = 0.9;
+    fast_table[7] = fast;
+    sim.add_robot(TableBidder { bids: slow_table }, pconfig);
+    sim.add_robot(TableBidder { bids: fast_table }, pconfig);
+    let config = InitiatorConfig { max_rounds: rounds, ..config() };
+    sim.add_task(TaskSpec::new(TaskId(3), "first"), config, Instant(0));
+    sim.add_task(TaskSpec::new(T, "second"), config, Instant(100));
+    assert_eq!(run_until_awarded(&mut sim), AgentId(0), "robot 1 is busy, so robot 0 takes task 7");
+    sim.run_until(Instant(5_000));
+    let first = ConversationId { initiator: LEADER, task: TaskId(3), round: 0 };
+    sim.act(AgentId(1), |p, now| p.complete(now, first, Report::Done)).unwrap().unwrap();
+    sim.run_until(Instant(15_000));
+    sim
+}
+
+#[test]
+fn a_contractor_yields_to_a_freed_robot_much_better_placed() {
+    let sim = busy_better_robot(0.3, 0.9, 5);
+    assert!(sim.violations.is_empty(), "{:?}", sim.violations);
+    assert_eq!(awards(&sim).into_iter().filter(|(r, _)| *r <= 1).collect::<Vec<_>>().len(), 3);
+    assert_eq!(sim.contractors(T), vec![AgentId(1)], "the freed robot now holds task 7");
+    let yielded = initiator_events(&sim).into_iter().find_map(|(_, e)| match e {
+        InitiatorEvent::Reauction { round, after: RoundEnd::Yielded { contractor, reason } } => {
+            Some((round, contractor, reason))
+        }
+        _ => None,
+    });
+    let (round, contractor, reason) = yielded.expect("a yield");
+    assert_eq!((round, contractor), (1, AgentId(0)));
+    assert_eq!(reason, "another robot bids 0.900, 3.0 times its own 0.300");
+    assert!(sim.initiator(T).unwrap().task().excluded.is_empty(), "a yielder is not excluded");
+    assert!(
+        participant_events(&sim, AgentId(0))
+            .iter()
+            .any(|(_, e)| matches!(e, ParticipantEvent::Yielded { .. }))
+    );
+    // The challenge went only to the freed robot, and the offer to the contractor quoted its bid.
+    let leader = sent(&sim, LEADER);
+    let challenge_cfp = leader
+        .iter()
+        .find(|(_, m)| {
+            m.conversation.task == T && m.conversation.round == 1 && matches!(m.body, Body::Cfp(_))
+        })
+        .unwrap();
+    assert_eq!(challenge_cfp.1.receivers.as_slice(), &[AgentId(1)]);
+    assert!(leader.iter().any(|(_, m)| m.receivers.as_slice() == [AgentId(0)]
+        && matches!(&m.body, Body::Inform(Report::Challenge(b)) if b.value == 0.9)));
+}
+
+#[test]
+fn a_contractor_keeps_its_task_against_a_bid_not_much_better_and_the_round_is_not_spent() {
+    // 0.4 is less than 150% of 0.3: robot 0 keeps task 7 and says so.
+    let mut sim = busy_better_robot(0.3, 0.4, 2);
+    assert!(sim.violations.is_empty(), "{:?}", sim.violations);
+    assert_eq!(sim.contractors(T), vec![AgentId(0)]);
+    let rejected = participant_events(&sim, AgentId(1)).into_iter().any(|(_, e)| {
+        matches!(
+            e,
+            ParticipantEvent::Lost { conversation, reason: LostReason::Rejected(RejectReason::Outbid) }
+                if conversation.task == T && conversation.round == 1
+        )
+    });
+    assert!(rejected, "the challenger is told at once");
+    let kept = sent(&sim, AgentId(0)).into_iter().any(|(_, m)| {
+        m.conversation.round == 0
+            && matches!(m.body, Body::Inform(Report::Progress))
+            && m.in_reply_to.is_some()
+    });
+    assert!(kept);
+    // Two rounds allowed: the failed challenge (round 1) does not count, so a renege still
+    // re-auctions task 7 (round 2) rather than failing it.
+    sim.act(AgentId(0), |p, now| p.renege(now, conversation(0), Requirements::default(), "its drive failed"))
+        .unwrap()
+        .unwrap();
+    sim.run_until(Instant(30_000));
+    assert_eq!(sim.contractors(T), vec![AgentId(1)]);
+    assert!(awards(&sim).contains(&(2, AgentId(1))), "{:?}", awards(&sim));
+}
+
+#[test]
+fn a_challenge_needs_a_contract_and_a_robot_to_ask() {
+    let mut i = Initiator::new(LEADER, TaskSpec::new(T, "t"), [AgentId(0), AgentId(1)], config());
+    assert_eq!(i.challenge(Instant(0), [AgentId(1)]), Err(armada_cnp::initiator::InitiatorError::NotAwarded));
+    let bid = Bid::external(0.5).unwrap();
+    let mut i = Initiator::awarded(
+        LEADER,
+        TaskSpec::new(T, "t"),
+        [AgentId(0), AgentId(1)],
+        config(),
+        AgentId(0),
+        bid,
+        Instant(0),
+    );
+    use armada_cnp::initiator::InitiatorError;
+    assert_eq!(
+        i.challenge(Instant(1), [AgentId(0)]),
+        Err(InitiatorError::NoChallengers),
+        "not the contractor"
+    );
+    assert_eq!(
+        i.challenge(Instant(1), [AgentId(9)]),
+        Err(InitiatorError::NoChallengers),
+        "not a participant"
+    );
+    assert_eq!(i.challenge(Instant(1), [AgentId(1)]), Ok(()));
+    assert_eq!(i.challenge(Instant(2), [AgentId(1)]), Err(InitiatorError::Challenging));
+}
+
+#[test]
+fn a_renege_with_a_sighting_moves_the_next_cfp_to_where_the_target_was_seen() {
+    let mut sim: Sim<RobotProfile> = Sim::new(17, LEADER, LinkConfig::default());
+    sim.work = None;
+    sim.add_robot(robot("usv1", VehicleType::Usv, [0.0, 0.0], &[]), ParticipantConfig::default());
+    sim.add_robot(robot("usv2", VehicleType::Usv, [900.0, 0.0], &[]), ParticipantConfig::default());
+    let mut task = TaskSpec::new(T, "TrackTask").at([100.0, 0.0]);
+    task.velocity = Some([2.0, 0.0]);
+    sim.add_task(task, config(), Instant(0));
+    assert_eq!(run_until_awarded(&mut sim), AgentId(0));
+    let seen = armada_cnp::Sighting { location: [700.0, 50.0], velocity: [1.5, -0.5] };
+    sim.act(AgentId(0), |p, now| {
+        p.renege_tracking(now, conversation(0), Requirements::default(), "lost the target", seen)
+    })
+    .unwrap()
+    .unwrap();
+    assert_eq!(run_until_awarded(&mut sim), AgentId(1), "the robot near the target's new place");
+    let Some(Body::Cfp(spec)) =
+        sent(&sim, LEADER).into_iter().map(|(_, m)| m.body).filter(|b| matches!(b, Body::Cfp(_))).nth(1)
+    else {
+        panic!("no second CFP")
+    };
+    assert_eq!(spec.location, Some([700.0, 50.0]));
+    assert_eq!(spec.velocity, Some([1.5, -0.5]));
+}

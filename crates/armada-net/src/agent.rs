@@ -396,6 +396,7 @@ impl Agent<'_> {
                 body: CnpBody::Failure(Box::new(FailureContent::Renege {
                     needs: Requirements::default(),
                     reason: "its process left the network".into(),
+                    target: None,
                 })),
             });
         }

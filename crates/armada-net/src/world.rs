@@ -315,8 +315,9 @@ impl Exchanger<'_> {
                 CnpEvent::Awarded { task, round, robot: to, bid } => {
                     format!("task {task} awarded to {to} (round {round}, bid {bid:.3})")
                 }
-                CnpEvent::Reallocated { task, round, after } => {
-                    format!("task {task} auctioned again (round {round}): {after}")
+                CnpEvent::Reallocated { task, round, after, at } => {
+                    let at = at.map(|p| format!(" at ({:.0}, {:.0})", p[0], p[1])).unwrap_or_default();
+                    format!("task {task} auctioned again (round {round}){at}: {after}")
                 }
                 CnpEvent::Ended { task, name, done, detail } => {
                     if *done {

@@ -136,7 +136,9 @@ pub fn plan_hybrid(
     store: &dyn CaseStore,
     options: &Options,
 ) -> Result<Plan, PlanError> {
-    let pre = plan_premission(request, team, store, options)?;
+    // The leader the team names watches the tasks; it is not one of the robots they go to.
+    let bidders = Team { robots: team.robots.iter().filter(|r| !r.leader).cloned().collect() };
+    let pre = plan_premission(request, &bidders, store, options)?;
     let (team_led, leader_id, added) = with_leader(team);
     let (found, bidder_case) = store.best(&Query::new(Some(CaseKind::RuntimeBidder)))?.ok_or_else(|| {
         PlanError::NoRuntimeCase { role: "bidder".into(), mission_type: "the hybrid design".into() }

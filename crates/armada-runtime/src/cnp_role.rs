@@ -3,9 +3,15 @@
 //! injects). The executor feeds them the messages and the time, drains what they send, and
 //! answers the CNP triggers from their state; the CNP behaviours act on them.
 //!
+//! Reallocation works both ways, as the paper has it: a contractor that cannot go on reneges
+//! (saying where a moving target was last seen, dead-reckoned to the renege), and the leader,
+//! when a robot becomes free, challenges every running contract with it: a contractor whose own
+//! bid is much worse ([`YIELD_MARGIN`]) yields the task to it.
+//!
 //! The paper's lesioned baseline (reneging and reallocation switched off) is a setting here:
-//! a lesioned bidder never reneges (it stops work on a fault and keeps its contract), and a
-//! lesioned leader never re-auctions (one round, no progress deadline).
+//! a lesioned bidder never reneges (it stops work on a fault and keeps its contract) nor
+//! yields, and a lesioned leader never re-auctions (one round, no progress deadline) nor
+//! challenges.
 
 use crate::geom::Vec2;
 use crate::world::{Comms, Fault, Perception};
@@ -21,6 +27,12 @@ use armada_mission::team::{Sensor, Team};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::sync::Arc;
+
+/// How much better, in percent of a contractor's own bid now, a free robot's bid must be for
+/// the contractor to yield its task: a "much better robot", in the words. Bids mix
+/// the time to arrive and the fuel left on arrival, so half as good again is a robot
+/// markedly closer, not one a few metres nearer.
+pub const YIELD_MARGIN: u32 = 150;
 
 /// How a mission's robots take part in its Contract Net.
 #[derive(Debug, Clone)]
@@ -75,7 +87,11 @@ impl CnpSetup {
                 preawards.entry(to).or_default().push((conversation, bid));
             }
         }
-        CnpSetup { agents, profiles, lesion, initiator, participant: ParticipantConfig::default(), preawards }
+        let participant = ParticipantConfig {
+            yield_margin: (!lesion).then_some(YIELD_MARGIN),
+            ..ParticipantConfig::default()
+        };
+        CnpSetup { agents, profiles, lesion, initiator, participant, preawards }
     }
 
     /// The robot of an agent id.
@@ -121,6 +137,10 @@ pub enum CnpEvent {
         round: u32,
         /// Why.
         after: String,
+        /// Where the task is auctioned now (a moving target's place as its last contractor
+        /// saw it, when it said).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        at: Option<[f64; 2]>,
     },
     /// A task ended: done, or failed with the reason.
     Ended {
@@ -158,6 +178,13 @@ pub enum CnpEvent {
         /// The task.
         task: u32,
         /// Why.
+        reason: String,
+    },
+    /// This robot yielded a task to a much better placed one.
+    Yielded {
+        /// The task.
+        task: u32,
+        /// Why: the two bids.
         reason: String,
     },
 }
@@ -205,9 +232,48 @@ pub struct BidderRole {
     completed: bool,
     ended: bool,
     changed: bool,
-    /// The tracked target as last seen (for CNP_SaveDynConstraints_Track).
-    pub saved: Option<(Vec2, Vec2)>,
+    /// The tracked target as last seen (for CNP_SaveDynConstraints_Track): where, how it
+    /// moves, and when (mission seconds).
+    pub saved: Option<(Vec2, Vec2, f64)>,
+    /// The world id of the object the sighting is of.
+    saved_id: Option<Arc<str>>,
+    /// When the contract held was won (mission seconds).
+    awarded_at: f64,
+    /// The mission time of the last update.
+    clock: f64,
 }
+
+impl BidderRole {
+    /// Keeps the sighting of the moving target of the contract held: the object last
+    /// followed (by its world id) if it is in view, else the one nearest to where the last
+    /// sighting (or the task's place) puts it now, within [`TARGET_GATE`].
+    fn follow_target(&mut self, p: &Perception, now: f64) {
+        let Some((_, task)) = &self.contract else { return };
+        let (Some(v), Some(at)) = (task.velocity, task.location) else { return };
+        let predicted = match self.saved {
+            Some((pos, vel, seen)) => pos + vel * (now - seen).max(0.0),
+            None => Vec2::from_point(at) + Vec2::from_point(v) * (now - self.awarded_at).max(0.0),
+        };
+        let candidates = || p.objects.iter().filter(|o| !crate::world::class_is(&o.class, "friendly_robot"));
+        let same = self.saved_id.as_ref().and_then(|id| candidates().find(|o| &o.id == id));
+        let target = same.or_else(|| {
+            candidates().filter(|o| o.position.dist(predicted) <= TARGET_GATE).min_by(|a, b| {
+                a.position
+                    .dist(predicted)
+                    .total_cmp(&b.position.dist(predicted))
+                    .then_with(|| a.id.cmp(&b.id))
+            })
+        });
+        if let Some(o) = target {
+            self.saved = Some((o.position, o.velocity, now));
+            self.saved_id = Some(o.id.clone());
+        }
+    }
+}
+
+/// How far from where a moving target should be an object may be and still be taken for it
+/// (map units).
+const TARGET_GATE: f64 = 300.0;
 
 /// One task the leader injected.
 struct Injected {
@@ -224,6 +290,11 @@ pub struct LeaderRole {
     config: InitiatorConfig,
     tasks: Vec<Injected>,
     next_id: u32,
+    /// Whether running contracts are challenged when a robot becomes free (not lesioned).
+    challenges: bool,
+    /// Robots that completed a task since the last tick: they challenge the running
+    /// contracts on the next.
+    freed: Vec<AgentId>,
     /// The target as last saved (CNP_SaveTargetLocation): where, and how it moves.
     pub saved: Option<(Vec2, Vec2)>,
 }
@@ -258,6 +329,9 @@ impl Role {
             ended: false,
             changed: false,
             saved: None,
+            saved_id: None,
+            awarded_at: 0.0,
+            clock: 0.0,
         })))
     }
 
@@ -271,13 +345,19 @@ impl Role {
             config: setup.initiator,
             tasks: Vec::new(),
             next_id: 1,
+            challenges: !setup.lesion,
+            freed: Vec::new(),
             saved: None,
         }))
     }
 
-    /// Brings the bidder's profile up to date with what the robot perceives of itself.
-    pub fn update(&mut self, p: &Perception) {
+    /// Brings the bidder's profile up to date with what the robot perceives of itself, and
+    /// while it holds a moving target's task, its sighting of the target (`now` in mission
+    /// seconds).
+    pub fn update(&mut self, p: &Perception, now: f64) {
         if let Role::Bidder(b) = self {
+            b.clock = now;
+            b.follow_target(p, now);
             let live = b.part.bidder_mut();
             live.faulty = !p.faults.is_empty();
             let prof = &mut live.profile;
@@ -322,6 +402,16 @@ impl Role {
                         t.init.handle_timeout(now);
                     }
                 }
+                let freed = std::mem::take(&mut l.freed);
+                if l.challenges && !freed.is_empty() {
+                    for t in
+                        l.tasks.iter_mut().filter(|t| t.outcome.is_none() && t.init.contractor().is_some())
+                    {
+                        // A challenge already under way, or no freed robot that may take the
+                        // task: nothing to do.
+                        let _ = t.init.challenge(now, freed.iter().copied());
+                    }
+                }
             }
         }
     }
@@ -357,11 +447,21 @@ impl Role {
                             b.result = Some(true);
                             events.push(CnpEvent::Won { task: task.id.0, name: task.name.clone() });
                             b.contract = Some((conversation, task));
+                            // A new contract: any earlier sighting was of another target.
+                            (b.saved, b.saved_id, b.awarded_at) = (None, None, b.clock);
                         }
                         ParticipantEvent::Lost { .. } => {
                             b.pending = false;
                             if b.result.is_none() {
                                 b.result = Some(false);
+                            }
+                        }
+                        ParticipantEvent::Yielded { conversation, reason } => {
+                            if b.contract.as_ref().is_some_and(|(c, _)| *c == conversation) {
+                                b.contract = None;
+                                b.ended = true;
+                                b.changed = true;
+                                events.push(CnpEvent::Yielded { task: conversation.task.0, reason });
                             }
                         }
                         ParticipantEvent::Cancelled { conversation }
@@ -411,15 +511,23 @@ impl Role {
                                     RoundEnd::Lapsed { contractor } => {
                                         Some(format!("the award to {} lapsed", name(*contractor)))
                                     }
+                                    RoundEnd::Yielded { contractor, reason } => Some(format!(
+                                        "{} yielded it to a free robot much better placed: {reason}",
+                                        name(*contractor)
+                                    )),
                                     RoundEnd::Unanswered { .. } | RoundEnd::Revised { .. } => None,
                                 };
                                 if let Some(after) = after {
-                                    events.push(CnpEvent::Reallocated { task: id, round, after });
+                                    let at = t.init.task().location;
+                                    events.push(CnpEvent::Reallocated { task: id, round, after, at });
                                 }
                             }
                             InitiatorEvent::Ended(outcome) => {
                                 let (done, detail) = match &outcome {
-                                    Outcome::Done { contractor, .. } => (true, name(*contractor)),
+                                    Outcome::Done { contractor, .. } => {
+                                        l.freed.push(*contractor);
+                                        (true, name(*contractor))
+                                    }
                                     Outcome::Failed(f) => (false, f.to_string()),
                                 };
                                 events.push(CnpEvent::Ended { task: id, name: t.name.clone(), done, detail });
@@ -511,8 +619,9 @@ impl Role {
         }
     }
 
-    /// CNP_NotifyTaskReneged: fail the contract with what a robot needs to continue. A
-    /// lesioned bidder cannot renege: it keeps the contract and stops.
+    /// CNP_NotifyTaskReneged: fail the contract with what a robot needs to continue, and for
+    /// a moving target where it was last seen (dead-reckoned to now). A lesioned bidder
+    /// cannot renege: it keeps the contract and stops.
     pub fn renege(&mut self, now: Instant, needs: Requirements, reason: String, events: &mut Vec<CnpEvent>) {
         if let Role::Bidder(b) = self {
             if b.lesion {
@@ -520,7 +629,17 @@ impl Role {
                 return;
             }
             if let Some((conv, task)) = b.contract.take() {
-                let _ = b.part.renege(now, conv, needs, reason.clone());
+                let sighting = match (task.velocity, b.saved) {
+                    (Some(_), Some((at, v, seen))) => {
+                        let here = at + v * (now.as_secs_f64() - seen).max(0.0);
+                        Some(armada_cnp::Sighting { location: here.point(), velocity: v.point() })
+                    }
+                    _ => None,
+                };
+                let _ = match sighting {
+                    Some(s) => b.part.renege_tracking(now, conv, needs, reason.clone(), s),
+                    None => b.part.renege(now, conv, needs, reason.clone()),
+                };
                 events.push(CnpEvent::Reneged { task: task.id.0, reason });
             }
             b.ended = true;
@@ -529,10 +648,10 @@ impl Role {
 
     /// CNP_SaveTargetLocation (leader) and CNP_SaveDynConstraints_Track (bidder): remember the
     /// target's place and motion.
-    pub fn save_target(&mut self, at: Vec2, velocity: Vec2) {
+    pub fn save_target(&mut self, at: Vec2, velocity: Vec2, now: f64) {
         match self {
             Role::Leader(l) => l.saved = Some((at, velocity)),
-            Role::Bidder(b) => b.saved = Some((at, velocity)),
+            Role::Bidder(b) => b.saved = Some((at, velocity, now)),
         }
     }
 

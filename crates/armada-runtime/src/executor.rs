@@ -531,7 +531,7 @@ impl Executor {
             return events;
         }
         if let Some(part) = &mut self.cnp {
-            part.role.update(p);
+            part.role.update(p, now);
             let inbox = comms.receive_cnp();
             part.role.handle(cnp_role::instant(now), &inbox);
             part.role.flush(&part.setup, comms, &mut part.events);
@@ -755,14 +755,14 @@ impl Executor {
             }
             CnpBehavior::SaveTargetLocation => {
                 if let Some(o) = p.nearest(&args.objects) {
-                    part.role.save_target(o.position, o.velocity);
+                    part.role.save_target(o.position, o.velocity, now);
                 }
             }
             CnpBehavior::SaveDynConstraintsTrack => {
                 if let Some(o) =
                     p.objects.iter().find(|o| !crate::world::class_is(&o.class, "friendly_robot"))
                 {
-                    part.role.save_target(o.position, o.velocity);
+                    part.role.save_target(o.position, o.velocity, now);
                 }
                 self.mailbox.push(Notice {
                     from: self.robot.clone(),

@@ -1335,7 +1335,10 @@ impl World {
                     a.ended = true;
                 }
             }
-            CnpEvent::Won { .. } | CnpEvent::Reneged { .. } | CnpEvent::Bid { .. } => {}
+            CnpEvent::Won { .. }
+            | CnpEvent::Reneged { .. }
+            | CnpEvent::Yielded { .. }
+            | CnpEvent::Bid { .. } => {}
         }
     }
 
@@ -1407,7 +1410,17 @@ impl World {
                         .map(|v| v.position)
                         .or_else(|| self.objects.iter().find(|o| *o.id == *vessel).map(|o| o.position))
                         .or_else(|| self.mines.iter().find(|m| *m.id == *vessel).map(|m| m.position));
-                    match p.and_then(|p| near(self, p, distance)) {
+                    // The robot already keeping watch goes on holding it while it stays close,
+                    // though another comes closer or earlier in the team.
+                    let keeper = |p: Vec2| {
+                        self.tasks[t].held_since.map(|(_, who)| who).filter(|&i| {
+                            let r = &self.robots[i];
+                            counts(i)
+                                && !matches!(r.status, Status::Lost { .. })
+                                && r.position.dist(p) <= distance
+                        })
+                    };
+                    match p.and_then(|p| keeper(p).or_else(|| near(self, p, distance))) {
                         Some(r) => {
                             let since = match self.tasks[t].held_since {
                                 Some((s, who)) if who == r => s,

@@ -128,7 +128,9 @@ fn a_track_the_tracker_gives_up_goes_to_a_robot_with_the_sensor_it_lost() {
     let (m, _) = run(load("runtime-track-faults"), 1, false, None).unwrap();
     assert!(m.success, "{}", summary(&m));
     let track = &m.auctions[0];
-    assert_eq!(track.contractors, ["usv1", "uav2"], "usv2 has a camera too, but is slower to the target");
+    // The second call puts the vessel where usv1 last saw it (near (450, 375)), not where the
+    // first did: from there usv2, with a camera too, is a little nearer in time than uav2.
+    assert_eq!(track.contractors, ["usv1", "usv2"], "{}", summary(&m));
     insta::assert_snapshot!("runtime_track_faults", summary(&m));
 }
 
@@ -214,4 +216,20 @@ fn a_tracker_that_loses_its_target_gives_the_task_up_and_says_why() {
     assert_eq!(reneged[0], ("usv1".to_string(), "lost its target for 60 s".to_string()));
     assert_eq!(m.auctions[0].contractors[..2], ["usv1", "uav2"]);
     assert!(m.reallocations >= 1);
+    // The track is auctioned again where usv1 last saw the vessel, dead-reckoned along its
+    // course to the renege: not where the first call put it.
+    let again = trace
+        .iter()
+        .find_map(|r| match r {
+            TraceRecord::Robot { event: Event::Cnp(CnpEvent::Reallocated { at, .. }), .. } => *at,
+            _ => None,
+        })
+        .expect("a reallocation with its place");
+    let first = m.auctions[0].at.expect("the first call's place");
+    let course = [2300.0 / 3050.0_f64.hypot(0.0), 2000.0 / 3050.0];
+    let (dx, dy) = (again[0] - first[0], again[1] - first[1]);
+    let along = dx * course[0] + dy * course[1];
+    let across = (dx * course[1] - dy * course[0]).abs();
+    assert!(along > 500.0, "{first:?} -> {again:?}");
+    assert!(across < 0.05 * along, "{first:?} -> {again:?}: off the vessel's course");
 }

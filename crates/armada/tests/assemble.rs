@@ -223,6 +223,70 @@ fn the_hybrid_plan_recovers_a_pre_mission_task_after_a_fault() {
 }
 
 #[test]
+fn in_the_hybrid_design_a_far_contractor_yields_its_task_to_a_freed_robot_much_better_placed() {
+    // examples/hybrid-yield: the fast robot beside both tasks is given the first, the slow one far
+    // up the shore the second; the leader (c2) is given none.
+    let dir = scratch("yield");
+    let plan_path = dir.join("plan.json");
+    let out = armada(
+        &dir,
+        &[
+            "plan",
+            "examples/hybrid-yield/request.toml",
+            "--team",
+            "examples/hybrid-yield/team.toml",
+            "--hybrid",
+            "-o",
+            plan_path.to_str().unwrap(),
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&plan_path).unwrap()).unwrap();
+    let given: Vec<(u64, &str)> = doc["assignments"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| (a["task_id"].as_u64().unwrap(), a["robot"].as_str().unwrap()))
+        .collect();
+    assert_eq!(given, [(1, "ugv-fast"), (2, "ugv-slow")], "the team's leader takes no task");
+    let rehearse = |extra: &[&str]| {
+        let trace = dir.join(format!("trace{}.jsonl", extra.len()));
+        let out = Command::new(env!("CARGO_BIN_EXE_armada"))
+            .args(["simulate", plan_path.to_str().unwrap(), "--json", "--trace", trace.to_str().unwrap()])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let metrics: serde_json::Value = serde_json::from_str(&text(&out.stdout)).unwrap();
+        (metrics, std::fs::read_to_string(trace).unwrap())
+    };
+    let task2 = |m: &serde_json::Value| {
+        m["tasks"].as_array().unwrap().iter().find(|t| t["id"] == "task-2").cloned().unwrap()
+    };
+    let (hybrid, trace) = rehearse(&[]);
+    assert_eq!(task2(&hybrid)["status"], "done");
+    assert_eq!(task2(&hybrid)["robot"], "ugv-fast", "{hybrid:#}");
+    let auction = hybrid["auctions"].as_array().unwrap().iter().find(|a| a["task"] == 2).cloned().unwrap();
+    assert_eq!(auction["contractors"], serde_json::json!(["ugv-slow", "ugv-fast"]));
+    assert_eq!(hybrid["reallocations"], 1);
+    let yielded = trace.lines().find(|l| l.contains(r#""cnp":"yielded""#)).expect("a yield in the trace");
+    assert!(yielded.contains(r#""robot":"ugv-slow""#) && yielded.contains("times its own"), "{yielded}");
+    let again = trace.lines().find(|l| l.contains(r#""cnp":"reallocated""#)).unwrap();
+    assert!(again.contains("ugv-slow yielded it to a free robot much better placed"), "{again}");
+    // Lesioned, the slow robot keeps the task and finishes it far later.
+    let (lesioned, trace) = rehearse(&["--lesion"]);
+    assert_eq!(task2(&lesioned)["robot"], "ugv-slow");
+    assert!(!trace.contains(r#""cnp":"yielded""#));
+    let done_at = |m: &serde_json::Value| task2(m)["at"].as_f64().unwrap();
+    assert!(
+        done_at(&hybrid) * 4.0 < done_at(&lesioned),
+        "{} against {}",
+        done_at(&hybrid),
+        done_at(&lesioned)
+    );
+}
+
+#[test]
 fn a_fault_flag_names_what_it_expected() {
     let out = Command::new(env!("CARGO_BIN_EXE_armada"))
         .args(["simulate", "examples/scenarios/intercept.toml", "--fault", "usv1=drive"])
