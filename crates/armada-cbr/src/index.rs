@@ -1,11 +1,15 @@
 //! The case index and retrieval: MissionLab's memory manager, a decision tree (the paper's
 //! Fig. 9) over the library's cases.
 //!
-//! **The tree.** Under a root per case kind, each level branches on one feature of
-//! [`features::LEVELS`], in priority order (task type, mission type, environment, stealth,
-//! robot count, sensors ...); a branch is a value (or "any", or "the case does not say"), and
-//! the cases sit at the leaves (a leaf holds up to [`BUCKET`] cases, which may differ in the
-//! levels below it and in features that are no level).
+//! **The tree.** Each level branches on one feature of [`features::LEVELS`], in priority order
+//! (task type, mission type, environment, stealth, robot count, sensors ...); a branch is a
+//! value (or "any", or "the case does not say"), and the cases sit at the leaves (a leaf holds
+//! up to [`BUCKET`] cases, which may differ in the levels below it and in features that are no
+//! level). A case kind has several roots, one per group of cases whose scores are bounded
+//! alike: the cases with weights of their own apart from the rest, and each apart by rating
+//! band. Beside that forest stands a second over the same cases that starts at the second
+//! level, for queries that ask no task type or one no case has (the first forest's branches on
+//! the task type would then all look alike, and the walk would go down each of them).
 //!
 //! **Similarity.** For a query asking features `Q`, a case's similarity is
 //! `sum(w_f * s_f) / sum(w_f)` over `f` in `Q`, where `w_f` is the case's weight of `f` and
@@ -15,15 +19,19 @@
 //! that equal scores are exactly equal. Results are ranked by score, then by id, so retrieval
 //! is deterministic.
 //!
-//! **The walk.** Retrieval walks the tree from the kind's root, taking first the branch whose
-//! value the query asks for; where no branch has that value it takes the nearest one (the
-//! closest number, or the branch whose best case can score highest) and, once it has N
-//! results, backtracks to the nearest untried branches, so a close case is found where no
-//! exact one exists (locality). Every subtree carries an upper bound on the scores of its
-//! cases and its smallest id; a branch that can neither beat the N-th score found nor tie it
-//! with a smaller id is never entered. The answer is
-//! therefore exactly the top N of a linear scan over all cases
-//! ([`CaseIndex::retrieve_by_scan`]), only faster.
+//! **The walk.** Every subtree carries an upper bound on the scores of its cases (from
+//! summaries of the values its cases have at each level, their least weights, their greatest
+//! weight excess and their best rating factor) and its smallest id. Retrieval walks the trees
+//! best first: it keeps a frontier of subtrees ordered by bound, then smallest id, and always
+//! enters the most promising one, so it goes first down the branches whose values the query
+//! asks for; where no branch has that value it goes to the nearest ones (the closest number,
+//! the branch whose best case can score highest), so a close case is found where no exact one
+//! exists (locality). The children of a node that all miss the symbol the query asks at its
+//! level wait in the frontier as one entry, bounded by their parent's summaries, and are
+//! bounded one by one only if it comes to them. A subtree that can neither beat the N-th score
+//! found nor tie it with a smaller id is never entered, and the walk ends when the best of the
+//! frontier is such a subtree. The answer is therefore exactly the top N of a linear scan over
+//! all cases ([`CaseIndex::retrieve_by_scan`]), only faster.
 //!
 //! Pure: no IO, no clock. The tree is rebuilt (lazily, on the next query) after a change.
 
@@ -31,7 +39,7 @@ use crate::case::{Case, CaseKind, IndexValue, Rating};
 use crate::features;
 use crate::query::Query;
 use serde::Serialize;
-use std::cmp::Ordering;
+use std::cmp::{Ordering, Reverse};
 use std::collections::{BTreeMap, BinaryHeap};
 use std::sync::OnceLock;
 
@@ -42,15 +50,22 @@ pub const BUCKET: usize = 4;
 /// the scan break them the same way (by id).
 pub const SCORE_QUANTUM: f64 = 1e-9;
 
-/// Nodes with at most this many children sort them without allocating.
-const SMALL: usize = 32;
-
 /// Slack added to a bound before rounding, far above the rounding error of computing it and
 /// far below [`SCORE_QUANTUM`].
 const SLACK: f64 = 1e-12;
 
 fn quantize(x: f64) -> u64 {
     (x.max(0.0) / SCORE_QUANTUM).round() as u64
+}
+
+/// For bounds: `floor(x / SCORE_QUANTUM + 0.5)`, computed without the library call `round`
+/// makes and without a division. It is at least [`quantize`] of any number up to
+/// `x - SLACK` (its rounding errors are far below `SLACK`), and at most one quantum above
+/// [`quantize`] of `x`.
+fn quantize_up(x: f64) -> u64 {
+    // Times the quantum's reciprocal rather than over the quantum: the two differ by a
+    // rounding error, which the bounds' `SLACK` covers many times over.
+    (x.max(0.0) * (1.0 / SCORE_QUANTUM) + 0.5) as u64
 }
 
 /// The similarity of a case value "any" to whatever is asked: a little below an exact match,
@@ -263,6 +278,14 @@ struct CQuery {
     levels: Vec<(usize, usize)>,
     /// The sum of the default weights of the features asked.
     w_default: f64,
+    /// Its reciprocal (0 when it is 0).
+    inv_w_default: f64,
+    /// Whether every feature asked is a tree level (then a case with no weights of its own
+    /// scores from its leaf's copy of its level values: [`score_levels`]).
+    all_levels: bool,
+    /// Whether the query asks the first level's feature (the task type) a value some case
+    /// has, so that the tree's first branching tells cases apart.
+    first_level_tells: bool,
 }
 
 fn similarity(q: &QFeature, v: Val) -> f64 {
@@ -291,6 +314,20 @@ fn score(q: &CQuery, e: &Entry) -> (f64, u64) {
     (sim, quantize(sim * e.factor))
 }
 
+/// [`score`]'s score of a case with no weights of its own, from its values of the tree's
+/// levels (`vals`, one per level) and its rating factor, for a query whose features are all
+/// levels: the same terms summed in the same order, so the same score to the bit.
+fn score_levels(q: &CQuery, vals: &[Val], factor: f64) -> u64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    for f in &q.features {
+        let w = f.default_w;
+        num += w * similarity(f, vals[f.order]);
+        den += w;
+    }
+    let sim = if den > 0.0 { num / den } else { 1.0 };
+    quantize(sim * factor)
+}
+
 // --- The tree -----------------------------------------------------------------------------
 
 #[derive(Debug, Clone)]
@@ -299,6 +336,7 @@ struct Node {
     level: u8,
     first_child: u32,
     n_children: u32,
+    /// A leaf's cases: `leaf_cases[first_case..first_case + n_cases]`.
     first_case: u32,
     n_cases: u32,
     /// The greatest weight excess over the subtree's cases.
@@ -307,6 +345,9 @@ struct Node {
     max_factor: f64,
     /// The smallest id rank over the subtree's cases.
     min_rank: u32,
+    /// Whether some case of the subtree has weights of its own (else every case weighs
+    /// every feature at its default).
+    own_weights: bool,
 }
 
 #[derive(Debug, Default)]
@@ -314,14 +355,41 @@ struct Tree {
     nodes: Vec<Node>,
     /// Slab positions of the leaves' cases.
     leaf_cases: Vec<u32>,
-    /// The root of each kind's tree.
+    /// For each of `leaf_cases`, its values of the levels (one per level), its rating factor
+    /// and whether it has weights of its own: what scoring it most often needs, side by side
+    /// in leaf order rather than scattered over the slab.
+    leaf_vals: Vec<Val>,
+    leaf_factor: Vec<f64>,
+    leaf_own_weights: Vec<bool>,
+    /// The roots of each kind's trees.
     roots: Vec<(CaseKind, u32)>,
+    /// The roots of a second forest over the same cases that does not branch on the first
+    /// level (the task type): for a query that asks no task type, or one no case has, the
+    /// first forest's branches there are all alike, and it would walk down each of them.
+    roots_past_first: Vec<(CaseKind, u32)>,
     /// The feature id of each level (none when no case has it).
     level_fids: Vec<Option<u16>>,
     /// A slab position's rank in id order.
     rank: Vec<u32>,
-    /// For each node, for each level, which values its cases have there.
+    /// For each node, for each level, which values its cases have there: only while the tree
+    /// is built; it keeps them packed in `masks`, `ranges` and `min_w`.
     summaries: Vec<Summary>,
+    /// For each node, the value of its branch (its parent's level's value for all its cases;
+    /// "not there" for a root).
+    branches: Vec<Val>,
+    /// The summaries' masks, laid out the same way: all that most bounds read, packed so that
+    /// a node's fit in two cache lines.
+    masks: Vec<u64>,
+    /// The summaries' least weights, laid out the same way (read only for nodes with cases
+    /// that have weights of their own).
+    min_w: Vec<f64>,
+    /// The levels where some case has a number, and for each node the least and greatest
+    /// number there (`ranges[node * numeric_levels.len() + k]` for `numeric_levels[k]`):
+    /// the summaries' ranges packed as the masks are.
+    numeric_levels: Vec<usize>,
+    /// The place in `numeric_levels` of each level that is there.
+    numeric_slot: Vec<Option<usize>>,
+    ranges: Vec<(f64, f64)>,
 }
 
 /// Which values of one feature the cases of a subtree have: what bounds how well any of them
@@ -371,23 +439,24 @@ impl Summary {
             Val::Sym(id) => self.mask |= symbol_bit(id),
         }
     }
+}
 
-    /// The best similarity to the query's value any case here can have.
-    fn best(&self, q: &QFeature) -> f64 {
-        let any = if self.mask & HAS_ANY != 0 { ANY_SIMILARITY } else { 0.0 };
-        let own = match q.val {
-            QVal::Sym(Some(id)) if self.mask & symbol_bit(id) != 0 => 1.0,
-            QVal::Sym(_) => 0.0,
-            QVal::Num(x) if self.mask & HAS_NUMBER != 0 => match q.span {
-                // Similarity falls with distance: the nearest end of the range is the best.
-                Some(_) => features::number_similarity(q.span, x, x.clamp(self.min, self.max)),
-                // Relative similarity need not fall with distance from the range: no bound.
-                None => 1.0,
-            },
-            QVal::Num(_) => 0.0,
-        };
-        own.max(any)
-    }
+/// The most rating bands the tree's roots split a kind's cases into.
+const RATING_BANDS: u32 = 8;
+
+/// A kind's cases are split into one more rating band per this many cases, up to
+/// [`RATING_BANDS`]: a band's tree must be large for its tighter bound to pay for walking
+/// one more tree.
+const CASES_PER_BAND: usize = 4096;
+
+/// How many rating bands a kind of this many cases is split into.
+fn rating_bands(cases: usize) -> u32 {
+    (cases / CASES_PER_BAND).clamp(1, RATING_BANDS as usize) as u32
+}
+
+/// The rating band of a case: its rating's value, 0 to 1, in `bands` equal steps.
+fn rating_band(r: Rating, bands: u32) -> u32 {
+    ((r.value() * f64::from(bands)) as u32).min(bands - 1)
 }
 
 /// Pushes an empty node (no children, no cases, empty summaries) for `build_node` to fill in.
@@ -401,8 +470,10 @@ fn push_node(tree: &mut Tree) -> u32 {
         max_excess: 0.0,
         max_factor: 0.0,
         min_rank: u32::MAX,
+        own_weights: false,
     });
     tree.summaries.extend(std::iter::repeat_n(Summary::EMPTY, features::LEVELS.len()));
+    tree.branches.push(Val::Absent);
     (tree.nodes.len() - 1) as u32
 }
 
@@ -638,21 +709,42 @@ impl CaseIndex {
         for (r, pos) in self.by_id.values().enumerate() {
             tree.rank[*pos as usize] = r as u32;
         }
+        // One tree per kind, and within a kind one per group of cases whose scores are bounded
+        // alike: the cases with weights of their own apart (a case's weights loosen the bounds
+        // of every subtree it is in), then, in a large library, by rating band (the factor of
+        // a band bounds its cases' scores far tighter than the best factor of the library).
+        let mut per_kind: BTreeMap<CaseKind, usize> = BTreeMap::new();
+        for &p in self.by_id.values() {
+            *per_kind.entry(self.entry(p).kind).or_default() += 1;
+        }
+        let mut groups: BTreeMap<(CaseKind, bool, u32), Vec<u32>> = BTreeMap::new();
+        for &p in self.by_id.values() {
+            let e = self.entry(p);
+            let bands = rating_bands(per_kind.get(&e.kind).copied().unwrap_or(0));
+            groups.entry((e.kind, !e.weights.is_empty(), rating_band(e.rating, bands))).or_default().push(p);
+        }
         let mut scratch = Vec::new();
-        for kind in CaseKind::ALL {
-            let mut cases: Vec<u32> = self
-                .by_id
-                .values()
-                .copied()
-                .filter(|p| self.slab[*p as usize].as_ref().is_some_and(|e| e.kind == kind))
-                .collect();
-            if cases.is_empty() {
-                continue;
-            }
+        for ((kind, _, _), mut cases) in groups {
             let root = push_node(&mut tree);
             self.build_node(&mut tree, &mut scratch, root, &mut cases, 0);
             tree.roots.push((kind, root));
+            let root = push_node(&mut tree);
+            self.build_node(&mut tree, &mut scratch, root, &mut cases, 1);
+            tree.roots_past_first.push((kind, root));
         }
+        let n_levels = features::LEVELS.len();
+        tree.masks = tree.summaries.iter().map(|s| s.mask).collect();
+        tree.numeric_levels = (0..n_levels)
+            .filter(|l| tree.summaries.iter().skip(*l).step_by(n_levels).any(|s| s.mask & HAS_NUMBER != 0))
+            .collect();
+        tree.numeric_slot = (0..n_levels).map(|l| tree.numeric_levels.iter().position(|n| *n == l)).collect();
+        tree.ranges = tree
+            .summaries
+            .chunks(n_levels)
+            .flat_map(|node| tree.numeric_levels.iter().map(|l| (node[*l].min, node[*l].max)))
+            .collect();
+        tree.min_w = tree.summaries.iter().map(|s| s.min_w).collect();
+        tree.summaries = Vec::new();
         tree
     }
 
@@ -663,8 +755,9 @@ impl CaseIndex {
         self.slab[pos as usize].as_ref().expect("an indexed slab position is occupied")
     }
 
-    /// Fills in node `at` (already pushed) over `cases`, whose values of the levels above
-    /// `level` are all the same, and its subtree; then its bounds and summaries: a leaf's from
+    /// Fills in node `at` (already pushed) over `cases` and its subtree, branching from
+    /// `level` on (the levels above it are decided by the node's path, but for the first level
+    /// in the forest that skips it); then its bounds and summaries: a leaf's from
     /// its cases, an inner node's from its children's (the same maxima, minima and unions,
     /// computed once per node instead of once per case and level above it). `scratch` is room
     /// for the sort, reused from node to node.
@@ -680,8 +773,10 @@ impl CaseIndex {
         let base = at as usize * n_levels;
         if cases.len() <= BUCKET || level >= n_levels {
             let (mut max_excess, mut max_factor, mut min_rank) = (0.0f64, 0.0f64, u32::MAX);
+            let mut own_weights = false;
             for p in cases.iter() {
                 let e = self.entry(*p);
+                own_weights |= !e.weights.is_empty();
                 max_excess = max_excess.max(e.excess);
                 max_factor = max_factor.max(e.factor);
                 min_rank = min_rank.min(tree.rank[*p as usize]);
@@ -696,6 +791,13 @@ impl CaseIndex {
             }
             let first_case = tree.leaf_cases.len() as u32;
             tree.leaf_cases.extend_from_slice(cases);
+            for p in cases.iter() {
+                let e = self.entry(*p);
+                tree.leaf_vals
+                    .extend(tree.level_fids.iter().map(|fid| fid.map_or(Val::Absent, |f| e.val(f))));
+                tree.leaf_factor.push(e.factor);
+                tree.leaf_own_weights.push(!e.weights.is_empty());
+            }
             let node = &mut tree.nodes[at as usize];
             node.level = level as u8;
             node.first_case = first_case;
@@ -703,6 +805,7 @@ impl CaseIndex {
             node.max_excess = max_excess;
             node.max_factor = max_factor;
             node.min_rank = min_rank;
+            node.own_weights = own_weights;
             return;
         }
         // Sort by this level's value, then by id order, so groups come out deterministic: each
@@ -737,11 +840,15 @@ impl CaseIndex {
             node.n_children = groups.len() as u32;
         }
         for (i, (s, e)) in groups.iter().enumerate() {
+            tree.branches[first_child as usize + i] =
+                fid.map_or(Val::Absent, |f| self.entry(cases[*s]).val(f));
             self.build_node(tree, scratch, first_child + i as u32, &mut cases[*s..*e], level + 1);
         }
         let (mut max_excess, mut max_factor, mut min_rank) = (0.0f64, 0.0f64, u32::MAX);
+        let mut own_weights = false;
         for c in first_child as usize..first_child as usize + groups.len() {
             let child = &tree.nodes[c];
+            own_weights |= child.own_weights;
             max_excess = max_excess.max(child.max_excess);
             max_factor = max_factor.max(child.max_factor);
             min_rank = min_rank.min(child.min_rank);
@@ -754,6 +861,7 @@ impl CaseIndex {
         node.max_excess = max_excess;
         node.max_factor = max_factor;
         node.min_rank = min_rank;
+        node.own_weights = own_weights;
     }
 
     fn compile(&self, q: &Query) -> CQuery {
@@ -780,7 +888,19 @@ impl CaseIndex {
             .filter_map(|(l, name)| features_out.iter().position(|f| f.name == *name).map(|i| (l, i)))
             .collect();
         let w_default = features_out.iter().map(|f| f.default_w).sum();
-        CQuery { kind: q.kind, features: features_out, levels, w_default }
+        let all_levels = features_out.iter().all(|f| f.order < features::LEVELS.len());
+        let first_level_tells =
+            features_out.iter().any(|f| f.order == 0 && !matches!(f.val, QVal::Sym(None)));
+        let inv_w_default = if w_default > 0.0 { 1.0 / w_default } else { 0.0 };
+        CQuery {
+            kind: q.kind,
+            features: features_out,
+            levels,
+            w_default,
+            inv_w_default,
+            all_levels,
+            first_level_tells,
+        }
     }
 
     /// The best `n` cases for a query, best first, found by walking the decision tree.
@@ -789,21 +909,8 @@ impl CaseIndex {
             return Vec::new();
         }
         let q = self.compile(query);
-        let tree = self.tree();
-        let mut search = Search { index: self, tree, q: &q, n, best: BinaryHeap::new(), visited: 0 };
-        let mut roots: Vec<(u64, u32, u32)> = tree
-            .roots
-            .iter()
-            .filter(|(k, _)| q.kind.is_none_or(|want| want == *k))
-            .map(|(_, r)| {
-                let node = &tree.nodes[*r as usize];
-                (search.bound(*r), node.min_rank, *r)
-            })
-            .collect();
-        roots.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
-        for (b, _, r) in roots {
-            search.visit(r, b);
-        }
+        let mut search = Search::new(self, &q, n);
+        search.run();
         let found: Vec<Cand> = search.best.into_sorted_vec();
         found.iter().enumerate().map(|(i, c)| self.explain(&q, c.pos, i + 1)).collect()
     }
@@ -830,22 +937,16 @@ impl CaseIndex {
         all.iter().enumerate().map(|(i, c)| self.explain(&q, c.pos, i + 1)).collect()
     }
 
-    /// How many tree nodes a query visits (for the benchmark's report).
+    /// How many tree nodes a query's walk for its best `n` visits (takes out of the frontier
+    /// and expands), `n` at least 1: what the walk costs, for benchmarks and tests.
     pub fn nodes_visited(&self, query: &Query, n: usize) -> usize {
         let q = self.compile(query);
-        let tree = self.tree();
-        let mut search =
-            Search { index: self, tree, q: &q, n: n.max(1), best: BinaryHeap::new(), visited: 0 };
-        for (k, r) in &tree.roots {
-            if q.kind.is_none_or(|want| want == *k) {
-                let b = search.bound(*r);
-                search.visit(*r, b);
-            }
-        }
+        let mut search = Search::new(self, &q, n.max(1));
+        search.run();
         search.visited
     }
 
-    /// The tree's size: (nodes, leaves).
+    /// The tree's size, both forests together: (nodes, leaves).
     pub fn tree_size(&self) -> (usize, usize) {
         let t = self.tree();
         (t.nodes.len(), t.nodes.iter().filter(|n| n.n_children == 0).count())
@@ -918,6 +1019,20 @@ impl Ord for Cand {
     }
 }
 
+/// A subtree waiting in the walk's frontier: ordered best first (greater is better), by its
+/// bound, then by its smallest id rank (subtrees are disjoint, so no two tie).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+struct Open {
+    bound: u64,
+    min_rank: Reverse<u32>,
+    node: u32,
+    /// How many siblings from `node` on the entry stands for: more than one for the children
+    /// of a node that all miss the symbol the query asks at its level, which wait as one
+    /// entry (bounded by their parent's summaries) until it is taken out; then each is
+    /// bounded on its own. `min_rank` is then their parent's, at most each of theirs.
+    count: u32,
+}
+
 struct Search<'a> {
     index: &'a CaseIndex,
     tree: &'a Tree,
@@ -925,28 +1040,122 @@ struct Search<'a> {
     n: usize,
     /// The best found so far; the worst of them on top.
     best: BinaryHeap<Cand>,
+    /// The subtrees not yet entered whose bound gives them a chance; the best on top.
+    open: BinaryHeap<Open>,
     visited: usize,
 }
 
-impl Search<'_> {
-    /// An upper bound, in quanta, on the score of any case under a node. For each feature asked
-    /// that is a tree level, the node's summary says the best similarity any of its cases can
-    /// have there (exact on the levels its path decided); the penalty of falling short, at the
-    /// least weight a case there gives the feature, bounds the similarity, and the best
-    /// rating factor there the score. Rounding is monotone, so the rounded bound is at least
-    /// every rounded score beneath it.
-    fn bound(&self, at: u32) -> u64 {
-        let node = &self.tree.nodes[at as usize];
-        let summaries = &self.tree.summaries[at as usize * features::LEVELS.len()..];
-        let mut penalty = 0.0;
-        for &(level, i) in &self.q.levels {
-            let f = &self.q.features[i];
-            let summary = &summaries[level];
-            penalty += summary.min_w * (1.0 - summary.best(f));
+impl<'a> Search<'a> {
+    fn new(index: &'a CaseIndex, q: &'a CQuery, n: usize) -> Search<'a> {
+        Search {
+            index,
+            tree: index.tree(),
+            q,
+            n,
+            best: BinaryHeap::with_capacity(n + 1),
+            open: BinaryHeap::with_capacity(256),
+            visited: 0,
         }
+    }
+
+    /// The walk, best first: the roots of the kinds asked go into the frontier (those of the
+    /// forest past the first level when the query's first level tells no cases apart); the most
+    /// promising subtree (highest bound, then smallest id) is taken out, a leaf's cases are
+    /// scored, an inner node's children that still have a chance go in. It ends when the
+    /// frontier is empty or its best is hopeless (then so is every other subtree in it).
+    fn run(&mut self) {
+        let tree = self.tree;
+        let roots = if self.q.first_level_tells { &tree.roots } else { &tree.roots_past_first };
+        for (k, r) in roots {
+            if self.q.kind.is_none_or(|want| want == *k) {
+                self.push(*r, 0, 0.0);
+            }
+        }
+        while let Some(top) = self.open.pop() {
+            if self.hopeless(top.bound, top.min_rank.0) {
+                break;
+            }
+            if top.count == 1 {
+                self.expand(top.node);
+            } else {
+                for c in top.node..top.node + top.count {
+                    self.push(c, 0, 0.0);
+                }
+            }
+        }
+    }
+
+    /// Puts a subtree into the frontier unless it is already hopeless; `penalty` is what its
+    /// parent's summaries say of the query's level features before `from` (see
+    /// [`Search::bound`]).
+    fn push(&mut self, at: u32, from: usize, penalty: f64) {
+        let bound = self.bound(at, from, penalty);
+        let min_rank = self.tree.nodes[at as usize].min_rank;
+        if !self.hopeless(bound, min_rank) {
+            self.open.push(Open { bound, min_rank: Reverse(min_rank), node: at, count: 1 });
+        }
+    }
+
+    /// The least penalty (weight times shortfall of similarity) any case under a node can
+    /// have on the query's level features `self.q.levels[from..to]`. For each, the node's
+    /// summary says the best similarity any of its cases can have there (exact on the levels
+    /// its path decided); the least weight a case there gives the feature weighs it.
+    fn penalty(&self, at: u32, from: usize, to: usize) -> f64 {
+        let node = &self.tree.nodes[at as usize];
+        let base = at as usize * features::LEVELS.len();
+        let mut penalty = 0.0;
+        for &(level, i) in &self.q.levels[from..to] {
+            let f = &self.q.features[i];
+            // The best similarity to the value asked any case here can have: the mask answers
+            // most features; the numbers' range is read only where the query asks a number.
+            let mask = self.tree.masks[base + level];
+            let any = if mask & HAS_ANY != 0 { ANY_SIMILARITY } else { 0.0 };
+            let best = match f.val {
+                QVal::Sym(Some(id)) if mask & symbol_bit(id) != 0 => 1.0,
+                QVal::Num(x) if mask & HAS_NUMBER != 0 => match (f.span, self.tree.numeric_slot[level]) {
+                    // Similarity falls with distance: the nearest end of the range is the best.
+                    (Some(_), Some(k)) => {
+                        let (min, max) = self.tree.ranges[at as usize * self.tree.numeric_levels.len() + k];
+                        features::number_similarity(f.span, x, x.clamp(min, max)).max(any)
+                    }
+                    // Relative similarity need not fall with distance from the range: no
+                    // bound. (A level with a number always has a slot.)
+                    _ => 1.0,
+                },
+                _ => any,
+            };
+            // Without weights of their own, every case weighs the feature at its default.
+            let w = if node.own_weights { self.tree.min_w[base + level] } else { f.default_w };
+            penalty += w * (1.0 - best);
+        }
+        penalty
+    }
+
+    /// An upper bound, in quanta, on the score of any case under a node: the penalty on the
+    /// query's level features from `from` on by its own summaries, plus `above`, a penalty
+    /// at most that of any of its cases on the ones before (its parent's summaries bound
+    /// those: they cover a superset of its cases, and are exact on the levels decided). The
+    /// penalty bounds the similarity (over the greatest total weight a case there can have),
+    /// the best rating factor there the score. Rounding is monotone, so the rounded bound is
+    /// at least every rounded score beneath it.
+    fn bound(&self, at: u32, from: usize, above: f64) -> u64 {
+        let node = &self.tree.nodes[at as usize];
+        self.bound_of(above + self.penalty(at, from, self.q.levels.len()), node)
+    }
+
+    /// The bound of cases with at least this penalty and a node's greatest weight excess and
+    /// rating factor.
+    fn bound_of(&self, penalty: f64, node: &Node) -> u64 {
         let w = self.q.w_default + node.max_excess;
-        let sim = if w > 0.0 { (1.0 - penalty / w).max(0.0) } else { 1.0 };
-        quantize(sim * node.max_factor + SLACK)
+        let sim = if w <= 0.0 {
+            1.0
+        } else if node.max_excess == 0.0 {
+            // The common case, without a division (the rounding error is far below `SLACK`).
+            (1.0 - penalty * self.q.inv_w_default).max(0.0)
+        } else {
+            (1.0 - penalty / w).max(0.0)
+        };
+        quantize_up(sim * node.max_factor + SLACK)
     }
 
     /// Whether a subtree of this bound and smallest id cannot improve the results: it can
@@ -968,43 +1177,72 @@ impl Search<'_> {
         }
     }
 
-    /// Visits a node whose bound is `bound`.
-    fn visit(&mut self, at: u32, bound: u64) {
+    /// Visits a subtree taken out of the frontier: scores a leaf's cases, or puts the
+    /// children into the frontier.
+    fn expand(&mut self, at: u32) {
         self.visited += 1;
         let node = &self.tree.nodes[at as usize];
-        if self.hopeless(bound, node.min_rank) {
-            return;
-        }
         if node.n_children == 0 {
             let (s, n) = (node.first_case as usize, node.n_cases as usize);
-            for &pos in &self.tree.leaf_cases[s..s + n] {
-                let e = self.index.entry(pos);
-                let c = Cand { score: score(self.q, e).1, rank: self.tree.rank[pos as usize], pos };
-                self.offer(c);
+            let n_levels = features::LEVELS.len();
+            for j in s..s + n {
+                let pos = self.tree.leaf_cases[j];
+                let score = if self.q.all_levels && !self.tree.leaf_own_weights[j] {
+                    let vals = &self.tree.leaf_vals[j * n_levels..(j + 1) * n_levels];
+                    score_levels(self.q, vals, self.tree.leaf_factor[j])
+                } else {
+                    score(self.q, self.index.entry(pos)).1
+                };
+                self.offer(Cand { score, rank: self.tree.rank[pos as usize], pos });
             }
             return;
         }
-        // Take the branch the query asks for first, then the nearest ones: order the children
-        // by the best score their subtree can hold, then by their smallest id.
-        let (first, count) = (node.first_child, node.n_children as usize);
-        let order = |a: &(u64, u32, u32), b: &(u64, u32, u32)| b.0.cmp(&a.0).then(a.1.cmp(&b.1));
-        let child = |c: u32| (self.bound(c), self.tree.nodes[c as usize].min_rank, c);
-        // Most nodes have few children: sort them on the stack. (Subtrees are disjoint, so
-        // their smallest ids differ and the order is total.)
-        if count <= SMALL {
-            let mut buf = [(0u64, 0u32, 0u32); SMALL];
-            for (i, slot) in buf.iter_mut().enumerate().take(count) {
-                *slot = child(first + i as u32);
+        // The node's summaries bound its children's cases on the levels above its own (exactly,
+        // where its path decided them): bound those once for all the children.
+        let level = usize::from(node.level);
+        let from = self.q.levels.partition_point(|&(l, _)| l < level);
+        let above = self.penalty(at, 0, from);
+        let (first, count) = (node.first_child as usize, node.n_children as usize);
+        // Where the query asks a symbol at this level, the children of other symbols (sorted
+        // last, by symbol) all miss it: they go in as one entry, unless there is only one.
+        let asked = self.q.levels.get(from).filter(|(l, _)| *l == level).map(|(_, i)| &self.q.features[*i]);
+        let Some((f, QVal::Sym(id))) = asked.map(|f| (f, f.val)) else {
+            for c in first..first + count {
+                self.push(c as u32, from, above);
             }
-            buf[..count].sort_unstable_by(order);
-            for &(b, _, c) in &buf[..count] {
-                self.visit(c, b);
-            }
+            return;
+        };
+        let kids = &self.tree.branches[first..first + count];
+        let symbols = kids.partition_point(|v| !matches!(v, Val::Sym(_)));
+        let hit = id.and_then(|id| {
+            let h = symbols + kids[symbols..].partition_point(|v| v.order_key() < Val::Sym(id).order_key());
+            (kids.get(h) == Some(&Val::Sym(id))).then_some(h)
+        });
+        for c in (0..symbols).chain(hit) {
+            self.push((first + c) as u32, from, above);
+        }
+        let w = if node.own_weights {
+            self.tree.min_w[at as usize * features::LEVELS.len() + level]
         } else {
-            let mut children: Vec<(u64, u32, u32)> = (first..first + count as u32).map(child).collect();
-            children.sort_unstable_by(order);
-            for (b, _, c) in children {
-                self.visit(c, b);
+            f.default_w
+        };
+        let missed = above + w + self.penalty(at, from + 1, self.q.levels.len());
+        let bound = self.bound_of(missed, node);
+        let misses = match hit {
+            Some(h) => [(symbols, h), (h + 1, count)],
+            None => [(symbols, count), (count, count)],
+        };
+        for (lo, hi) in misses {
+            match hi.saturating_sub(lo) {
+                0 => {}
+                1 => self.push((first + lo) as u32, from, above),
+                n if !self.hopeless(bound, node.min_rank) => self.open.push(Open {
+                    bound,
+                    min_rank: Reverse(node.min_rank),
+                    node: (first + lo) as u32,
+                    count: n as u32,
+                }),
+                _ => {}
             }
         }
     }

@@ -374,3 +374,139 @@ fn the_tree_walk_always_agrees_with_the_scan() {
         assert_eq!(index.retrieve(&q, n), index.retrieve_by_scan(&q, n), "{}", q.describe());
     }
 }
+
+/// Property: over many seeded libraries (sizes from empty to past several leaves, few distinct
+/// values and ratings so that scores tie and ids must break the ties, cases with weights of
+/// their own, "any" values, missing features) and queries that ask values no case has at any
+/// level (an unknown task type, environment, stealth or sensor value, a number where cases
+/// have symbols and a symbol where they have numbers, a feature no case has), the tree walk
+/// returns exactly the scan's top N, also after cases are removed, replaced and re-rated.
+#[test]
+fn the_tree_walk_agrees_with_the_scan_on_values_no_case_has() {
+    use armada_cbr::{CaseIndex, IndexEntry};
+    let tasks = ["InterceptTask", "TrackTask", "EODTask"];
+    let envs = ["AIR", "SURFACE", "UNDERWATER"];
+    let stealth = ["STEALTHY", "NOT_STEALTHY"];
+    let sensors = ["EO_IR", "SAR", "MAD", "SONAR", "CAMERA"];
+    let pick = |rng: &mut Rng, items: &[&str]| items[rng.below(items.len() as u64) as usize].to_string();
+    // A value from the known ones, or now and then one no case has.
+    let ask = |rng: &mut Rng, items: &[&str], unknown: &str| match rng.below(6) {
+        0 => sym(unknown),
+        1 => num(rng.below(3) as f64),
+        _ => sym(&pick(rng, items)),
+    };
+    let mut rng = Rng(0x5EED);
+    for round in 0..40 {
+        let size = match round % 4 {
+            0 => rng.below(6) as usize,
+            1 => rng.below(40) as usize,
+            _ => 50 + rng.below(600) as usize,
+        };
+        let mut index = CaseIndex::new();
+        let mut ids = Vec::new();
+        for i in 0..size {
+            let kind = match rng.below(12) {
+                0 => CaseKind::RuntimeLeader,
+                1 => CaseKind::RuntimeBidder,
+                _ => CaseKind::Task,
+            };
+            let mut e = IndexEntry {
+                id: format!("k{:04}", rng.below(5_000)),
+                name: format!("case {i}"),
+                kind,
+                index: Default::default(),
+                weights: Default::default(),
+                rating: Rating { good: rng.below(3) as u32, bad: rng.below(2) as u32 },
+            };
+            match rng.below(10) {
+                0 => {}
+                1 => {
+                    e.index.insert("Task".into(), IndexValue::Any);
+                }
+                _ => {
+                    e.index.insert("Task".into(), sym(&pick(&mut rng, &tasks)));
+                }
+            }
+            if rng.below(5) > 0 {
+                let v = if rng.below(8) == 0 { IndexValue::Any } else { sym(&pick(&mut rng, &envs)) };
+                e.index.insert("ENVIRONMENT".into(), v);
+            }
+            if rng.below(2) == 0 {
+                e.index.insert("MISSION_STEALTHINESS".into(), sym(&pick(&mut rng, &stealth)));
+            }
+            if rng.below(4) > 0 {
+                e.index.insert("NumberOfRobots".into(), num((1 + rng.below(3)) as f64));
+            }
+            for s in sensors {
+                match rng.below(5) {
+                    0 => {
+                        e.index.insert(s.into(), sym("True"));
+                    }
+                    1 => {
+                        e.index.insert(s.into(), sym("False"));
+                    }
+                    2 if rng.below(4) == 0 => {
+                        e.index.insert(s.into(), IndexValue::Any);
+                    }
+                    _ => {}
+                }
+            }
+            if rng.below(8) == 0 {
+                e.weights.insert(
+                    pick(&mut rng, &["ENVIRONMENT", "Task", "SAR", "NumberOfRobots"]),
+                    rng.below(5) as f64 / 4.0,
+                );
+            }
+            ids.push(e.id.clone());
+            index.insert(e).unwrap();
+        }
+        let check = |index: &CaseIndex, rng: &mut Rng| {
+            for _ in 0..40 {
+                let kind = match rng.below(6) {
+                    0 => None,
+                    1 => Some(CaseKind::RuntimeLeader),
+                    _ => Some(CaseKind::Task),
+                };
+                let mut q = Query::new(kind);
+                if rng.below(6) > 0 {
+                    q = q.with("Task", ask(rng, &tasks, "UnheardOfTask"));
+                }
+                if rng.below(4) > 0 {
+                    q = q.with("ENVIRONMENT", ask(rng, &envs, "SPACE"));
+                }
+                if rng.below(2) == 0 {
+                    q = q.with("MISSION_STEALTHINESS", ask(rng, &stealth, "SOMEWHAT"));
+                }
+                if rng.below(2) == 0 {
+                    let v = if rng.below(6) == 0 { sym("MANY") } else { num(rng.below(6) as f64) };
+                    q = q.with("NumberOfRobots", v);
+                }
+                for s in sensors {
+                    if rng.below(3) == 0 {
+                        q = q.with(s, ask(rng, &["True", "False"], "Maybe"));
+                    }
+                }
+                if rng.below(10) == 0 {
+                    q = q.with("NoCaseHasThis", sym("x"));
+                }
+                let n = 1 + rng.below(15) as usize;
+                assert_eq!(index.retrieve(&q, n), index.retrieve_by_scan(&q, n), "{}", q.describe());
+            }
+        };
+        check(&index, &mut rng);
+        if !ids.is_empty() {
+            for _ in 0..1 + ids.len() / 10 {
+                let id = &ids[rng.below(ids.len() as u64) as usize];
+                match rng.below(2) {
+                    0 => {
+                        index.remove(id);
+                    }
+                    _ => {
+                        index.set_rating(id, Rating { good: rng.below(4) as u32, bad: 0 });
+                    }
+                }
+            }
+            check(&index, &mut rng);
+        }
+    }
+}
