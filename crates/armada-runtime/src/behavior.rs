@@ -335,7 +335,7 @@ pub fn run(kind: BehaviorKind, cx: &mut Ctx<'_>) -> (Vec2, Vec<Action>) {
             let gain = cx.args.num(P::MoveAwayObjectGain);
             let classes = &cx.args.objects;
             let mut away = Vec2::ZERO;
-            for o in cx.p.objects.iter().filter(|o| classes.matches(&o.class)) {
+            for o in classes.select(&cx.p.objects) {
                 let d = cx.p.position - o.position;
                 away += d.unit() * repulsion(d.len(), sphere, margin, gain);
             }

@@ -195,7 +195,7 @@ pub fn holds(kind: TriggerKind, args: &Resolved, cx: &TriggerCtx<'_>) -> Option<
         T::AwayFrom => {
             let d = args.num(P::Distance);
             let classes = &args.objects;
-            yes(!p.objects.iter().any(|o| classes.matches(&o.class) && o.position.dist(p.position) <= d))
+            yes(!classes.select(&p.objects).any(|o| o.position.dist(p.position) <= d))
         }
         T::Wait => yes(cx.now - cx.local.entered_at >= args.num(P::Delay) - 1e-9),
         T::MessageSent | T::Alerted => yes(cx.local.acted),

@@ -61,7 +61,7 @@ pub struct Perception {
 impl Perception {
     /// The nearest object of a class set (`Mines | Friendly_Robots`).
     pub fn nearest(&self, classes: &ClassSet) -> Option<&Seen> {
-        self.objects.iter().filter(|o| classes.matches(&o.class)).min_by(|a, b| {
+        classes.select(&self.objects).min_by(|a, b| {
             let (da, db) = (a.position.dist(self.position), b.position.dist(self.position));
             da.total_cmp(&db).then_with(|| a.id.cmp(&b.id))
         })
@@ -134,6 +134,26 @@ impl ClassSet {
     /// Whether a class is in the set.
     pub fn matches(&self, class: &str) -> bool {
         self.0.iter().any(|k| class_is(class, k))
+    }
+
+    /// The objects whose class is in the set. Objects of one class share its text (one `Arc`),
+    /// so each class is matched once and the answer kept for the objects after it: the
+    /// matching ran for every object a robot sees at every tick.
+    pub fn select<'s, 'a>(&'s self, objects: &'a [Seen]) -> impl Iterator<Item = &'a Seen> + use<'s, 'a> {
+        // (the class text's address and length, whether it matched) for the last two classes.
+        // While `objects` is borrowed every class text in it is alive, so one address is one
+        // text: the memo cannot mistake one class for another.
+        let mut memo: [(*const u8, usize, bool); 2] = [(std::ptr::null(), 0, false); 2];
+        objects.iter().filter(move |o| {
+            let key = (o.class.as_ptr(), o.class.len());
+            if let Some(m) = memo.iter().find(|m| (m.0, m.1) == key) {
+                return m.2;
+            }
+            let yes = self.matches(&o.class);
+            memo[1] = memo[0];
+            memo[0] = (key.0, key.1, yes);
+            yes
+        })
     }
 }
 

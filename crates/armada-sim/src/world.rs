@@ -923,7 +923,21 @@ impl World {
         let pos = r.position;
         let objects = &mut p.objects;
         objects.clear();
-        if let Some(want) = interest.reach(&self.mine_class) {
+        // How far each class matters, worked out once per class: objects of a class share its
+        // text (one Arc, alive while the world is borrowed, so one address is one text).
+        let mut memo: [(*const u8, usize, Option<f64>); 2] = [(std::ptr::null(), 0, None); 2];
+        let mut reach_of = |class: &Arc<str>| {
+            let key = (class.as_ptr(), class.len());
+            if let Some(m) = memo.iter().find(|m| (m.0, m.1) == key) {
+                return m.2;
+            }
+            let want = interest.reach(class);
+            memo[1] = memo[0];
+            memo[0] = (key.0, key.1, want);
+            want
+        };
+        let mine_want = interest.reach(&self.mine_class);
+        if let Some(want) = mine_want {
             let reach = sensors::reach(&r.sensors, Kind::Mine).max(NAKED_EYE).min(want);
             self.mine_grid.near(pos, reach, |k| {
                 let m = &self.mines[k];
@@ -937,7 +951,7 @@ impl World {
                 }
             });
         }
-        if let (true, Some(want)) = (r.leader, interest.reach(&self.mine_class)) {
+        if let (true, Some(want)) = (r.leader, mine_want) {
             for &k in &r.reported_mines {
                 let m = &self.mines[k];
                 if !m.neutralized && m.position.dist(pos) <= want && !objects.iter().any(|o| o.id == m.id) {
@@ -952,7 +966,7 @@ impl World {
         }
         let vessel_reach = sensors::reach(&r.sensors, Kind::Vessel).max(NAKED_EYE * 4.0);
         for v in &self.vessels {
-            let Some(want) = interest.reach(&v.class) else { continue };
+            let Some(want) = reach_of(&v.class) else { continue };
             let reach = vessel_reach.min(want);
             // A leader also sees what its teammates within radio reach see.
             let reported = r.leader
@@ -974,7 +988,7 @@ impl World {
         }
         let object_reach = sensors::reach(&r.sensors, Kind::Object).max(NAKED_EYE);
         for o in self.objects.iter().filter(|o| !o.disposed && o.held_by.is_none()) {
-            let Some(want) = interest.reach(&o.class) else { continue };
+            let Some(want) = reach_of(&o.class) else { continue };
             let reach = object_reach.min(want);
             if o.position.dist2(pos) <= reach * reach {
                 objects.push(Seen {
