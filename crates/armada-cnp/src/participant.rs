@@ -20,7 +20,8 @@
 //! - a conversation this side ended is remembered (the last 64): a late or duplicated award
 //!   for it gets the final message again, not "lapsed";
 //! - a CFP for a later round of a task it holds means the initiator has moved on: the
-//!   contract is dropped; a CFP not addressed to this participant is ignored;
+//!   contract is dropped (the application hands a participant only the messages that name it
+//!   a receiver: a challenge's CFP goes to robots other than the contractor);
 //! - a challenge (inform, another robot's bid for the task held) is weighed against the
 //!   participant's own bid now: with `yield_margin` set and the other bid at least that many
 //!   times its own (or the task no longer one it would bid on), it yields the task (failure,
@@ -483,9 +484,6 @@ impl<B: Bidder> Participant<B> {
 
     fn on_cfp(&mut self, now: Instant, msg: &Message, task: &Arc<TaskSpec>) {
         let conv = msg.conversation;
-        if !msg.receivers.as_slice().contains(&self.me) {
-            return;
-        }
         if self.finished.iter().any(|(c, _)| *c == conv) {
             return;
         }
