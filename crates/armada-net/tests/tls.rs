@@ -1,9 +1,9 @@
 //! zenoh's TLS transport under armada's bus, with mutual authentication (the `tls` feature;
 //! `cargo test -p armada-net --features tls --test tls`): a robot that holds a certificate of
 //! the mission's CA receives the world's signed messages over `tls/localhost`; one whose
-//! certificate another CA signed never joins. The certificates are made for the test with the
-//! `openssl` command (an EC P-256 key per process, signed by a fresh CA), in a scratch
-//! directory.
+//! certificate another CA signed never joins. The certificates are made for the test by
+//! `tests/data/make-certs.sh` with the `openssl` command (an EC P-256 key per process, signed by
+//! a fresh CA), in a scratch directory.
 
 #![cfg(feature = "tls")]
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
@@ -24,49 +24,21 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
-fn openssl(dir: &Path, args: &[&str]) {
-    let out = Command::new("openssl").args(args).current_dir(dir).output().expect("the openssl command");
-    assert!(out.status.success(), "openssl {args:?}: {}", String::from_utf8_lossy(&out.stderr));
+/// Runs `tests/data/make-certs.sh DIR ARGS...` (the openssl command does the work).
+fn make_certs(dir: &Path, args: &[&str]) {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/make-certs.sh");
+    let out = Command::new("sh").arg(script).arg(dir).args(args).output().expect("sh and openssl");
+    assert!(out.status.success(), "make-certs.sh {args:?}: {}", String::from_utf8_lossy(&out.stderr));
 }
 
 /// A CA: `NAME.pem` and its key `NAME-key.pem`.
 fn ca(dir: &Path, name: &str) {
-    let key = format!("{name}-key.pem");
-    openssl(dir, &["ecparam", "-name", "prime256v1", "-genkey", "-noout", "-out", &key]);
-    let subject = format!("/CN={name}");
-    let out = format!("{name}.pem");
-    openssl(dir, &["req", "-x509", "-new", "-key", &key, "-subj", &subject, "-days", "2", "-out", &out]);
+    make_certs(dir, &["ca", name]);
 }
 
 /// A certificate for localhost signed by CA `ca`: `NAME.pem` and its key `NAME-key.pem`.
 fn certificate(dir: &Path, name: &str, ca: &str) {
-    let (key, csr, ext, out) =
-        (format!("{name}-key.pem"), format!("{name}.csr"), format!("{name}.ext"), format!("{name}.pem"));
-    openssl(dir, &["ecparam", "-name", "prime256v1", "-genkey", "-noout", "-out", &key]);
-    openssl(dir, &["req", "-new", "-key", &key, "-subj", "/CN=localhost", "-out", &csr]);
-    let names = "subjectAltName=DNS:localhost,IP:127.0.0.1\nextendedKeyUsage=serverAuth,clientAuth\n";
-    std::fs::write(dir.join(&ext), names).unwrap();
-    let (ca_cert, ca_key) = (format!("{ca}.pem"), format!("{ca}-key.pem"));
-    openssl(
-        dir,
-        &[
-            "x509",
-            "-req",
-            "-in",
-            &csr,
-            "-CA",
-            &ca_cert,
-            "-CAkey",
-            &ca_key,
-            "-CAcreateserial",
-            "-days",
-            "2",
-            "-extfile",
-            &ext,
-            "-out",
-            &out,
-        ],
-    );
+    make_certs(dir, &["cert", name, ca]);
 }
 
 /// A zenoh configuration (JSON5) for mutual TLS: trust `ca`, present `name`'s certificate.

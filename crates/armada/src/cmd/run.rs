@@ -1,6 +1,7 @@
 //! `armada run PLAN.json|SCENARIO.toml --processes`: the mission on the network, on this
 //! machine: it starts the world, the leader and one agent per robot as child processes on
-//! loopback (a free port, a fresh mission key unless one is given), waits for the mission to
+//! loopback (a free port, a fresh mission key unless one is given; TCP, or mutual TLS on
+//! `localhost` with `--transport tls`), waits for the mission to
 //! end, stops them all, and reports as `armada simulate` does (the same `--json` keys). With
 //! every message delivered, the outcome is `simulate`'s on the same plan and seed. A robot
 //! process killed from outside is lost and the mission goes on without it (its task is
@@ -47,8 +48,31 @@ pub struct Args {
     /// Give up (and stop every process) after this many seconds of wall-clock time.
     #[arg(long, value_name = "S", default_value_t = 3600.0)]
     pub timeout: f64,
+    /// How the processes talk: tcp, or tls (mutual TLS on localhost, with the certificates the
+    /// zenoh_config of the --net file names; an armada built with the tls feature).
+    #[arg(long, value_enum, default_value_t = Transport::Tcp)]
+    pub transport: Transport,
     #[command(flatten)]
     pub net: NetArgs,
+}
+
+/// The transport between the processes of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Transport {
+    /// TCP on 127.0.0.1.
+    Tcp,
+    /// zenoh's TLS on localhost (a certificate's name must match it).
+    Tls,
+}
+
+impl Transport {
+    /// The endpoint of `port` on this machine.
+    fn endpoint(self, port: u16) -> String {
+        match self {
+            Transport::Tcp => format!("tcp/127.0.0.1:{port}"),
+            Transport::Tls => format!("tls/localhost:{port}"),
+        }
+    }
 }
 
 /// Runs `armada run`.
@@ -72,6 +96,18 @@ pub fn run(args: Args) -> Result<(), Failure> {
     }
     scenario.check().map_err(|e| Failure::bad_input(format!("{}: {e}", args.file)))?;
     let net = args.net.config(Part::World)?;
+    if args.transport == Transport::Tls {
+        if !cfg!(feature = "tls") {
+            return Err(Failure::bad_input(
+                "armada run --transport tls: this armada was built without TLS; build it with `cargo build --release -p armada --features tls`",
+            ));
+        }
+        if net.zenoh.is_none() {
+            return Err(Failure::bad_input(
+                "armada run --transport tls: expected --net FILE whose zenoh_config names the certificates (crates/armada-net/README.md, TLS), found no zenoh_config",
+            ));
+        }
+    }
     let stop = stop_flag().map_err(net_failure)?;
     let exe = std::env::current_exe()
         .map_err(|e| Failure::Internal(format!("cannot find the armada binary: {e}")))?;
@@ -109,8 +145,8 @@ pub fn run(args: Args) -> Result<(), Failure> {
         a.extend(args.net.child_args());
         a
     };
-    let mut world =
-        common(&["world".into(), args.file.clone(), "--listen".into(), format!("tcp/127.0.0.1:{port}")]);
+    let world_endpoint = args.transport.endpoint(port);
+    let mut world = common(&["world".into(), args.file.clone(), "--listen".into(), world_endpoint.clone()]);
     if let Some(u) = args.until {
         world.extend(["--until".into(), u.to_string()]);
     }
@@ -127,12 +163,8 @@ pub fn run(args: Args) -> Result<(), Failure> {
         world.extend(["--fault".into(), f.clone()]);
     }
     children.spawn("world", &exe, &world, &env, Some(out)).map_err(net_failure)?;
-    let connect = [
-        "--connect".to_string(),
-        format!("tcp/127.0.0.1:{port}"),
-        "--listen".into(),
-        "tcp/127.0.0.1:0".into(),
-    ];
+    let connect =
+        ["--connect".to_string(), world_endpoint.clone(), "--listen".into(), args.transport.endpoint(0)];
     let leader = spec.leader();
     for robot in spec.robots() {
         let mut a = if leader.as_deref() == Some(robot.as_str()) {
@@ -144,7 +176,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
         children.spawn(&robot, &exe, &a, &env, None).map_err(net_failure)?;
     }
     log.info(&format!(
-        "started the world and {} robot process(es) on tcp/127.0.0.1:{port}, mission {mission}",
+        "started the world and {} robot process(es) on {world_endpoint}, mission {mission}",
         spec.robots().len()
     ));
     let start = Instant::now();
