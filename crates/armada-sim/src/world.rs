@@ -301,6 +301,10 @@ pub struct AuctionOutcome {
     pub injected: f64,
     /// The robots it was awarded to, in turn.
     pub contractors: Vec<String>,
+    /// Why it was auctioned again, each time (a renege and what the reneger lost, a yield, a
+    /// contractor presumed lost ...).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub reallocated: Vec<String>,
     /// Whether it was done.
     pub done: bool,
     /// Who did it, or why it failed.
@@ -1329,6 +1333,7 @@ impl World {
                             at: *at,
                             injected: now,
                             contractors: Vec::new(),
+                            reallocated: Vec::new(),
                             done: false,
                             detail: String::new(),
                         },
@@ -1341,7 +1346,12 @@ impl World {
                     a.outcome.contractors.push(robot.clone());
                 }
             }
-            CnpEvent::Reallocated { .. } => self.reallocations += 1,
+            CnpEvent::Reallocated { task, after, .. } => {
+                self.reallocations += 1;
+                if let Some(a) = self.auctions.get_mut(task) {
+                    a.outcome.reallocated.push(after.clone());
+                }
+            }
             CnpEvent::Ended { task, done, detail, .. } => {
                 if let Some(a) = self.auctions.get_mut(task) {
                     a.outcome.done = *done;

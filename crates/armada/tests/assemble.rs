@@ -269,6 +269,16 @@ fn in_the_hybrid_design_a_far_contractor_yields_its_task_to_a_freed_robot_much_b
     let auction = hybrid["auctions"].as_array().unwrap().iter().find(|a| a["task"] == 2).cloned().unwrap();
     assert_eq!(auction["contractors"], serde_json::json!(["ugv-slow", "ugv-fast"]));
     assert_eq!(hybrid["reallocations"], 1);
+    let why = "ugv-slow yielded it to a free robot much better placed: another robot bids 0.929, 2.0 times its own 0.473";
+    assert_eq!(auction["reallocated"], serde_json::json!([why]));
+    let shown = Command::new(env!("CARGO_BIN_EXE_armada"))
+        .args(["simulate", plan_path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let line = format!(
+        "done by ugv-fast (held by ugv-slow, then ugv-fast; auctioned again as {why}); injected at 0.5 s"
+    );
+    assert!(text(&shown.stdout).contains(&line), "{}", text(&shown.stdout));
     let yielded = trace.lines().find(|l| l.contains(r#""cnp":"yielded""#)).expect("a yield in the trace");
     assert!(yielded.contains(r#""robot":"ugv-slow""#) && yielded.contains("times its own"), "{yielded}");
     let again = trace.lines().find(|l| l.contains(r#""cnp":"reallocated""#)).unwrap();

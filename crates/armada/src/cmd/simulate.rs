@@ -138,10 +138,15 @@ pub(crate) fn report(name: &str, seed: u64, m: &Metrics) -> String {
         for a in &m.auctions {
             let outcome =
                 if a.done { format!("done by {}", a.detail) } else { format!("failed: {}", a.detail) };
-            let turns = if a.contractors.len() > 1 {
-                format!(" (held by {})", a.contractors.join(", then "))
-            } else {
-                String::new()
+            let turns = match (a.contractors.len() > 1, a.reallocated.is_empty()) {
+                (true, true) => format!(" (held by {})", a.contractors.join(", then ")),
+                (true, false) => format!(
+                    " (held by {}; auctioned again as {})",
+                    a.contractors.join(", then "),
+                    a.reallocated.join("; then as ")
+                ),
+                (false, false) => format!(" (auctioned again as {})", a.reallocated.join("; then as ")),
+                (false, true) => String::new(),
             };
             let at = a.at.map(|p| format!(" at ({:.0}, {:.0})", p[0], p[1])).unwrap_or_default();
             let _ = writeln!(
