@@ -28,7 +28,7 @@ use armada_cnp::{
     AgentId, Body as CnpBody, ConversationId, FailureContent, Message, Receivers, Report as CnpReport,
     Requirements, codec,
 };
-use armada_runtime::world::{Comms, Notice};
+use armada_runtime::world::{Mailbox, Notice};
 use armada_runtime::{CnpSetup, Executor, cnp_role};
 use armada_sim::remote::ViewBody;
 use std::collections::{BTreeMap, BTreeSet};
@@ -464,7 +464,7 @@ impl Agent<'_> {
             }
         };
         cnp_in.append(&mut self.injected);
-        let mut radio = Radio { inbox: notices, cnp_inbox: cnp_in, out: Vec::new(), cnp_out: Vec::new() };
+        let mut radio = Mailbox { inbox: notices, cnp_inbox: cnp_in, ..Mailbox::default() };
         let Frame { step, t, perception, .. } = frame;
         let mut body = ViewBody::new(perception);
         let events = self.exec.tick(t, &mut body, &mut radio);
@@ -479,11 +479,11 @@ impl Agent<'_> {
             contracts: self.exec.cnp_role().map(|r| r.contracts(cnp_role::instant(t))).unwrap_or_default(),
             finished: self.exec.is_finished(),
         };
-        for n in radio.out {
+        for n in radio.outbox {
             let payload = serde_json::to_vec(&n).map_err(|e| NetError::Internal(e.to_string()))?;
             report.notices.push(self.bus.publish(&keys.notice(), Kind::Notice, payload)?);
         }
-        for m in radio.cnp_out {
+        for m in radio.cnp_outbox {
             let receivers: Vec<AgentId> = m.receivers.as_slice().to_vec();
             let key = match receivers.as_slice() {
                 [one] => match self.setup.as_ref().and_then(|s| s.robot_of(*one)) {
@@ -532,28 +532,5 @@ impl Agent<'_> {
         let payload = serde_json::to_vec(&telemetry).map_err(|e| NetError::Internal(e.to_string()))?;
         self.bus.publish(&keys.telemetry(&self.opts.robot), Kind::Telemetry, payload)?;
         Ok(())
-    }
-}
-
-/// The robot's radio for one tick.
-struct Radio {
-    inbox: Vec<Notice>,
-    cnp_inbox: Vec<Message>,
-    out: Vec<Notice>,
-    cnp_out: Vec<Message>,
-}
-
-impl Comms for Radio {
-    fn broadcast(&mut self, notice: Notice) {
-        self.out.push(notice);
-    }
-    fn receive(&mut self) -> Vec<Notice> {
-        std::mem::take(&mut self.inbox)
-    }
-    fn send_cnp(&mut self, message: Message) {
-        self.cnp_out.push(message);
-    }
-    fn receive_cnp(&mut self) -> Vec<Message> {
-        std::mem::take(&mut self.cnp_inbox)
     }
 }

@@ -298,6 +298,35 @@ pub trait Comms {
     fn receive_cnp(&mut self) -> Vec<armada_cnp::Message>;
 }
 
+/// A radio for one tick as plain buffers: what arrived, handed over as the tick asks for it,
+/// and what the tick sent, for the body's owner (a world, a robot process) to carry.
+#[derive(Debug, Default)]
+pub struct Mailbox {
+    /// The notices that arrived.
+    pub inbox: Vec<Notice>,
+    /// The notices sent.
+    pub outbox: Vec<Notice>,
+    /// The Contract Net messages that arrived.
+    pub cnp_inbox: Vec<armada_cnp::Message>,
+    /// The Contract Net messages sent.
+    pub cnp_outbox: Vec<armada_cnp::Message>,
+}
+
+impl Comms for Mailbox {
+    fn broadcast(&mut self, notice: Notice) {
+        self.outbox.push(notice);
+    }
+    fn receive(&mut self) -> Vec<Notice> {
+        std::mem::take(&mut self.inbox)
+    }
+    fn send_cnp(&mut self, message: armada_cnp::Message) {
+        self.cnp_outbox.push(message);
+    }
+    fn receive_cnp(&mut self) -> Vec<armada_cnp::Message> {
+        std::mem::take(&mut self.cnp_inbox)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

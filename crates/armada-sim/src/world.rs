@@ -16,7 +16,7 @@ use crate::scenario::{Scenario, TaskGoal};
 use crate::sensors::{self, DESTROY_REACH, Kind, NAKED_EYE, REACH};
 use armada_cnp::Message;
 use armada_mission::team::{Sensor, VehicleType};
-use armada_runtime::world::{Action, Body, Command, Comms, Fault, Interest, Notice, Perception, Seen};
+use armada_runtime::world::{Action, Body, Command, Fault, Interest, Mailbox, Notice, Perception, Seen};
 use armada_runtime::{CnpEvent, CnpSetup, Compiler, Event, Executor, RuntimeError, Vec2};
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
@@ -418,29 +418,6 @@ enum StepOut {
     Remote(Command, Vec<MessageRef>, Vec<(MessageRef, Vec<armada_cnp::AgentId>)>),
 }
 
-/// A robot's radio for one tick.
-struct TickRadio {
-    inbox: Vec<Notice>,
-    outbox: Vec<Notice>,
-    cnp_inbox: Vec<Message>,
-    cnp_outbox: Vec<Message>,
-}
-
-impl Comms for TickRadio {
-    fn broadcast(&mut self, notice: Notice) {
-        self.outbox.push(notice);
-    }
-    fn receive(&mut self) -> Vec<Notice> {
-        std::mem::take(&mut self.inbox)
-    }
-    fn send_cnp(&mut self, message: Message) {
-        self.cnp_outbox.push(message);
-    }
-    fn receive_cnp(&mut self) -> Vec<Message> {
-        std::mem::take(&mut self.cnp_inbox)
-    }
-}
-
 /// Whether any FSA of the mission uses a Contract Net primitive.
 fn uses_cnp(mission: &armada_mission::fsa::Mission) -> bool {
     let fsas = mission.robots.iter().map(|r| &r.fsa).chain(mission.sub_fsas.values());
@@ -798,7 +775,7 @@ impl World {
             };
             let inbox = std::mem::take(&mut self.robots[i].inbox);
             let cnp_inbox = std::mem::take(&mut self.robots[i].cnp_inbox);
-            let mut radio = TickRadio { inbox, outbox: Vec::new(), cnp_inbox, cnp_outbox: Vec::new() };
+            let mut radio = Mailbox { inbox, cnp_inbox, ..Mailbox::default() };
             let mut body = WorldBody { world: &*self, robot: i, command: Command::default() };
             let events = exec.tick(now, &mut body, &mut radio);
             let command = std::mem::take(&mut body.command);

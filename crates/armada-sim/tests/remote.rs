@@ -6,52 +6,15 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
 
 use armada_cnp::Message;
-use armada_runtime::world::{Comms, Notice};
+use armada_runtime::world::{Mailbox, Notice};
 use armada_runtime::{Executor, cnp_role};
 use armada_sim::remote::{self, MessageRef, Remote, RemoteTick, RemoteView, Tag, ViewBody};
-use armada_sim::scenario::{Scenario, ScenarioFile};
+use armada_sim::scenario::Scenario;
 use armada_sim::world::{Status, TraceRecord, World};
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
 
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenarios")
-}
-
-fn load(name: &str) -> Scenario {
-    let dir = examples();
-    let text = std::fs::read_to_string(dir.join(format!("{name}.toml"))).unwrap();
-    ScenarioFile::parse(&text)
-        .unwrap()
-        .resolve(name, &mut |p| {
-            std::fs::read_to_string(dir.join(p)).map(|t| (p.to_string(), t)).map_err(|e| e.to_string())
-        })
-        .unwrap()
-}
-
-/// A robot process's radio for one tick: the messages handed over, and what it sends.
-#[derive(Default)]
-struct Radio {
-    inbox: Vec<Notice>,
-    cnp_inbox: Vec<Message>,
-    out: Vec<Notice>,
-    cnp_out: Vec<Message>,
-}
-
-impl Comms for Radio {
-    fn broadcast(&mut self, notice: Notice) {
-        self.out.push(notice);
-    }
-    fn receive(&mut self) -> Vec<Notice> {
-        std::mem::take(&mut self.inbox)
-    }
-    fn send_cnp(&mut self, message: Message) {
-        self.cnp_out.push(message);
-    }
-    fn receive_cnp(&mut self) -> Vec<Message> {
-        std::mem::take(&mut self.cnp_inbox)
-    }
-}
+mod support;
+use support::{examples, load};
 
 /// The robots' processes, in memory: each an executor; the messages they send kept by
 /// reference, as the network would carry them.
@@ -93,10 +56,10 @@ impl Remote for Processes {
                 continue;
             }
             let exec = self.execs.get_mut(&*v.id).unwrap();
-            let mut radio = Radio {
+            let mut radio = Mailbox {
                 inbox: v.notices.iter().map(|t| self.notices[&key(t)].clone()).collect(),
                 cnp_inbox: v.cnp.iter().map(|t| self.cnp[&key(t)].clone()).collect(),
-                ..Radio::default()
+                ..Mailbox::default()
             };
             let mut body = ViewBody::new(v.perception);
             let events = exec.tick(now, &mut body, &mut radio);
@@ -109,13 +72,13 @@ impl Remote for Processes {
                 answered: true,
                 ..RemoteTick::default()
             };
-            for n in radio.out {
+            for n in radio.outbox {
                 let r = MessageRef { life: 1, seq: self.next };
                 self.next += 1;
                 self.notices.insert((v.id.to_string(), r), n);
                 tick.notices.push(r);
             }
-            for m in radio.cnp_out {
+            for m in radio.cnp_outbox {
                 let r = MessageRef { life: 1, seq: self.next };
                 self.next += 1;
                 tick.cnp.push((r, m.receivers.as_slice().to_vec()));

@@ -6,25 +6,12 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
 
 use armada_runtime::{CnpEvent, Event};
-use armada_sim::scenario::{Scenario, ScenarioFile};
+use armada_sim::scenario::Scenario;
 use armada_sim::world::{TraceRecord, World};
 use armada_sim::{Metrics, run};
-use std::path::{Path, PathBuf};
 
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenarios")
-}
-
-fn load(name: &str) -> Scenario {
-    let dir = examples();
-    let text = std::fs::read_to_string(dir.join(format!("{name}.toml"))).unwrap();
-    ScenarioFile::parse(&text)
-        .unwrap()
-        .resolve(name, &mut |p| {
-            std::fs::read_to_string(dir.join(p)).map(|t| (p.to_string(), t)).map_err(|e| e.to_string())
-        })
-        .unwrap()
-}
+mod support;
+use support::load;
 
 /// Each auction in a line: what a person checks first.
 fn auctions(m: &Metrics) -> String {

@@ -4,27 +4,13 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
 
 use armada_mission::team::VehicleType;
-use armada_sim::scenario::{Scenario, ScenarioFile};
 use armada_sim::world::World;
 use armada_sim::{Metrics, run};
 use std::collections::hash_map::DefaultHasher;
 use std::hash::{Hash, Hasher};
-use std::path::{Path, PathBuf};
 
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenarios")
-}
-
-fn load(name: &str) -> Scenario {
-    let dir = examples();
-    let text = std::fs::read_to_string(dir.join(format!("{name}.toml"))).unwrap();
-    ScenarioFile::parse(&text)
-        .unwrap()
-        .resolve(name, &mut |p| {
-            std::fs::read_to_string(dir.join(p)).map(|t| (p.to_string(), t)).map_err(|e| e.to_string())
-        })
-        .unwrap()
-}
+mod support;
+use support::load;
 
 /// The metrics, with times and distances rounded so a snapshot reads easily.
 fn rounded(m: &Metrics) -> serde_json::Value {

@@ -9,12 +9,19 @@ use armada_net::{AgentEnd, AgentOptions, Log, Part, run_agent};
 /// Arguments of `armada agent`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The plan (or the scenario the world runs) whose robot to run.
-    #[arg(long, value_name = "FILE")]
-    pub plan: String,
     /// The robot.
     #[arg(long, value_name = "ID")]
     pub robot: String,
+    #[command(flatten)]
+    pub process: Process,
+}
+
+/// What a robot's process (an agent or the leader) is given: `agent` and `lead` share it.
+#[derive(clap::Args)]
+pub struct Process {
+    /// The plan (or the scenario the world runs) whose robot (agent) or leader (lead) to run.
+    #[arg(long, value_name = "FILE")]
+    pub plan: String,
     /// The run's seed (the world's).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -30,32 +37,31 @@ pub struct Args {
 
 /// Runs `armada agent`.
 pub fn run(args: Args) -> Result<(), Failure> {
-    let spec = load_spec(&args.plan, args.lesion)?;
+    let p = &args.process;
+    let spec = load_spec(&p.plan, p.lesion)?;
     if spec.leader().as_deref() == Some(args.robot.as_str()) {
         return Err(Failure::bad_input(format!(
             "--robot {}: {} is the plan's leader: run it with `armada lead --plan {}`",
-            args.robot, args.robot, args.plan
+            args.robot, args.robot, p.plan
         )));
     }
-    robot_process(&spec, &args.plan, &args.robot, args.seed, args.deliver_timeout, &args.net, "agent")
+    robot_process(&spec, p, &args.robot, "agent")
 }
 
 /// Runs a robot's process (an agent, or the leader) until the mission is over or it is
 /// stopped.
 pub fn robot_process(
     spec: &armada_net::MissionSpec,
-    plan: &str,
+    process: &Process,
     robot: &str,
-    seed: u64,
-    deliver_timeout: f64,
-    net_args: &NetArgs,
     what: &str,
 ) -> Result<(), Failure> {
-    let net = net_args.config(Part::Robot)?;
+    let net = process.net.config(Part::Robot)?;
     let mut opts = AgentOptions::new(robot);
-    opts.seed = seed;
-    opts.deliver_timeout = seconds("deliver-timeout", deliver_timeout)?;
-    opts.exit_with_stdin = net_args.exit_with_stdin;
+    opts.seed = process.seed;
+    opts.deliver_timeout = seconds("deliver-timeout", process.deliver_timeout)?;
+    opts.exit_with_stdin = process.net.exit_with_stdin;
+    let plan = &process.plan;
     let log = Log::new(format!("armada {what} {robot}"));
     let end = run_agent(spec, &opts, &net, log.clone()).map_err(|e| match e {
         armada_net::NetError::Robot(m) => Failure::bad_input(format!("{plan}: {m}")),

@@ -4,7 +4,7 @@
 
 use crate::failure::Failure;
 use crate::io::read_input;
-use armada_mission::document::{self, Document, Format};
+use armada_mission::document::{self, Document};
 use armada_mission::plan::Design;
 use armada_net::{MissionSpec, NetConfig, NetError, Part};
 
@@ -96,15 +96,7 @@ pub fn net_failure(e: NetError) -> Failure {
 pub fn load_spec(path: &str, lesion: bool) -> Result<MissionSpec, Failure> {
     let input = read_input(path)?;
     let format = document::detect_format(&input.path, &input.text);
-    let is_plan = match format {
-        Format::Json => {
-            serde_json::from_str::<serde_json::Value>(&input.text).is_ok_and(|v| v["kind"] == "plan")
-        }
-        Format::Toml => toml::from_str::<toml::Table>(&input.text)
-            .is_ok_and(|t| t.get("kind").and_then(|k| k.as_str()) == Some("plan")),
-        _ => false,
-    };
-    if is_plan {
+    if super::simulate::is_plan(format, &input.text) {
         if let Ok(Document::Plan(plan)) = document::parse(format, "plan", &input.text) {
             if plan.design == Design::Runtime {
                 return MissionSpec::new(plan.mission(), plan.team.clone(), lesion)
@@ -112,7 +104,7 @@ pub fn load_spec(path: &str, lesion: bool) -> Result<MissionSpec, Failure> {
             }
         }
     }
-    let scenario = super::simulate::load(path, None)?;
+    let scenario = super::simulate::load_input(&input, None)?;
     MissionSpec::new(scenario.mission, scenario.team, scenario.lesion || lesion)
         .map_err(|e| Failure::bad_input(format!("{path}: {e}")))
 }

@@ -8,6 +8,7 @@
 //! auctioned again); one that fails (bad input, a network error) stops the run.
 
 use super::net::{NetArgs, load_spec, net_failure, seconds};
+use super::simulate::Rehearsal;
 use crate::failure::Failure;
 use crate::io::write_output;
 use armada_net::auth::KEY_ENV;
@@ -24,24 +25,10 @@ pub struct Args {
     /// One process per robot, the leader's and the world's (the only way `run` runs).
     #[arg(long)]
     pub processes: bool,
-    /// The seed of the run's randomness.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Stop at this simulated time (seconds), if before the scenario's time limit.
-    #[arg(long)]
-    pub until: Option<f64>,
-    /// Print the metrics as JSON.
-    #[arg(long)]
-    pub json: bool,
-    /// Write a JSON Lines trace (as `armada simulate --trace`).
-    #[arg(long)]
-    pub trace: Option<String>,
-    /// The lesioned baseline.
-    #[arg(long)]
-    pub lesion: bool,
-    /// A fault to strike: ROBOT=KIND@SECONDS. May be given more than once.
-    #[arg(long, value_name = "ROBOT=KIND@T")]
-    pub fault: Vec<String>,
+    /// The seed, the lesion, the faults and what is reported, handed to the world (and the
+    /// seed and lesion to every robot process).
+    #[command(flatten)]
+    pub rehearsal: Rehearsal,
     /// Run at most this many simulated seconds per second of wall-clock time.
     #[arg(long, value_name = "X")]
     pub pace: Option<f64>,
@@ -89,12 +76,9 @@ pub fn run(args: Args) -> Result<(), Failure> {
     }
     let timeout = seconds("timeout", args.timeout)?;
     // Read it as the children will, so that bad input fails here, once.
-    let spec = load_spec(&args.file, args.lesion)?;
-    let mut scenario = super::simulate::load(&args.file, args.until)?;
-    for f in &args.fault {
-        scenario.faults.push(super::simulate::parse_fault(f)?);
-    }
-    scenario.check().map_err(|e| Failure::bad_input(format!("{}: {e}", args.file)))?;
+    let r = &args.rehearsal;
+    let spec = load_spec(&args.file, r.lesion)?;
+    r.scenario(&args.file)?;
     let net = args.net.config(Part::World)?;
     if args.transport == Transport::Tls {
         if !cfg!(feature = "tls") {
@@ -134,12 +118,12 @@ pub fn run(args: Args) -> Result<(), Failure> {
         let mut a = extra.to_vec();
         a.extend([
             "--seed".into(),
-            args.seed.to_string(),
+            r.seed.to_string(),
             "--mission".into(),
             mission.clone(),
             "--exit-with-stdin".into(),
         ]);
-        if args.lesion {
+        if r.lesion {
             a.push("--lesion".into());
         }
         a.extend(args.net.child_args());
@@ -147,19 +131,19 @@ pub fn run(args: Args) -> Result<(), Failure> {
     };
     let world_endpoint = args.transport.endpoint(port);
     let mut world = common(&["world".into(), args.file.clone(), "--listen".into(), world_endpoint.clone()]);
-    if let Some(u) = args.until {
+    if let Some(u) = r.until {
         world.extend(["--until".into(), u.to_string()]);
     }
     if let Some(p) = args.pace {
         world.extend(["--pace".into(), p.to_string()]);
     }
-    if args.json {
+    if r.json {
         world.push("--json".into());
     }
-    if let Some(t) = &args.trace {
+    if let Some(t) = &r.trace {
         world.extend(["--trace".into(), t.clone()]);
     }
-    for f in &args.fault {
+    for f in &r.fault {
         world.extend(["--fault".into(), f.clone()]);
     }
     children.spawn("world", &exe, &world, &env, Some(out)).map_err(net_failure)?;

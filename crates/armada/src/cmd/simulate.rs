@@ -2,7 +2,7 @@
 //! imply) or a scenario in the simulator and reports how it went.
 
 use crate::failure::Failure;
-use crate::io::{io_reason, read_input, write_output};
+use crate::io::{Input, io_reason, read_input, write_output};
 use armada_mission::document::{self, Document, Format};
 use armada_mission::validate::has_errors;
 use armada_sim::Metrics;
@@ -19,6 +19,14 @@ pub struct Args {
     /// The plan (JSON or TOML, from `armada plan -o`) or scenario (`kind = "scenario"`) to
     /// rehearse.
     pub file: String,
+    #[command(flatten)]
+    pub rehearsal: Rehearsal,
+}
+
+/// How a mission is rehearsed, and what is reported: the arguments `simulate`, `world` and
+/// `run` share (`world` and `run` hand the seed and the lesion to every robot process too).
+#[derive(clap::Args)]
+pub struct Rehearsal {
     /// The seed of the run's randomness (message loss, random faults, wander).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -39,6 +47,45 @@ pub struct Args {
     /// (uuv1=drive@30). May be given more than once.
     #[arg(long, value_name = "ROBOT=KIND@T")]
     pub fault: Vec<String>,
+}
+
+impl Rehearsal {
+    /// The world to rehearse `file` in: the plan's or scenario's, with the lesion and the
+    /// faults asked for, checked, and its time limit cut to `--until`.
+    pub fn scenario(&self, file: &str) -> Result<armada_sim::Scenario, Failure> {
+        if let Some(u) = self.until {
+            super::net::seconds("until", u)?;
+        }
+        let mut scenario = load(file, self.until)?;
+        scenario.lesion |= self.lesion;
+        for f in &self.fault {
+            scenario.faults.push(parse_fault(f)?);
+        }
+        scenario.check().map_err(|e| Failure::bad_input(format!("{file}: {e}")))?;
+        if let Some(u) = self.until {
+            scenario.time_limit = scenario.time_limit.min(u);
+        }
+        Ok(scenario)
+    }
+
+    /// Writes the trace if one was asked for, then the metrics: as JSON, or the report.
+    pub fn write(&self, name: &str, metrics: &Metrics, trace: &[TraceRecord]) -> Result<(), Failure> {
+        if let Some(path) = &self.trace {
+            let mut text = String::new();
+            for r in trace {
+                let line = serde_json::to_string(r).map_err(|e| Failure::Internal(e.to_string()))?;
+                text.push_str(&line);
+                text.push('\n');
+            }
+            write_output(Some(path), &text)?;
+        }
+        if self.json {
+            let text = serde_json::to_string_pretty(metrics).map_err(|e| Failure::Internal(e.to_string()))?;
+            write_output(None, &(text + "\n"))
+        } else {
+            write_output(None, &report(name, self.seed, metrics))
+        }
+    }
 }
 
 /// `ROBOT=KIND@T` as a scheduled fault.
@@ -62,17 +109,23 @@ pub(crate) fn parse_fault(arg: &str) -> Result<armada_sim::scenario::FaultSpec, 
 /// Reads what to rehearse: a plan (its own world is built from its tasks), or a scenario
 /// and the files it names (relative to its own directory).
 pub fn load(path: &str, until: Option<f64>) -> Result<armada_sim::Scenario, Failure> {
-    let input = read_input(path)?;
-    let format = document::detect_format(&input.path, &input.text);
-    let is_plan = match format {
-        Format::Json => {
-            serde_json::from_str::<serde_json::Value>(&input.text).is_ok_and(|v| v["kind"] == "plan")
-        }
-        Format::Toml => toml::from_str::<toml::Table>(&input.text)
+    load_input(&read_input(path)?, until)
+}
+
+/// Whether a document of this format is a plan (its `kind` says so).
+pub(crate) fn is_plan(format: Format, text: &str) -> bool {
+    match format {
+        Format::Json => serde_json::from_str::<serde_json::Value>(text).is_ok_and(|v| v["kind"] == "plan"),
+        Format::Toml => toml::from_str::<toml::Table>(text)
             .is_ok_and(|t| t.get("kind").and_then(|k| k.as_str()) == Some("plan")),
         _ => false,
-    };
-    if is_plan {
+    }
+}
+
+/// [`load`] of a document already read.
+pub(crate) fn load_input(input: &Input, until: Option<f64>) -> Result<armada_sim::Scenario, Failure> {
+    let format = document::detect_format(&input.path, &input.text);
+    if is_plan(format, &input.text) {
         let doc = document::parse(format, "plan", &input.text)
             .map_err(|e| Failure::bad_input(format!("{}:{e}", input.name)))?;
         let Document::Plan(plan) = doc else {
@@ -102,7 +155,7 @@ pub fn load(path: &str, until: Option<f64>) -> Result<armada_sim::Scenario, Fail
     }
     let file =
         ScenarioFile::parse(&input.text).map_err(|e| Failure::bad_input(format!("{}:{e}", input.name)))?;
-    let dir = Path::new(path).parent().map(Path::to_path_buf).unwrap_or_default();
+    let dir = Path::new(&input.path).parent().map(Path::to_path_buf).unwrap_or_default();
     file.resolve(&input.name, &mut |p| {
         let full = dir.join(p);
         let shown = full.display().to_string();
@@ -180,23 +233,11 @@ pub(crate) fn report(name: &str, seed: u64, m: &Metrics) -> String {
 
 /// Runs `armada simulate`.
 pub fn run(args: Args) -> Result<(), Failure> {
-    if let Some(u) = args.until {
-        if !(u > 0.0 && u.is_finite()) {
-            return Err(Failure::bad_input(format!("--until: expected a time above 0 seconds, found {u}")));
-        }
-    }
-    let mut scenario = load(&args.file, args.until)?;
-    scenario.lesion |= args.lesion;
-    for f in &args.fault {
-        scenario.faults.push(parse_fault(f)?);
-    }
-    scenario.check().map_err(|e| Failure::bad_input(format!("{}: {e}", args.file)))?;
+    let r = &args.rehearsal;
+    let scenario = r.scenario(&args.file)?;
     let name = scenario.name.clone();
     let mut world =
-        World::new(scenario, args.seed).map_err(|e| Failure::bad_input(format!("{}: {e}", args.file)))?;
-    if let Some(u) = args.until {
-        world.scenario.time_limit = world.scenario.time_limit.min(u);
-    }
+        World::new(scenario, r.seed).map_err(|e| Failure::bad_input(format!("{}: {e}", args.file)))?;
     let steps = (world.scenario.time_limit / world.scenario.dt).ceil() as u64;
     let bar = if std::io::stderr().is_terminal() && steps > 20_000 {
         let bar = indicatif::ProgressBar::new(steps);
@@ -211,7 +252,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
         None
     };
     let mut trace: Vec<TraceRecord> = Vec::new();
-    let keep_trace = args.trace.is_some();
+    let keep_trace = r.trace.is_some();
     while !world.is_over() {
         let mut step = Vec::new();
         world.step(&mut step, keep_trace);
@@ -226,19 +267,5 @@ pub fn run(args: Args) -> Result<(), Failure> {
         b.finish_and_clear();
     }
     let metrics = world.finish();
-    if let Some(path) = &args.trace {
-        let mut text = String::new();
-        for r in &trace {
-            let line = serde_json::to_string(r).map_err(|e| Failure::Internal(e.to_string()))?;
-            text.push_str(&line);
-            text.push('\n');
-        }
-        write_output(Some(path), &text)?;
-    }
-    if args.json {
-        let text = serde_json::to_string_pretty(&metrics).map_err(|e| Failure::Internal(e.to_string()))?;
-        write_output(None, &(text + "\n"))
-    } else {
-        write_output(None, &report(&name, args.seed, &metrics))
-    }
+    r.write(&name, &metrics, &trace)
 }
