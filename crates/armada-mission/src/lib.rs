@@ -14,6 +14,7 @@ pub mod document;
 pub mod error;
 pub mod export;
 pub mod fsa;
+pub mod names;
 pub mod plan;
 pub mod request;
 pub mod suggest;

@@ -7,10 +7,11 @@
 //! own pre-mission FSA.
 
 use crate::premission::{Options, PlanError, plan_premission};
-use crate::runtime::{build_task_fsas, task_fsa_name, with_leader};
+use crate::runtime::{build_task_fsas, with_leader};
 use armada_cbr::{Adaptation, CaseKind, CaseStore, Query, RobotSlot, adapt};
 use armada_cnp::TaskSpec;
 use armada_mission::fsa::{Editor, Fsa, Params, State, Transition};
+use armada_mission::names::{RunTask, TaskFsaName, TaskNotice};
 use armada_mission::plan::{Design, Plan, Provenance};
 use armada_mission::request::Request;
 use armada_mission::team::Team;
@@ -90,7 +91,7 @@ fn leader_fsa(request: &Request, plan: &Plan) -> Result<Fsa, PlanError> {
 /// its end, reneged on a fault or low fuel, as the runtime types are.
 fn add_dispatch_arms(plan: &mut Plan) {
     let Some(exec) = plan.sub_fsas.get("CNP_ExecuteWonTask") else { return };
-    let has_arm = |task: &str| exec.states.iter().any(|s| s.behavior == format!("Run_{task}"));
+    let has_arm = |task: &str| exec.states.iter().any(|s| s.behavior == RunTask::of(task).to_string());
     let mut missing: Vec<(String, u32)> = Vec::new();
     for a in &plan.assignments {
         if !has_arm(&a.task) && !missing.iter().any(|(t, _)| *t == a.task) {
@@ -102,7 +103,7 @@ fn add_dispatch_arms(plan: &mut Plan) {
         let started = format!("Started{task}");
         let mut run = state(&task, "StartSubMission", Params::new());
         // The run names one planned task of the type; the runtime takes the held task's own.
-        run.run = Some(format!("{}#{first_id}", task_fsa_name(&task)));
+        run.run = Some(TaskFsaName::of_task(&task, first_id).to_string());
         exec.states.push(state(&started, "CNP_NotifyWonTaskStarted", Params::new()));
         exec.states.push(run);
         let on = |from: &str, to: &str, trigger: &str, params: Params| Transition {
@@ -117,7 +118,7 @@ fn add_dispatch_arms(plan: &mut Plan) {
             &task,
             "Completed",
             "Notified",
-            text("notify_message", format!("{task} completed.")),
+            text("notify_message", TaskNotice::completed(&task).to_string()),
         ));
         exec.transitions.push(on(&task, "Renege", "FaultDetected", Params::new()));
         exec.transitions.push(on(
@@ -155,7 +156,7 @@ pub fn plan_hybrid(
     // Each planned task's own FSA, for whoever holds the task.
     for a in &pre.assignments {
         let Some(fsa) = pre.robots.get(&a.robot) else { continue };
-        let name = format!("{}#{}", task_fsa_name(&a.task), a.task_id);
+        let name = TaskFsaName::of_task(&a.task, a.task_id).to_string();
         plan.sub_fsas.insert(name.clone(), fsa.clone());
         if let Some(p) = pre.provenance.get(&a.robot) {
             plan.provenance.insert(name, Provenance { role: "task".into(), ..p.clone() });

@@ -8,6 +8,7 @@ use crate::premission::PlanError;
 use armada_cbr::adapt::adapt_runtime;
 use armada_cbr::{Adaptation, CaseKind, CaseStore, IndexValue, Match, Query, RobotSlot, adapt, features};
 use armada_mission::fsa::{Fsa, Params};
+use armada_mission::names::{RunTask, TaskFsaName};
 use armada_mission::plan::{Design, Plan, PlanStatus, Provenance};
 use armada_mission::team::{Robot, Sensor, Team, VehicleType};
 use armada_mission::value::Point;
@@ -31,11 +32,6 @@ pub struct RuntimeRequest {
     pub deploy: BTreeMap<String, Point>,
     /// The mission's global parameters (MaxVelocity, Aggressiveness ...).
     pub globals: Params,
-}
-
-/// The sub-FSA name a task type's FSA gets in a runtime plan.
-pub fn task_fsa_name(task: &str) -> String {
-    format!("task:{task}")
 }
 
 /// The mission type's vocabulary name, from its name or command-line name.
@@ -209,7 +205,7 @@ pub(crate) fn build_task_fsas(
         .sub_fsas
         .values()
         .flat_map(|f| &f.states)
-        .filter_map(|s| s.behavior.strip_prefix("Run_").map(String::from))
+        .filter_map(|s| RunTask::task_of(&s.behavior).map(String::from))
         .collect();
     tasks.sort();
     tasks.dedup();
@@ -251,7 +247,7 @@ pub(crate) fn build_task_fsas(
         for (name, sub) in adapted.mission.sub_fsas {
             plan.sub_fsas.entry(name).or_insert(sub);
         }
-        let name = task_fsa_name(task);
+        let name = TaskFsaName::of_type(task).to_string();
         let changes =
             adapted.changes.iter().map(|c| c.to_string()).chain(adapted.notes.iter().cloned()).collect();
         plan.provenance.insert(name.clone(), provenance("task", &found, &case.id, changes));
@@ -262,8 +258,8 @@ pub(crate) fn build_task_fsas(
     }
     for f in plan.sub_fsas.values_mut() {
         for s in &mut f.states {
-            if let Some(task) = s.behavior.strip_prefix("Run_") {
-                let name = task_fsa_name(task);
+            if let Some(task) = RunTask::task_of(&s.behavior) {
+                let name = TaskFsaName::of_type(task).to_string();
                 s.run = Some(name);
             }
         }

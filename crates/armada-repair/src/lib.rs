@@ -21,7 +21,7 @@ use armada_mission::value::Value;
 use armada_runtime::Vec2;
 use armada_sim::Metrics;
 use armada_sim::map::Map;
-use armada_sim::rehearsal::scenario_from_plan;
+use armada_sim::rehearsal::{PlanTaskId, scenario_from_plan};
 use armada_sim::scenario::FaultSpec;
 use armada_sim::world::{TraceRecord, World};
 use complaint::Complaint;
@@ -233,7 +233,7 @@ fn is_fixed(problem: &Problem, after: &Rehearsal, edit: &Edit) -> bool {
     match &problem.kind {
         ProblemKind::Complaint { complaint } => match complaint {
             Complaint::Task { task_id } => after.metrics.tasks.iter().any(|t| {
-                t.id == format!("task-{task_id}")
+                t.id == PlanTaskId(*task_id).to_string()
                     && matches!(t.status, armada_sim::world::TaskStatus::Done { .. })
             }),
             // The operator said what is wrong; the edit changes it, and the re-run must not

@@ -10,6 +10,7 @@ use armada_mission::value::Value;
 use armada_runtime::{Event, Vec2};
 use armada_sim::Metrics;
 use armada_sim::map::Map;
+use armada_sim::rehearsal::PlanTaskId;
 use armada_sim::world::{Status, TaskStatus, TraceRecord};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -219,7 +220,7 @@ pub fn find(r: &Rehearsed<'_>) -> Vec<Problem> {
     out.extend(shown);
     for t in &r.metrics.tasks {
         let TaskStatus::Failed { reason } = &t.status else { continue };
-        let Some(task_id) = t.id.strip_prefix("task-").and_then(|n| n.parse::<u32>().ok()) else { continue };
+        let Ok(PlanTaskId(task_id)) = t.id.parse::<PlanTaskId>() else { continue };
         if r.plan.failures.iter().any(|f| f.task_id == task_id) {
             continue;
         }

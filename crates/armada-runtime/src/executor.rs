@@ -17,6 +17,7 @@ use crate::trigger::{self, Fired, TriggerCtx, TriggerKind};
 use crate::world::{Action, Body, Command, Comms, Interest, Notice, Perception};
 use armada_mission::catalogue::{Catalogue, catalogue};
 use armada_mission::fsa::{Fsa, Mission};
+use armada_mission::names::{RunTask, TaskFsaName, TaskNotice};
 use armada_mission::validate::{Diagnostic, has_errors, validate_mission};
 use rand_chacha::ChaCha8Rng;
 use rand_core::SeedableRng;
@@ -615,11 +616,10 @@ impl Executor {
         let task_run = (depth > 0)
             .then(|| {
                 let parent = self.state(&self.stack[depth - 1]);
-                parent.behavior_name.strip_prefix("Run_").map(String::from).or_else(|| {
+                RunTask::task_of(&parent.behavior_name).map(String::from).or_else(|| {
                     // A task FSA a hybrid plan runs with StartSubMission: `task:NAME#ID`.
                     let name = self.fsas[self.stack[depth].fsa].name.as_deref()?;
-                    let task = name.strip_prefix("task:")?;
-                    Some(task.split('#').next().unwrap_or(task).to_string())
+                    name.parse::<TaskFsaName>().ok().map(|n| n.task)
                 })
             })
             .flatten()
@@ -695,7 +695,7 @@ impl Executor {
                     }
                     self.mailbox.push(Notice {
                         from: self.robot.clone(),
-                        text: format!("{task} reneged."),
+                        text: TaskNotice::reneged(task).to_string(),
                         object: None,
                     });
                 }
@@ -708,7 +708,7 @@ impl Executor {
                 // What the won-task sub-FSA (MissionLab's subfsa_run_won_task) waits for.
                 self.mailbox.push(Notice {
                     from: self.robot.clone(),
-                    text: format!("{task} completed."),
+                    text: TaskNotice::completed(&task).to_string(),
                     object: None,
                 });
             }

@@ -13,10 +13,38 @@ use crate::scenario::{
     CommsSpec, MineSpec, ObjectSpec, Scenario, TaskGoal, TaskSpec, VesselSpec, builtin_map,
 };
 use armada_mission::fsa::Fsa;
+use armada_mission::names::TaskFsaName;
 use armada_mission::plan::{Design, Plan};
 use armada_mission::value::Value;
 use armada_runtime::world::class_key;
 use std::collections::BTreeSet;
+
+/// The id a plan's task gets in its rehearsal's world (`task-2` for the plan's task 2): what
+/// the metrics and the trace call it, and what repair reads back.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub struct PlanTaskId(pub u32);
+
+impl std::fmt::Display for PlanTaskId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "task-{}", self.0)
+    }
+}
+
+/// A world task's id that is not a plan task's.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected a plan task's id in its rehearsal, task-N, found \"{0}\"")]
+pub struct NotAPlanTask(pub String);
+
+impl std::str::FromStr for PlanTaskId {
+    type Err = NotAPlanTask;
+
+    fn from_str(s: &str) -> Result<PlanTaskId, NotAPlanTask> {
+        s.strip_prefix("task-")
+            .and_then(|n| n.parse::<u32>().ok())
+            .map(PlanTaskId)
+            .ok_or_else(|| NotAPlanTask(s.to_string()))
+    }
+}
 
 /// How long a plan's rehearsal runs when nothing else says.
 pub const DEFAULT_TIME_LIMIT: f64 = 1800.0;
@@ -150,7 +178,7 @@ pub fn scenario_from_plan(plan: &Plan, time_limit: Option<f64>) -> Result<Scenar
     for a in &plan.assignments {
         let Some(task) = request.and_then(|r| r.task(a.task_id)) else { continue };
         // A hybrid plan keeps each task's own FSA as `task:NAME#ID` (its robots run the bidder's).
-        let own = plan.sub_fsas.get(&format!("task:{}#{}", task.name, task.id));
+        let own = plan.sub_fsas.get(&TaskFsaName::of_task(&task.name, task.id).to_string());
         let Some(fsa) = own.or_else(|| plan.robots.get(&a.robot)) else { continue };
         let at = task.via.last().copied().or(task.location).unwrap_or([map.width / 2.0, map.height / 2.0]);
         let id = |what: &str| format!("{what}-{}", task.id);
@@ -235,7 +263,7 @@ pub fn scenario_from_plan(plan: &Plan, time_limit: Option<f64>) -> Result<Scenar
         };
         // In a hybrid plan a task may pass to another robot at runtime: any robot's work counts.
         let by = (plan.design != armada_mission::plan::Design::Hybrid).then(|| a.robot.clone());
-        tasks.push(TaskSpec { id: format!("task-{}", task.id), by, goal });
+        tasks.push(TaskSpec { id: PlanTaskId(task.id).to_string(), by, goal });
     }
     let scenario = Scenario {
         name: plan.name.clone(),

@@ -120,3 +120,218 @@ fn every_crate_inherits_the_workspace_lints() {
     }
     assert!(bad.is_empty(), "crates without `[lints] workspace = true`: {}", bad.join(", "));
 }
+
+/// The crates' Rust sources outside tests, each with its module path (`a::b` for
+/// `src/a/b.rs` or `src/a/b/mod.rs`; empty for the crate root).
+fn source_modules(krate: &Path) -> Vec<(PathBuf, Vec<String>)> {
+    let src = krate.join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    files.sort();
+    files
+        .into_iter()
+        .map(|f| {
+            let rel = f.strip_prefix(&src).unwrap();
+            let mut parts: Vec<String> =
+                rel.iter().map(|p| p.to_string_lossy().trim_end_matches(".rs").to_string()).collect();
+            if matches!(parts.last().map(String::as_str), Some("mod" | "lib" | "main")) {
+                parts.pop();
+            }
+            (f, parts)
+        })
+        .collect()
+}
+
+/// Whether an item's attributes make it test-only (`#[cfg(test)]`).
+fn is_test_only(attrs: &[syn::Attribute]) -> bool {
+    attrs.iter().any(|a| {
+        a.path().is_ident("cfg")
+            && matches!(&a.meta, syn::Meta::List(l) if l.tokens.to_string().trim() == "test")
+    })
+}
+
+/// What one file's code (tests left out) refers to: every `crate::`, `super::` and `self::`
+/// path as module segments from the crate root, and every function's lines.
+struct FileFacts {
+    module: Vec<String>,
+    /// The inline modules the visitor is inside (for `super::` within them).
+    inline: Vec<String>,
+    paths: Vec<Vec<String>>,
+    functions: Vec<(String, usize, usize)>,
+}
+
+impl FileFacts {
+    fn here(&self) -> Vec<String> {
+        self.module.iter().chain(&self.inline).cloned().collect()
+    }
+
+    fn record(&mut self, segments: Vec<String>) {
+        let mut base = match segments.first().map(String::as_str) {
+            Some("crate") => Vec::new(),
+            Some("super" | "self") => self.here(),
+            _ => return,
+        };
+        let mut rest = segments.into_iter().skip_while(|s| s == "crate").peekable();
+        while let Some(s) = rest.next_if(|s| s == "super" || s == "self") {
+            if s == "super" {
+                base.pop();
+            }
+        }
+        base.extend(rest);
+        self.paths.push(base);
+    }
+
+    fn function(&mut self, name: &syn::Ident, fn_token: &syn::token::Fn, block: &syn::Block) {
+        let start = fn_token.span.start().line;
+        let end = block.brace_token.span.close().end().line;
+        self.functions.push((name.to_string(), start, end));
+    }
+}
+
+fn use_paths(tree: &syn::UseTree, prefix: &mut Vec<String>, out: &mut Vec<Vec<String>>) {
+    match tree {
+        syn::UseTree::Path(p) => {
+            prefix.push(p.ident.to_string());
+            use_paths(&p.tree, prefix, out);
+            prefix.pop();
+        }
+        syn::UseTree::Name(n) => out.push(prefix.iter().cloned().chain([n.ident.to_string()]).collect()),
+        syn::UseTree::Rename(r) => out.push(prefix.iter().cloned().chain([r.ident.to_string()]).collect()),
+        syn::UseTree::Glob(_) => out.push(prefix.clone()),
+        syn::UseTree::Group(g) => g.items.iter().for_each(|t| use_paths(t, prefix, out)),
+    }
+}
+
+impl<'ast> syn::visit::Visit<'ast> for FileFacts {
+    fn visit_item_mod(&mut self, m: &'ast syn::ItemMod) {
+        if is_test_only(&m.attrs) {
+            return;
+        }
+        self.inline.push(m.ident.to_string());
+        syn::visit::visit_item_mod(self, m);
+        self.inline.pop();
+    }
+    fn visit_item_fn(&mut self, f: &'ast syn::ItemFn) {
+        if is_test_only(&f.attrs) {
+            return;
+        }
+        self.function(&f.sig.ident, &f.sig.fn_token, &f.block);
+        syn::visit::visit_item_fn(self, f);
+    }
+    fn visit_impl_item_fn(&mut self, f: &'ast syn::ImplItemFn) {
+        if is_test_only(&f.attrs) {
+            return;
+        }
+        self.function(&f.sig.ident, &f.sig.fn_token, &f.block);
+        syn::visit::visit_impl_item_fn(self, f);
+    }
+    fn visit_trait_item_fn(&mut self, f: &'ast syn::TraitItemFn) {
+        if let Some(block) = &f.default {
+            self.function(&f.sig.ident, &f.sig.fn_token, block);
+        }
+        syn::visit::visit_trait_item_fn(self, f);
+    }
+    fn visit_item_impl(&mut self, i: &'ast syn::ItemImpl) {
+        if !is_test_only(&i.attrs) {
+            syn::visit::visit_item_impl(self, i);
+        }
+    }
+    fn visit_item_use(&mut self, u: &'ast syn::ItemUse) {
+        if is_test_only(&u.attrs) {
+            return;
+        }
+        let mut found = Vec::new();
+        use_paths(&u.tree, &mut Vec::new(), &mut found);
+        for p in found {
+            self.record(p);
+        }
+    }
+    fn visit_path(&mut self, p: &'ast syn::Path) {
+        self.record(p.segments.iter().map(|s| s.ident.to_string()).collect());
+        syn::visit::visit_path(self, p);
+    }
+}
+
+fn file_facts(file: &Path, module: &[String]) -> FileFacts {
+    let text = std::fs::read_to_string(file).unwrap();
+    let ast = syn::parse_file(&text).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+    let mut facts =
+        FileFacts { module: module.to_vec(), inline: Vec::new(), paths: Vec::new(), functions: Vec::new() };
+    syn::visit::Visit::visit_file(&mut facts, &ast);
+    facts
+}
+
+/// No module imports a module that imports it back. Modules are compared as siblings: a
+/// reference from `a::x` to `b::y` is an edge from `a` to `b` under their common parent, so a
+/// cycle through a module's children counts; a module and its own ancestors or descendants
+/// are one subtree and may refer to each other.
+#[test]
+fn no_module_imports_a_module_that_imports_it_back() {
+    let mut cycles = Vec::new();
+    for krate in crates() {
+        let modules = source_modules(&krate);
+        let known: std::collections::BTreeSet<Vec<String>> = modules.iter().map(|m| m.1.clone()).collect();
+        let mut edges: std::collections::BTreeSet<(Vec<String>, Vec<String>)> = Default::default();
+        for (file, module) in &modules {
+            for path in file_facts(file, module).paths {
+                // The deepest module the path names.
+                let target = (0..=path.len()).rev().map(|n| path[..n].to_vec()).find(|p| known.contains(p));
+                let Some(target) = target else { continue };
+                let common = module.iter().zip(&target).take_while(|(a, b)| a == b).count();
+                if common == module.len() || common == target.len() {
+                    continue; // one is the other's ancestor
+                }
+                edges.insert((module[..=common].to_vec(), target[..=common].to_vec()));
+            }
+        }
+        for (a, b) in &edges {
+            if a < b && edges.contains(&(b.clone(), a.clone())) {
+                let name = krate.file_name().unwrap().to_string_lossy().into_owned();
+                cycles.push(format!("{name}: {} <-> {}", a.join("::"), b.join("::")));
+            }
+        }
+    }
+    assert!(cycles.is_empty(), "modules that import each other:\n{}", cycles.join("\n"));
+}
+
+/// The longest a function outside tests may be without a comment, just above it, that
+/// starts `// One piece:` and says why it must be one.
+const LONGEST_FUNCTION: usize = 120;
+
+#[test]
+fn no_function_is_over_120_lines_without_saying_why() {
+    let mut long = Vec::new();
+    for krate in crates() {
+        let mut files: Vec<(PathBuf, Vec<String>)> = source_modules(&krate);
+        if krate.join("build.rs").exists() {
+            files.push((krate.join("build.rs"), Vec::new()));
+        }
+        for (file, module) in files {
+            let text = std::fs::read_to_string(&file).unwrap();
+            let lines: Vec<&str> = text.lines().collect();
+            for (name, start, end) in file_facts(&file, &module).functions {
+                let length = end + 1 - start;
+                if length <= LONGEST_FUNCTION {
+                    continue;
+                }
+                let above = lines[..start - 1]
+                    .iter()
+                    .rev()
+                    .take_while(|l| {
+                        let l = l.trim_start();
+                        l.starts_with("//") || l.starts_with("#[")
+                    })
+                    .any(|l| l.trim_start().starts_with("// One piece:"));
+                if !above {
+                    let rel = file.strip_prefix(root()).unwrap().display().to_string();
+                    long.push(format!("{rel}:{start}: fn {name} is {length} lines"));
+                }
+            }
+        }
+    }
+    assert!(
+        long.is_empty(),
+        "functions over {LONGEST_FUNCTION} lines without a `// One piece:` comment:\n{}",
+        long.join("\n")
+    );
+}
