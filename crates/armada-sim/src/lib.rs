@@ -11,6 +11,8 @@
 //! in with their files already read (through a loader the caller passes), time is the
 //! world's own, and randomness comes from a ChaCha generator seeded by the caller.
 
+pub mod executors;
+pub mod fault;
 pub mod grid;
 pub mod map;
 pub mod rehearsal;

@@ -13,12 +13,12 @@
 //!
 //! It must not do IO: the [`Remote`] the caller passes does it.
 
-use crate::world::{cnp_setup_of, robot_seed};
+use crate::executors::{cnp_setup_of, compiler, robot_seed};
 use armada_cnp::AgentId;
 use armada_mission::fsa::Mission;
 use armada_mission::team::Team;
 use armada_runtime::world::{Body, Command, Interest, Perception};
-use armada_runtime::{Compiler, Event, Executor, RuntimeError};
+use armada_runtime::{Event, Executor, RuntimeError};
 use std::sync::Arc;
 
 /// Why a robot process cannot run its robot.
@@ -61,14 +61,11 @@ pub fn executor(
     if mission.robot(id).is_none() {
         return Err(RemoteError::NoFsa(id.to_string()));
     }
-    let mut compiler = match cnp_setup_of(mission, team, lesion) {
-        Some(mut setup) => {
-            setup.participant.incarnation = incarnation;
-            Compiler::with_cnp(mission, Arc::new(setup))
-        }
-        None => Compiler::new(mission),
-    };
-    Ok(compiler.executor(id, robot_seed(seed, index))?)
+    let setup = cnp_setup_of(mission, team, lesion).map(|mut setup| {
+        setup.participant.incarnation = incarnation;
+        Arc::new(setup)
+    });
+    Ok(compiler(mission, setup).executor(id, robot_seed(seed, index))?)
 }
 
 /// A message a remote robot sent, as its sender numbers it: the sender's life (a process that

@@ -606,7 +606,7 @@ impl Scenario {
             if self.team.robot(&f.robot).is_none() {
                 return Err(format!("a fault strikes robot \"{}\", which the team does not have", f.robot));
             }
-            crate::world::parse_fault(&f.kind)
+            crate::fault::parse_fault(&f.kind)
                 .map_err(|e| format!("the fault on \"{}\" at {}: {e}", f.robot, f.at))?;
         }
         Ok(())
