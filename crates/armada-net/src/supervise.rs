@@ -3,10 +3,16 @@
 //! holds, and a child stops when it ends. So closing the pipes stops them cleanly, and if the
 //! parent itself is killed they stop all the same: no orphans. A child still running after
 //! the grace is killed; every child is waited for.
+//!
+//! [`ProcessRun`] is `armada run`'s supervisor: it starts a mission's processes and watches
+//! them until the world ends. A robot process killed from outside is lost and the mission goes
+//! on without it (as it would in the field: its task is auctioned again); one that fails (bad
+//! input, a network error) stops the run, as do a signal and the timeout.
 
 use crate::error::NetError;
 use crate::log::Log;
-use std::path::Path;
+use std::os::unix::process::ExitStatusExt;
+use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, ExitStatus, Stdio};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -150,4 +156,138 @@ pub fn stop_flag() -> Result<Arc<AtomicBool>, NetError> {
 /// Whether a flag from [`stop_flag`] is raised.
 pub fn raised(flag: &AtomicBool) -> bool {
     flag.load(Ordering::Relaxed)
+}
+
+/// One child of a run: its name (`world`, or the robot's id) and its command line after the
+/// binary.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ChildCommand {
+    /// `world`, or the robot's id.
+    pub name: String,
+    /// The arguments after the binary.
+    pub args: Vec<String>,
+}
+
+/// A mission run as processes on this machine: the world and one process per robot, each a
+/// run of the binary `exe`.
+#[derive(Debug, Clone)]
+pub struct ProcessRun {
+    /// The armada binary the children run.
+    pub exe: PathBuf,
+    /// The world's process; its standard output is the run's report.
+    pub world: ChildCommand,
+    /// The robots' processes, in the order they are started.
+    pub robots: Vec<ChildCommand>,
+    /// Added to every child's environment (the mission key, when the run draws one).
+    pub env: Vec<(String, String)>,
+    /// Wall-clock time after which the run gives up.
+    pub timeout: Duration,
+    /// Where the world's report is kept until it ends (a directory of the run's own, removed
+    /// afterwards).
+    pub scratch: PathBuf,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RunEnd {
+    /// The world ended, with this exit status and this report on its standard output.
+    World {
+        /// Its exit status.
+        status: ExitStatus,
+        /// What it printed.
+        report: String,
+    },
+    /// The run was stopped before the world ended, and why (`c2's process ended with exit
+    /// status: 2 ...`, `stopped by a signal`, the timeout).
+    Stopped(String),
+}
+
+/// A run whose processes have started ([`ProcessRun::start`]).
+pub struct Running {
+    children: Children,
+    world: String,
+    report_path: PathBuf,
+    scratch: PathBuf,
+    timeout: Duration,
+}
+
+impl ProcessRun {
+    /// Starts the run's processes: the world first, its report kept under `scratch`.
+    pub fn start(&self, log: &Log) -> Result<Running, NetError> {
+        std::fs::create_dir_all(&self.scratch)
+            .map_err(|e| NetError::Internal(format!("{}: cannot create: {e}", self.scratch.display())))?;
+        let report_path = self.scratch.join("world.out");
+        let report = std::fs::File::create(&report_path)
+            .map_err(|e| NetError::Internal(format!("{}: cannot create: {e}", report_path.display())))?;
+        let mut children = Children::new(log.clone());
+        children.spawn(&self.world.name, &self.exe, &self.world.args, &self.env, Some(report))?;
+        for robot in &self.robots {
+            children.spawn(&robot.name, &self.exe, &robot.args, &self.env, None)?;
+        }
+        Ok(Running {
+            children,
+            world: self.world.name.clone(),
+            report_path,
+            scratch: self.scratch.clone(),
+            timeout: self.timeout,
+        })
+    }
+}
+
+impl Running {
+    /// Watches the processes until the world ends, a robot process fails, a signal comes
+    /// (`stop`) or the timeout passes; then stops them all and says how the run ended.
+    pub fn wait(mut self, stop: &AtomicBool, log: &Log) -> RunEnd {
+        let stopped = watch(&mut self.children, &self.world, self.timeout, stop, log);
+        self.children.stop_all(Duration::from_secs(3));
+        let world = self.children.has_ended(&self.world);
+        let report = std::fs::read_to_string(&self.report_path).unwrap_or_default();
+        let _ = std::fs::remove_dir_all(&self.scratch);
+        match (stopped, world) {
+            (Some(why), _) => RunEnd::Stopped(why),
+            (None, Some(status)) => RunEnd::World { status, report },
+            (None, None) => RunEnd::Stopped("the world did not end".into()),
+        }
+    }
+}
+
+/// Watches the children until the world ends (`None`) or the run must stop (why).
+fn watch(
+    children: &mut Children,
+    world: &str,
+    timeout: Duration,
+    stop: &AtomicBool,
+    log: &Log,
+) -> Option<String> {
+    let start = Instant::now();
+    loop {
+        for (name, status) in children.ended() {
+            if name == world || status.success() {
+                continue;
+            }
+            match status.signal() {
+                // Killed from outside (a crash, kill -9): the robot is lost, and the world and
+                // the leader go on without it, as they would in the field.
+                Some(signal) => log.warn(&format!(
+                    "{name}'s process was killed (signal {signal}): the mission goes on without it"
+                )),
+                None => {
+                    return Some(format!("{name}'s process ended with {status} (its lines above say why)"));
+                }
+            }
+        }
+        if children.has_ended(world).is_some() {
+            return None;
+        }
+        if raised(stop) {
+            return Some("stopped by a signal".into());
+        }
+        if start.elapsed() >= timeout {
+            return Some(format!(
+                "the mission did not end within {:.0} s (--timeout)",
+                timeout.as_secs_f64()
+            ));
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
 }

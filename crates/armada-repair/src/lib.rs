@@ -125,9 +125,10 @@ pub struct Rehearsal {
 
 /// Rehearses a plan (with poses in the trace) and finds its problems.
 pub fn rehearse(plan: &Plan, opts: &Options) -> Result<Rehearsal, RepairError> {
-    let mut scenario = scenario_from_plan(plan, opts.time_limit).map_err(RepairError::Rehearsal)?;
+    let mut scenario =
+        scenario_from_plan(plan, opts.time_limit).map_err(|e| RepairError::Rehearsal(e.to_string()))?;
     scenario.faults.extend(opts.faults.iter().cloned());
-    scenario.check().map_err(RepairError::Rehearsal)?;
+    scenario.check().map_err(|e| RepairError::Rehearsal(e.to_string()))?;
     let map = scenario.map.clone();
     let mut world = World::new(scenario, opts.seed).map_err(|e| RepairError::Rehearsal(e.to_string()))?;
     let mut trace = Vec::new();

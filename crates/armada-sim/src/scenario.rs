@@ -11,11 +11,14 @@ use crate::map::{Land, Map, parse_land_boxes, parse_overlay};
 use armada_mission::document::{self, Document};
 use armada_mission::error::ParseError;
 use armada_mission::fsa::Mission;
-use armada_mission::team::{Robot, Team};
+use armada_mission::team::Team;
 use armada_runtime::Vec2;
 use serde::{Deserialize, Serialize};
 
+mod check;
 pub mod synthetic;
+
+pub use check::ScenarioProblem;
 
 /// The version of the scenario document.
 pub const SCENARIO_VERSION: u32 = 1;
@@ -363,33 +366,88 @@ pub struct Scenario {
     pub dt: f64,
 }
 
-/// Why a scenario cannot be built.
+/// Why a scenario cannot be built. `file` is the scenario file's name as the caller shows it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ScenarioError {
-    /// A file is malformed.
+    /// A file it names is malformed (`file` is that file).
     #[error("{file}:{error}")]
     Parse {
-        /// The file.
+        /// The malformed file, as the loader shows it.
         file: String,
-        /// Where and what.
+        /// Its line, column and what was wrong.
         error: ParseError,
     },
-    /// A file cannot be read.
+    /// A file it names cannot be read (`file` is that file).
     #[error("{file}: cannot read: {reason}")]
     Read {
-        /// The file.
+        /// The path the scenario gives.
         file: String,
-        /// Why.
+        /// What the loader said.
         reason: String,
     },
+    /// Its map is neither built in nor an overlay.
+    #[error("{file}: expected a built-in map ({}) or {{ overlay = \"FILE.ovl\" }}, found \"{name}\"", BUILTIN_MAPS.join(", "))]
+    UnknownMap {
+        /// The scenario file.
+        file: String,
+        /// The map it names.
+        name: String,
+    },
+    /// A robot is in two of its team files.
+    #[error("{file}: {team_file}: robot \"{robot}\" is in an earlier team file too")]
+    RobotTwice {
+        /// The scenario file.
+        file: String,
+        /// The later team file.
+        team_file: String,
+        /// The robot's id.
+        robot: String,
+    },
+    /// It names no mission file.
+    #[error("{file}: expected mission to name a mission or plan file, found an empty list")]
+    NoMission {
+        /// The scenario file.
+        file: String,
+    },
+    /// A file it names as a mission is another kind of document.
+    #[error("{file}: expected {mission_file} to be a mission or a plan, found a {kind}")]
+    NotAMission {
+        /// The scenario file.
+        file: String,
+        /// The file named as a mission.
+        mission_file: String,
+        /// What that file is (`team`, `request` ...).
+        kind: String,
+    },
+    /// A mission file does not fit with the ones before it.
+    #[error("{file}: {mission_file}: {problem}")]
+    Merge {
+        /// The scenario file.
+        file: String,
+        /// The mission file that does not fit.
+        mission_file: String,
+        /// How it does not.
+        problem: MergeProblem,
+    },
     /// The parts do not fit together.
-    #[error("{file}: {message}")]
+    #[error("{file}: {problem}")]
     Invalid {
         /// The scenario file.
         file: String,
-        /// What is wrong.
-        message: String,
+        /// What does not fit.
+        problem: ScenarioProblem,
     },
+}
+
+/// How a mission file does not fit with the ones before it.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum MergeProblem {
+    /// A robot has an FSA in both.
+    #[error("robot \"{0}\" has an FSA in an earlier mission file too")]
+    RobotTwice(String),
+    /// A sub-FSA of one name differs between them.
+    #[error("sub-FSA \"{0}\" differs from the one of that name in an earlier mission file")]
+    SubFsaDiffers(String),
 }
 
 /// Reads a file a scenario names: given its path relative to the scenario file, the path to
@@ -420,17 +478,12 @@ impl ScenarioFile {
     /// scenario file, it returns the path to show in messages and the file's text), and checks
     /// that the parts fit.
     pub fn resolve(self, file: &str, load: &mut Loader<'_>) -> Result<Scenario, ScenarioError> {
-        let invalid = |message: String| ScenarioError::Invalid { file: file.to_string(), message };
         let mut read = |path: &str| -> Result<(String, String), ScenarioError> {
             load(path).map_err(|reason| ScenarioError::Read { file: path.to_string(), reason })
         };
         let (map, mut mines) = match &self.map {
-            MapRef::Builtin(name) => builtin_map(name).ok_or_else(|| {
-                invalid(format!(
-                    "expected a built-in map ({}) or {{ overlay = \"FILE.ovl\" }}, found \"{name}\"",
-                    BUILTIN_MAPS.join(", ")
-                ))
-            })?,
+            MapRef::Builtin(name) => builtin_map(name)
+                .ok_or_else(|| ScenarioError::UnknownMap { file: file.to_string(), name: name.clone() })?,
             MapRef::Overlay { overlay, land } => {
                 let (shown, text) = read(overlay)?;
                 let mut map = parse_overlay(&shown, &text)
@@ -462,19 +515,18 @@ impl ScenarioFile {
                 .map_err(|error| ScenarioError::Parse { file: team_file.clone(), error })?;
             for r in part.robots {
                 if team.robot(&r.id).is_some() {
-                    return Err(invalid(format!(
-                        "{team_file}: robot \"{}\" is in an earlier team file too",
-                        r.id
-                    )));
+                    return Err(ScenarioError::RobotTwice {
+                        file: file.to_string(),
+                        team_file: team_file.clone(),
+                        robot: r.id,
+                    });
                 }
                 team.robots.push(r);
             }
         }
         let paths = self.mission.paths();
         if paths.is_empty() {
-            return Err(invalid(
-                "expected mission to name a mission or plan file, found an empty list".into(),
-            ));
+            return Err(ScenarioError::NoMission { file: file.to_string() });
         }
         let mut mission: Option<Mission> = None;
         for path in paths {
@@ -488,19 +540,21 @@ impl ScenarioFile {
                 Ok(Document::Mission(m)) => m,
                 Ok(Document::Plan(p)) => p.mission(),
                 Ok(other) => {
-                    return Err(invalid(format!(
-                        "expected {} to be a mission or a plan, found a {}",
+                    return Err(ScenarioError::NotAMission {
+                        file: file.to_string(),
                         mission_file,
-                        other.kind()
-                    )));
+                        kind: other.kind().to_string(),
+                    });
                 }
                 Err(error) => return Err(ScenarioError::Parse { file: mission_file, error }),
             };
             mission = Some(match mission {
                 None => part,
-                Some(whole) => {
-                    merge_missions(whole, part).map_err(|m| invalid(format!("{mission_file}: {m}")))?
-                }
+                Some(whole) => merge_missions(whole, part).map_err(|problem| ScenarioError::Merge {
+                    file: file.to_string(),
+                    mission_file,
+                    problem,
+                })?,
             });
         }
         // Not empty: checked above.
@@ -521,114 +575,23 @@ impl ScenarioFile {
             time_limit: self.time_limit,
             dt: self.dt,
         };
-        scenario.check().map_err(invalid)?;
+        scenario.check().map_err(|problem| ScenarioError::Invalid { file: file.to_string(), problem })?;
         Ok(scenario)
-    }
-}
-
-impl Scenario {
-    /// Checks that the parts fit: every FSA has a robot, every task's target exists, robots
-    /// start where their vehicles can be, numbers are sane.
-    pub fn check(&self) -> Result<(), String> {
-        if !(self.dt > 0.0 && self.dt <= 10.0) {
-            return Err(format!("expected dt from above 0 to 10 seconds, found {}", self.dt));
-        }
-        if !(self.time_limit > 0.0 && self.time_limit.is_finite()) {
-            return Err(format!("expected a time_limit above 0, found {}", self.time_limit));
-        }
-        if !(0.0..=1.0).contains(&self.comms.loss) || self.comms.latency < 0.0 {
-            return Err("expected comms.loss from 0 to 1 and comms.latency of 0 or more".into());
-        }
-        if !(0.0..=1.0).contains(&self.fault_rate) {
-            return Err(format!(
-                "expected fault_rate from 0 to 1 per robot per second, found {}",
-                self.fault_rate
-            ));
-        }
-        for r in &self.mission.robots {
-            if self.team.robot(&r.id).is_none() {
-                return Err(format!(
-                    "the mission has an FSA for robot \"{}\", which the team does not have (the team has {})",
-                    r.id,
-                    self.team.robots.iter().map(|r| r.id.as_str()).collect::<Vec<_>>().join(", ")
-                ));
-            }
-        }
-        for r in &self.team.robots {
-            check_start(&self.map, r)?;
-        }
-        let mut ids: Vec<&str> = Vec::new();
-        for t in &self.tasks {
-            if let Some(by) = &t.by {
-                if self.team.robot(by).is_none() {
-                    return Err(format!(
-                        "task \"{}\" is to be done by robot \"{by}\", which the team does not have",
-                        t.id
-                    ));
-                }
-            }
-            if ids.contains(&t.id.as_str()) {
-                return Err(format!("the task id \"{}\" is used twice", t.id));
-            }
-            ids.push(&t.id);
-            let vessel = |id: &str| self.vessels.iter().any(|v| v.id == id);
-            let object = |id: &str| self.objects.iter().any(|o| o.id == id);
-            let missing = match &t.goal {
-                TaskGoal::Neutralize { mine } => {
-                    (!self.mines.iter().any(|m| &m.id == mine)).then(|| format!("mine \"{mine}\""))
-                }
-                TaskGoal::Intercept { vessel: v, .. } | TaskGoal::Track { vessel: v, .. } => {
-                    (!vessel(v)).then(|| format!("vessel \"{v}\""))
-                }
-                TaskGoal::Dispose { object: o } => (!object(o)).then(|| format!("object \"{o}\"")),
-                TaskGoal::Inspect { target, .. } => {
-                    (!vessel(target) && !object(target) && !self.mines.iter().any(|m| &m.id == target))
-                        .then(|| format!("object, vessel or mine \"{target}\""))
-                }
-                TaskGoal::Reach { robot: Some(r), .. } => {
-                    self.team.robot(r).is_none().then(|| format!("robot \"{r}\""))
-                }
-                TaskGoal::Reach { .. } => None,
-            };
-            if let Some(m) = missing {
-                return Err(format!("task \"{}\" names {m}, which the scenario does not have", t.id));
-            }
-        }
-        for v in &self.vessels {
-            if v.route.is_empty() || !(v.speed >= 0.0 && v.speed.is_finite()) {
-                return Err(format!(
-                    "vessel \"{}\" needs a route of at least one point and a speed of 0 or more",
-                    v.id
-                ));
-            }
-        }
-        for f in &self.faults {
-            if self.team.robot(&f.robot).is_none() {
-                return Err(format!("a fault strikes robot \"{}\", which the team does not have", f.robot));
-            }
-            crate::fault::parse_fault(&f.kind)
-                .map_err(|e| format!("the fault on \"{}\" at {}: {e}", f.robot, f.at))?;
-        }
-        Ok(())
     }
 }
 
 /// Adds the robots and sub-FSAs of `part` to `whole`: a robot may be in one only, a sub-FSA
 /// named in both must be the same; the globals of the first are kept where both set one.
-fn merge_missions(mut whole: Mission, part: Mission) -> Result<Mission, String> {
+fn merge_missions(mut whole: Mission, part: Mission) -> Result<Mission, MergeProblem> {
     for r in part.robots {
         if whole.robot(&r.id).is_some() {
-            return Err(format!("robot \"{}\" has an FSA in an earlier mission file too", r.id));
+            return Err(MergeProblem::RobotTwice(r.id));
         }
         whole.robots.push(r);
     }
     for (name, f) in part.sub_fsas {
         match whole.sub_fsas.get(&name) {
-            Some(existing) if *existing != f => {
-                return Err(format!(
-                    "sub-FSA \"{name}\" differs from the one of that name in an earlier mission file"
-                ));
-            }
+            Some(existing) if *existing != f => return Err(MergeProblem::SubFsaDiffers(name)),
             Some(_) => {}
             None => {
                 whole.sub_fsas.insert(name, f);
@@ -639,30 +602,6 @@ fn merge_missions(mut whole: Mission, part: Mission) -> Result<Mission, String> 
         whole.globals.entry(k).or_insert(v);
     }
     Ok(whole)
-}
-
-fn check_start(map: &Map, r: &Robot) -> Result<(), String> {
-    let p = Vec2::from_point(r.position);
-    if !map.contains(p) {
-        return Err(format!(
-            "robot \"{}\" starts at ({}, {}), outside the {} x {} map",
-            r.id, p.x, p.y, map.width, map.height
-        ));
-    }
-    let land = map.is_land(p);
-    if land && !crate::sensors::allowed_on_land(r.vehicle) {
-        return Err(format!(
-            "robot \"{}\" is a {} and starts on land at ({}, {})",
-            r.id, r.vehicle, p.x, p.y
-        ));
-    }
-    if !land && !crate::sensors::allowed_on_water(r.vehicle) {
-        return Err(format!(
-            "robot \"{}\" is a {} and starts on water at ({}, {})",
-            r.id, r.vehicle, p.x, p.y
-        ));
-    }
-    Ok(())
 }
 
 #[cfg(test)]

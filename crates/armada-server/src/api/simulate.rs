@@ -4,13 +4,9 @@
 //! which mines are cleared and objects disposed of; each task's status), the events of the
 //! trace, and the metrics.
 //!
-//! A pre-mission or hybrid plan is rehearsed in the world its tasks imply
-//! (`armada_sim::rehearsal::scenario_from_plan`, as `armada simulate PLAN.json` does). A runtime
-//! plan finds its tasks while it runs, so it needs a world to find them in: the server has one
-//! per mission type (`data/worlds/`, after the example scenarios `runtime-*.toml`: the
-//! sea-mines bay with a survey boat for `nmc`, a vessel making for the pier for `intercept`, a
-//! patrolling vessel for `track`, an arriving cargo vessel for `inspect`), and puts the plan's
-//! team and FSAs in it.
+//! A plan is rehearsed in the scenario `armada_sim::rehearsal::scenario_for_plan` gives it, as
+//! `armada simulate PLAN.json` does: a pre-mission or hybrid plan in the world its tasks imply,
+//! a runtime plan in its mission type's world.
 //!
 //! Rehearsals run on blocking threads, at most `Config::simulations` at once.
 
@@ -18,12 +14,12 @@ use crate::body::JsonBody;
 use crate::error::ApiError;
 use crate::inputs;
 use crate::state::{AppState, MAX_SIM_TIME, blocking};
-use armada_mission::plan::{Design, Plan};
+use armada_mission::plan::Plan;
 use armada_mission::validate::has_errors;
 use armada_mission::vocabulary::vocabulary;
 use armada_sim::Scenario;
 use armada_sim::map::Map;
-use armada_sim::rehearsal::scenario_from_plan;
+use armada_sim::rehearsal::{RehearsalError, runtime_world_text, scenario_for_plan};
 use armada_sim::scenario::{FaultSpec, ScenarioFile, TaskGoal};
 use armada_sim::world::{Metrics, Status, TaskStatus, TraceRecord, World};
 use axum::Json;
@@ -126,32 +122,12 @@ fn r2(x: f64) -> f64 {
     (x * 100.0).round() / 100.0
 }
 
-/// The vocabulary's command-line name of a mission type (`VESSEL_INTERCEPTION` -> `intercept`).
-fn mission_type_cli(asked: &str) -> Option<&'static str> {
-    vocabulary()
-        .mission_type
-        .iter()
-        .find(|m| m.name.eq_ignore_ascii_case(asked) || m.cli.eq_ignore_ascii_case(asked))
-        .map(|m| m.cli.as_str())
-}
-
-/// The world a runtime plan of a mission type is rehearsed in.
-fn world_template(cli: &str) -> Option<&'static str> {
-    Some(match cli {
-        "nmc" => include_str!("../../data/worlds/nmc.toml"),
-        "intercept" => include_str!("../../data/worlds/intercept.toml"),
-        "track" => include_str!("../../data/worlds/track.toml"),
-        "inspect" => include_str!("../../data/worlds/inspect.toml"),
-        _ => return None,
-    })
-}
-
 /// `GET /api/worlds`: the world a runtime plan of each mission type is rehearsed in (its map
 /// and what happens in it), so the runtime wizard can show the right map.
 pub async fn worlds() -> Result<Json<serde_json::Value>, ApiError> {
     let mut out = Vec::new();
     for m in &vocabulary().mission_type {
-        let Some(text) = world_template(&m.cli) else { continue };
+        let Some(text) = runtime_world_text(&m.cli) else { continue };
         let file = ScenarioFile::parse(text)
             .map_err(|e| ApiError::internal(format!("the built-in world {}:{e}", m.cli)))?;
         let map = match &file.map {
@@ -166,67 +142,18 @@ pub async fn worlds() -> Result<Json<serde_json::Value>, ApiError> {
     Ok(Json(serde_json::json!({ "worlds": out })))
 }
 
-/// The files the world templates name besides the plan: the example scenarios' survey robots.
-fn world_file(path: &str) -> Option<(&'static str, &'static str)> {
-    Some(match path {
-        "runtime-nmc-survey.team.toml" => (
-            "examples/scenarios/runtime-nmc-survey.team.toml",
-            include_str!("../../../../examples/scenarios/runtime-nmc-survey.team.toml"),
-        ),
-        "runtime-nmc-survey.mission.toml" => (
-            "examples/scenarios/runtime-nmc-survey.mission.toml",
-            include_str!("../../../../examples/scenarios/runtime-nmc-survey.mission.toml"),
-        ),
-        _ => return None,
-    })
-}
-
-/// The scenario of a runtime plan: its mission type's world with the plan's team and FSAs.
-pub fn runtime_scenario(plan: &Plan) -> Result<Scenario, ApiError> {
-    let asked = plan.mission_type.as_deref().unwrap_or("");
-    let cli = mission_type_cli(asked).ok_or_else(|| {
-        ApiError::invalid(
-            "plan.mission_type",
-            format!(
-                "plan.mission_type: expected a mission type ({}), found \"{asked}\"",
-                vocabulary().mission_type.iter().map(|m| m.cli.as_str()).collect::<Vec<_>>().join(", ")
-            ),
-        )
-    })?;
-    let template = world_template(cli).ok_or_else(|| {
-        ApiError::invalid(
-            "plan.mission_type",
-            format!("plan.mission_type: the server has no world for mission type {cli}"),
-        )
-    })?;
-    let file = ScenarioFile::parse(template)
-        .map_err(|e| ApiError::internal(format!("the built-in world {cli}:{e}")))?;
-    let plan_json = plan.to_json();
-    let team_toml = plan.team.to_toml();
-    file.resolve(&format!("the {cli} world"), &mut |p| match p {
-        "plan.json" => Ok(("plan.json".to_string(), plan_json.clone())),
-        "plan.team.toml" => Ok(("the plan's team".to_string(), team_toml.clone())),
-        other => world_file(other)
-            .map(|(shown, text)| (shown.to_string(), text.to_string()))
-            .ok_or_else(|| format!("the built-in world names \"{other}\", which the server does not have")),
-    })
-    .map_err(|e| ApiError::invalid("plan", format!("plan: cannot be rehearsed in {e}")))
-}
-
 /// The scenario a plan is rehearsed in.
 pub fn scenario_for(plan: &Plan, time_limit: Option<f64>) -> Result<Scenario, ApiError> {
     let problems = plan.validate();
     if has_errors(&problems) {
         return Err(ApiError::diagnostics("plan", "plan", problems));
     }
-    let mut scenario = match plan.design {
-        Design::Runtime => runtime_scenario(plan)?,
-        Design::Premission | Design::Hybrid => scenario_from_plan(plan, time_limit)
-            .map_err(|e| ApiError::invalid("plan", format!("plan: {e}")))?,
-    };
-    if let Some(t) = time_limit {
-        scenario.time_limit = scenario.time_limit.min(t);
-    }
+    let mut scenario = scenario_for_plan(plan, time_limit).map_err(|e| match e {
+        RehearsalError::UnknownMissionType { .. } | RehearsalError::NoWorld(_) => {
+            ApiError::invalid("plan.mission_type", format!("plan.mission_type: {e}"))
+        }
+        e => ApiError::invalid("plan", format!("plan: {e}")),
+    })?;
     scenario.time_limit = scenario.time_limit.min(MAX_SIM_TIME);
     Ok(scenario)
 }
@@ -260,7 +187,7 @@ pub fn check_faults(faults: &[FaultSpec]) -> Result<(), ApiError> {
                 format!("faults[{i}].at: expected a time of 0 seconds or more, found {}", f.at),
             ));
         }
-        armada_sim::world::parse_fault(&f.kind)
+        armada_sim::fault::parse_fault(&f.kind)
             .map_err(|m| ApiError::invalid(&format!("faults[{i}].kind"), format!("faults[{i}].kind: {m}")))?;
     }
     Ok(())

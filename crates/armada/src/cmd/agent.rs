@@ -2,7 +2,8 @@
 //! armada-runtime, its Contract Net participant on the network, fed by the world (or the
 //! robot's own drivers) on its perception key.
 
-use super::net::{NetArgs, load_spec, net_failure, seconds};
+use super::net::{NetArgs, load_spec, net_failure};
+use super::seconds;
 use crate::failure::Failure;
 use armada_net::{AgentEnd, AgentOptions, Log, Part, run_agent};
 

@@ -17,3 +17,13 @@ pub mod serve;
 pub mod simulate;
 pub mod validate;
 pub mod world;
+
+use crate::failure::Failure;
+
+/// Seconds from a flag, checked.
+pub fn seconds(flag: &str, s: f64) -> Result<std::time::Duration, Failure> {
+    if !(s > 0.0 && s.is_finite() && s < 1e9) {
+        return Err(Failure::bad_input(format!("--{flag}: expected a time above 0 seconds, found {s}")));
+    }
+    Ok(std::time::Duration::from_secs_f64(s))
+}

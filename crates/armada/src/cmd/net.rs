@@ -91,28 +91,27 @@ pub fn net_failure(e: NetError) -> Failure {
     if e.is_bad_input() { Failure::BadInput(e.to_string()) } else { Failure::Internal(e.to_string()) }
 }
 
-/// The mission a robot process runs: a runtime plan's FSAs and team, or those of the world a
-/// scenario or another plan gives (as `armada world` reads it).
+/// The mission a robot process runs: that of the world `armada world` builds from the same
+/// file (a scenario's; a plan's, in the world its tasks or its mission type give it), so that
+/// every process of a mission started on one file agrees. A runtime plan that cannot be put in
+/// its mission type's world (its robots stand elsewhere: real robots on their own drivers) runs
+/// its own FSAs and team.
 pub fn load_spec(path: &str, lesion: bool) -> Result<MissionSpec, Failure> {
     let input = read_input(path)?;
-    let format = document::detect_format(&input.path, &input.text);
-    if super::simulate::is_plan(format, &input.text) {
-        if let Ok(Document::Plan(plan)) = document::parse(format, "plan", &input.text) {
-            if plan.design == Design::Runtime {
-                return MissionSpec::new(plan.mission(), plan.team.clone(), lesion)
-                    .map_err(|e| Failure::bad_input(format!("{}: {e}", input.name)));
+    let world = super::simulate::load_input(&input, None);
+    let scenario = match world {
+        Ok(scenario) => scenario,
+        Err(failure) => {
+            let format = document::detect_format(&input.path, &input.text);
+            match document::parse(format, "plan", &input.text) {
+                Ok(Document::Plan(plan)) if plan.design == Design::Runtime => {
+                    return MissionSpec::new(plan.mission(), plan.team.clone(), lesion)
+                        .map_err(|e| Failure::bad_input(format!("{}: {e}", input.name)));
+                }
+                _ => return Err(failure),
             }
         }
-    }
-    let scenario = super::simulate::load_input(&input, None)?;
+    };
     MissionSpec::new(scenario.mission, scenario.team, scenario.lesion || lesion)
         .map_err(|e| Failure::bad_input(format!("{path}: {e}")))
-}
-
-/// Seconds from a flag, checked.
-pub fn seconds(flag: &str, s: f64) -> Result<std::time::Duration, Failure> {
-    if !(s > 0.0 && s.is_finite() && s < 1e9) {
-        return Err(Failure::bad_input(format!("--{flag}: expected a time above 0 seconds, found {s}")));
-    }
-    Ok(std::time::Duration::from_secs_f64(s))
 }

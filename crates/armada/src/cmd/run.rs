@@ -7,15 +7,14 @@
 //! process killed from outside is lost and the mission goes on without it (its task is
 //! auctioned again); one that fails (bad input, a network error) stops the run.
 
-use super::net::{NetArgs, load_spec, net_failure, seconds};
+use super::net::{NetArgs, load_spec, net_failure};
+use super::seconds;
 use super::simulate::Rehearsal;
 use crate::failure::Failure;
 use crate::io::write_output;
 use armada_net::auth::KEY_ENV;
-use armada_net::supervise::{Children, free_port, raised, random_key, stop_flag};
-use armada_net::{Log, Part};
-use std::os::unix::process::ExitStatusExt;
-use std::time::{Duration, Instant};
+use armada_net::supervise::{ChildCommand, ProcessRun, RunEnd, free_port, random_key, stop_flag};
+use armada_net::{Log, MissionSpec, Part};
 
 /// Arguments of `armada run`.
 #[derive(clap::Args)]
@@ -104,113 +103,89 @@ pub fn run(args: Args) -> Result<(), Failure> {
     if net.key.is_none() {
         env.push((KEY_ENV.to_string(), random_key().map_err(net_failure)?));
     }
-    let dir = std::env::temp_dir().join(format!("armada-run-{}-{port}", std::process::id()));
-    std::fs::create_dir_all(&dir).map_err(|e| {
-        Failure::Internal(format!("{}: cannot create: {}", dir.display(), crate::io::io_reason(&e)))
-    })?;
-    let out_path = dir.join("world.out");
-    let out = std::fs::File::create(&out_path).map_err(|e| {
-        Failure::Internal(format!("{}: cannot create: {}", out_path.display(), crate::io::io_reason(&e)))
-    })?;
-    let log = Log::new("armada run");
-    let mut children = Children::new(log.clone());
-    let common = |extra: &[String]| -> Vec<String> {
-        let mut a = extra.to_vec();
-        a.extend([
-            "--seed".into(),
-            r.seed.to_string(),
-            "--mission".into(),
-            mission.clone(),
-            "--exit-with-stdin".into(),
-        ]);
-        if r.lesion {
-            a.push("--lesion".into());
-        }
-        a.extend(args.net.child_args());
-        a
-    };
     let world_endpoint = args.transport.endpoint(port);
-    let mut world = common(&["world".into(), args.file.clone(), "--listen".into(), world_endpoint.clone()]);
-    if let Some(u) = r.until {
-        world.extend(["--until".into(), u.to_string()]);
-    }
-    if let Some(p) = args.pace {
-        world.extend(["--pace".into(), p.to_string()]);
-    }
-    if r.json {
-        world.push("--json".into());
-    }
-    if let Some(t) = &r.trace {
-        world.extend(["--trace".into(), t.clone()]);
-    }
-    for f in &r.fault {
-        world.extend(["--fault".into(), f.clone()]);
-    }
-    children.spawn("world", &exe, &world, &env, Some(out)).map_err(net_failure)?;
-    let connect =
-        ["--connect".to_string(), world_endpoint.clone(), "--listen".into(), args.transport.endpoint(0)];
-    let leader = spec.leader();
-    for robot in spec.robots() {
-        let mut a = if leader.as_deref() == Some(robot.as_str()) {
-            common(&["lead".into(), "--plan".into(), args.file.clone()])
-        } else {
-            common(&["agent".into(), "--plan".into(), args.file.clone(), "--robot".into(), robot.clone()])
-        };
-        a.extend(connect.iter().cloned());
-        children.spawn(&robot, &exe, &a, &env, None).map_err(net_failure)?;
-    }
+    let run = ProcessRun {
+        exe,
+        world: ChildCommand { name: "world".into(), args: world_args(&args, &mission, &world_endpoint) },
+        robots: robot_commands(&args, &spec, &mission, &world_endpoint),
+        env,
+        timeout,
+        scratch: std::env::temp_dir().join(format!("armada-run-{}-{port}", std::process::id())),
+    };
+    let log = Log::new("armada run");
+    let running = run.start(&log).map_err(net_failure)?;
     log.info(&format!(
         "started the world and {} robot process(es) on {world_endpoint}, mission {mission}",
-        spec.robots().len()
+        run.robots.len()
     ));
-    let start = Instant::now();
-    let mut failed = None;
-    let world_status = loop {
-        for (name, status) in children.ended() {
-            if name == "world" || status.success() || failed.is_some() {
-                continue;
-            }
-            match status.signal() {
-                // Killed from outside (a crash, kill -9): the robot is lost, and the world and
-                // the leader go on without it, as they would in the field.
-                Some(signal) => log.warn(&format!(
-                    "{name}'s process was killed (signal {signal}): the mission goes on without it"
-                )),
-                None => {
-                    failed = Some(format!("{name}'s process ended with {status} (its lines above say why)"))
-                }
-            }
+    match running.wait(&stop, &log) {
+        RunEnd::Stopped(why) => Err(Failure::Internal(format!("armada run: {why}"))),
+        RunEnd::World { status, report } if status.success() => write_output(None, &report),
+        RunEnd::World { status, report } => {
+            write_output(None, &report)?;
+            Err(Failure::Reported(status.code().and_then(|c| u8::try_from(c).ok()).unwrap_or(1)))
         }
-        if let Some(s) = children.has_ended("world") {
-            break Some(s);
-        }
-        if failed.is_some() {
-            break None;
-        }
-        if raised(&stop) {
-            failed = Some("stopped by a signal".into());
-            break None;
-        }
-        if start.elapsed() >= timeout {
-            failed =
-                Some(format!("the mission did not end within {:.0} s (--timeout)", timeout.as_secs_f64()));
-            break None;
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    };
-    children.stop_all(Duration::from_secs(3));
-    drop(children);
-    let text = std::fs::read_to_string(&out_path).unwrap_or_default();
-    let _ = std::fs::remove_dir_all(&dir);
-    if let Some(why) = failed {
-        return Err(Failure::Internal(format!("armada run: {why}")));
     }
-    match world_status {
-        Some(s) if s.success() => write_output(None, &text),
-        Some(s) => {
-            write_output(None, &text)?;
-            Err(Failure::Reported(s.code().and_then(|c| u8::try_from(c).ok()).unwrap_or(1)))
-        }
-        None => Err(Failure::Internal("armada run: the world did not end".into())),
+}
+
+/// The arguments every child of the run gets after its own: the seed, the mission's name,
+/// the lesion and the network flags; each child ends with `run` (its standard input).
+fn common_args(args: &Args, mission: &str, own: &[String]) -> Vec<String> {
+    let r = &args.rehearsal;
+    let mut a = own.to_vec();
+    a.extend([
+        "--seed".into(),
+        r.seed.to_string(),
+        "--mission".into(),
+        mission.to_string(),
+        "--exit-with-stdin".into(),
+    ]);
+    if r.lesion {
+        a.push("--lesion".into());
     }
+    a.extend(args.net.child_args());
+    a
+}
+
+/// `armada world FILE ...`: listening where the robots connect, reporting as asked.
+fn world_args(args: &Args, mission: &str, endpoint: &str) -> Vec<String> {
+    let r = &args.rehearsal;
+    let own = ["world".into(), args.file.clone(), "--listen".into(), endpoint.to_string()];
+    let mut a = common_args(args, mission, &own);
+    if let Some(u) = r.until {
+        a.extend(["--until".into(), u.to_string()]);
+    }
+    if let Some(p) = args.pace {
+        a.extend(["--pace".into(), p.to_string()]);
+    }
+    if r.json {
+        a.push("--json".into());
+    }
+    if let Some(t) = &r.trace {
+        a.extend(["--trace".into(), t.clone()]);
+    }
+    for f in &r.fault {
+        a.extend(["--fault".into(), f.clone()]);
+    }
+    a
+}
+
+/// `armada lead` for the leader and `armada agent` for every other robot, connecting to the
+/// world.
+fn robot_commands(args: &Args, spec: &MissionSpec, mission: &str, world: &str) -> Vec<ChildCommand> {
+    let connect = ["--connect".to_string(), world.to_string(), "--listen".into(), args.transport.endpoint(0)];
+    let leader = spec.leader();
+    spec.robots()
+        .into_iter()
+        .map(|robot| {
+            let own: Vec<String> = if leader.as_deref() == Some(robot.as_str()) {
+                vec!["lead".into(), "--plan".into(), args.file.clone()]
+            } else {
+                vec!["agent".into(), "--plan".into(), args.file.clone(), "--robot".into(), robot.clone()]
+            };
+            let mut a = common_args(args, mission, &own);
+            a.extend(connect.iter().cloned());
+            ChildCommand { name: robot, args: a }
+        })
+        .collect()
 }

@@ -1,12 +1,13 @@
-//! `armada simulate PLAN.json | SCENARIO.toml`: rehearses a plan (in the world its tasks
-//! imply) or a scenario in the simulator and reports how it went.
+//! `armada simulate PLAN.json | SCENARIO.toml`: rehearses a plan (a pre-mission or hybrid plan
+//! in the world its tasks imply, an assembled runtime plan in its mission type's world) or a
+//! scenario in the simulator and reports how it went.
 
 use crate::failure::Failure;
 use crate::io::{Input, io_reason, read_input, write_output};
 use armada_mission::document::{self, Document, Format};
 use armada_mission::validate::has_errors;
 use armada_sim::Metrics;
-use armada_sim::rehearsal::scenario_from_plan;
+use armada_sim::rehearsal::{RehearsalError, scenario_for_plan};
 use armada_sim::scenario::ScenarioFile;
 use armada_sim::world::{Status, TaskStatus, TraceRecord, World};
 use std::fmt::Write as _;
@@ -54,7 +55,7 @@ impl Rehearsal {
     /// faults asked for, checked, and its time limit cut to `--until`.
     pub fn scenario(&self, file: &str) -> Result<armada_sim::Scenario, Failure> {
         if let Some(u) = self.until {
-            super::net::seconds("until", u)?;
+            super::seconds("until", u)?;
         }
         let mut scenario = load(file, self.until)?;
         scenario.lesion |= self.lesion;
@@ -101,7 +102,7 @@ pub(crate) fn parse_fault(arg: &str) -> Result<armada_sim::scenario::FaultSpec, 
     if robot.trim().is_empty() || !(at >= 0.0 && at.is_finite()) {
         return Err(bad());
     }
-    armada_sim::world::parse_fault(kind.trim())
+    armada_sim::fault::parse_fault(kind.trim())
         .map_err(|e| Failure::bad_input(format!("--fault {arg}: {e}")))?;
     Ok(armada_sim::scenario::FaultSpec { robot: robot.trim().to_string(), at, kind: kind.trim().to_string() })
 }
@@ -135,12 +136,6 @@ pub(crate) fn load_input(input: &Input, until: Option<f64>) -> Result<armada_sim
                 doc.kind()
             )));
         };
-        if plan.design == armada_mission::plan::Design::Runtime {
-            return Err(Failure::bad_input(format!(
-                "{}: a runtime plan is rehearsed in a scenario, which gives the world its leader finds tasks in: name the plan in a scenario's mission (as examples/scenarios/nmc.toml does)",
-                input.name
-            )));
-        }
         let problems = plan.validate();
         if has_errors(&problems) {
             return Err(Failure::BadInput(format!(
@@ -150,8 +145,12 @@ pub(crate) fn load_input(input: &Input, until: Option<f64>) -> Result<armada_sim
                 super::validate::counts(&problems)
             )));
         }
-        return scenario_from_plan(&plan, until)
-            .map_err(|e| Failure::bad_input(format!("{}: {e}", input.name)));
+        return scenario_for_plan(&plan, until).map_err(|e| match e {
+            RehearsalError::UnknownMissionType { .. } => {
+                Failure::bad_input(format!("{}: mission_type: {e}", input.name))
+            }
+            e => Failure::bad_input(format!("{}: {e}", input.name)),
+        });
     }
     let file =
         ScenarioFile::parse(&input.text).map_err(|e| Failure::bad_input(format!("{}:{e}", input.name)))?;

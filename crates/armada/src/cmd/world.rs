@@ -3,7 +3,8 @@
 //! the clock (a lockstep: each step waits for every live robot), and records the trace and
 //! the metrics, reported as `armada simulate` reports them.
 
-use super::net::{NetArgs, net_failure, seconds};
+use super::net::{NetArgs, net_failure};
+use super::seconds;
 use super::simulate::Rehearsal;
 use crate::failure::Failure;
 use armada_net::{Log, Part, WorldOptions, run_world};

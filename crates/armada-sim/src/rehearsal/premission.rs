@@ -1,5 +1,5 @@
-//! Rehearsing a plan: the world a plan's tasks imply, built so that the plan's own FSAs can be
-//! run in it (the paper's "execution rehearsed ... prior to downloading to the actual robots").
+//! The world a pre-mission or hybrid plan's tasks imply, built so that the plan's own FSAs can
+//! be run in it.
 //!
 //! The map is the request's overlay (a built-in map of that name); the team stands where the
 //! team file puts it. Each allocated task gets what its robot's FSA looks for, at the task's
@@ -8,6 +8,7 @@
 //! a vessel intercepted, kept under watch, inspected; a mine neutralised if the FSA
 //! neutralises, found if it only reports; an explosive disposed of; a place reached.
 
+use super::{DEFAULT_TIME_LIMIT, PlanTaskId, RehearsalError};
 use crate::map::Map;
 use crate::scenario::{
     CommsSpec, MineSpec, ObjectSpec, Scenario, TaskGoal, TaskSpec, VesselSpec, builtin_map,
@@ -15,39 +16,10 @@ use crate::scenario::{
 use armada_mission::fsa::Fsa;
 use armada_mission::names::TaskFsaName;
 use armada_mission::plan::{Design, Plan};
+use armada_mission::request::Task;
 use armada_mission::value::Value;
 use armada_runtime::world::class_key;
 use std::collections::BTreeSet;
-
-/// The id a plan's task gets in its rehearsal's world (`task-2` for the plan's task 2): what
-/// the metrics and the trace call it, and what repair reads back.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub struct PlanTaskId(pub u32);
-
-impl std::fmt::Display for PlanTaskId {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "task-{}", self.0)
-    }
-}
-
-/// A world task's id that is not a plan task's.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("expected a plan task's id in its rehearsal, task-N, found \"{0}\"")]
-pub struct NotAPlanTask(pub String);
-
-impl std::str::FromStr for PlanTaskId {
-    type Err = NotAPlanTask;
-
-    fn from_str(s: &str) -> Result<PlanTaskId, NotAPlanTask> {
-        s.strip_prefix("task-")
-            .and_then(|n| n.parse::<u32>().ok())
-            .map(PlanTaskId)
-            .ok_or_else(|| NotAPlanTask(s.to_string()))
-    }
-}
-
-/// How long a plan's rehearsal runs when nothing else says.
-pub const DEFAULT_TIME_LIMIT: f64 = 1800.0;
 
 /// The built-in map an overlay name stands for: `shore_ovl`, `shore.ovl` and `shore` are the
 /// shore map.
@@ -154,41 +126,32 @@ fn stand_off(fsa: &Fsa) -> Option<f64> {
         .reduce(f64::max)
 }
 
-/// The scenario that rehearses a pre-mission (or hybrid) plan.
-pub fn scenario_from_plan(plan: &Plan, time_limit: Option<f64>) -> Result<Scenario, String> {
-    if plan.design == Design::Runtime {
-        return Err("a runtime-design plan allocates its tasks while it runs; rehearse it with the scenario of its mission type".into());
-    }
-    let request = plan.request.as_ref();
-    let (map, _) = match plan.map.as_deref().and_then(map_for_overlay) {
-        Some(name) => builtin_map(name).ok_or_else(|| format!("no built-in map {name}"))?,
-        None => {
-            // No known overlay: open sea around everything the plan places.
-            let mut pts: Vec<[f64; 2]> = plan.team.robots.iter().map(|r| r.position).collect();
-            pts.extend(request.into_iter().flat_map(|r| r.tasks.iter().filter_map(|t| t.location)));
-            let w = pts.iter().map(|p| p[0]).fold(0.0, f64::max) + 200.0;
-            let h = pts.iter().map(|p| p[1]).fold(0.0, f64::max) + 200.0;
-            (Map::open(plan.map.as_deref().unwrap_or("open sea"), w, h), Vec::new())
-        }
-    };
-    let mut mines = Vec::new();
-    let mut vessels = Vec::new();
-    let mut objects = Vec::new();
-    let mut tasks = Vec::new();
-    for a in &plan.assignments {
-        let Some(task) = request.and_then(|r| r.task(a.task_id)) else { continue };
-        // A hybrid plan keeps each task's own FSA as `task:NAME#ID` (its robots run the bidder's).
-        let own = plan.sub_fsas.get(&TaskFsaName::of_task(&task.name, task.id).to_string());
-        let Some(fsa) = own.or_else(|| plan.robots.get(&a.robot)) else { continue };
-        let at = task.via.last().copied().or(task.location).unwrap_or([map.width / 2.0, map.height / 2.0]);
+/// What the plan's tasks put in the world, and the goals that count as each done.
+#[derive(Default)]
+struct Contents {
+    mines: Vec<MineSpec>,
+    vessels: Vec<VesselSpec>,
+    objects: Vec<ObjectSpec>,
+    tasks: Vec<TaskSpec>,
+}
+
+/// A vessel moored (speed 0), or under way on a route.
+fn vessel(id: String, class: String, route: Vec<[f64; 2]>, speed: f64, looping: bool) -> VesselSpec {
+    VesselSpec { id, class, route, speed, depart: 0.0, looping }
+}
+
+impl Contents {
+    /// Puts in the world what task `task`'s FSA works on, at `at`, and returns the goal that
+    /// counts as the task done. `pursuer` is where its robot starts.
+    fn place(&mut self, map: &Map, task: &Task, fsa: &Fsa, at: [f64; 2], pursuer: [f64; 2]) -> TaskGoal {
         let id = |what: &str| format!("{what}-{}", task.id);
         let classes = classes_of(fsa);
         let vessel_class = classes.iter().find(|c| VESSEL_CLASSES.contains(&c.as_str())).cloned();
         let object_class =
             classes.iter().find(|c| !VESSEL_CLASSES.contains(&c.as_str()) && c.as_str() != "mine").cloned();
-        let goal = match task.name.as_str() {
+        match task.name.as_str() {
             "MineTask" | "MineOceanTask" | "EODTask" if classes.contains("mine") => {
-                mines.push(MineSpec { id: id("mine"), position: at });
+                self.mines.push(MineSpec { id: id("mine"), position: at });
                 if uses(fsa, &["Neutralize", "TerminateObject"]) {
                     TaskGoal::Neutralize { mine: id("mine") }
                 } else {
@@ -198,73 +161,88 @@ pub fn scenario_from_plan(plan: &Plan, time_limit: Option<f64>) -> Result<Scenar
             }
             "EODTask" if object_class.is_some() && uses(fsa, &["PutInEOD"]) => {
                 let class = class_name(object_class.as_deref().unwrap_or("explosive"));
-                objects.push(ObjectSpec { id: id("object"), class, position: at, tests_positive: true });
+                self.objects.push(ObjectSpec { id: id("object"), class, position: at, tests_positive: true });
                 TaskGoal::Dispose { object: id("object") }
             }
             "InterceptTask" | "ShoreProtectionTask" if vessel_class.is_some() => {
-                let class = class_name(vessel_class.as_deref().unwrap_or("enemy"));
-                let pursuer =
-                    plan.team.robot(&a.robot).map_or([map.width / 2.0, map.height / 2.0], |r| r.position);
-                let route = match escape_route(&map, at, pursuer) {
+                let class = vessel_class.as_deref().unwrap_or("enemy");
+                let route = match escape_route(map, at, pursuer) {
                     Some(to) => vec![at, to],
                     None => vec![at],
                 };
-                vessels.push(VesselSpec {
-                    id: id("vessel"),
-                    class,
-                    route,
-                    speed: 3.0,
-                    depart: 0.0,
-                    looping: false,
-                });
+                self.vessels.push(vessel(id("vessel"), class_name(class), route, 3.0, false));
                 // Intercepted: within the distance the FSA itself closes to (its Near on the
                 // vessel), or 25, whichever is more.
-                let distance =
-                    near_distance(fsa, vessel_class.as_deref().unwrap_or("enemy")).unwrap_or(0.0).max(25.0)
-                        + 5.0;
+                let distance = near_distance(fsa, class).unwrap_or(0.0).max(25.0) + 5.0;
                 TaskGoal::Intercept { vessel: id("vessel"), distance }
             }
             "TrackTask" if vessel_class.is_some() => {
                 let class = class_name(vessel_class.as_deref().unwrap_or("enemy"));
-                let route = patrol_loop(&map, at);
+                let route = patrol_loop(map, at);
                 let speed = if route.len() > 1 { 3.0 } else { 0.0 };
-                vessels.push(VesselSpec {
-                    id: id("vessel"),
-                    class,
-                    route,
-                    speed,
-                    depart: 0.0,
-                    looping: true,
-                });
+                self.vessels.push(vessel(id("vessel"), class, route, speed, true));
                 // Watched: within the FSA's own stand-off (plus room to hold it), or 150.
                 let distance = stand_off(fsa).map_or(150.0, |s| (s * 1.5).max(150.0));
                 TaskGoal::Track { vessel: id("vessel"), distance, duration: 120.0 }
             }
             _ if vessel_class.is_some() => {
                 let class = class_name(vessel_class.as_deref().unwrap_or("vessel"));
-                vessels.push(VesselSpec {
-                    id: id("vessel"),
-                    class,
-                    route: vec![at],
-                    speed: 0.0,
-                    depart: 0.0,
-                    looping: false,
-                });
+                self.vessels.push(vessel(id("vessel"), class, vec![at], 0.0, false));
                 let (distance, duration) =
                     if task.name == "ObserveTask" { (150.0, 30.0) } else { (20.0, 10.0) };
                 TaskGoal::Inspect { target: id("vessel"), distance, duration }
             }
             _ if object_class.is_some() => {
                 let class = class_name(object_class.as_deref().unwrap_or("object"));
-                objects.push(ObjectSpec { id: id("object"), class, position: at, tests_positive: true });
+                self.objects.push(ObjectSpec { id: id("object"), class, position: at, tests_positive: true });
                 TaskGoal::Inspect { target: id("object"), distance: 30.0, duration: 5.0 }
             }
             _ => TaskGoal::Reach { point: at, radius: 30.0, robot: None },
-        };
-        // In a hybrid plan a task may pass to another robot at runtime: any robot's work counts.
-        let by = (plan.design != armada_mission::plan::Design::Hybrid).then(|| a.robot.clone());
-        tasks.push(TaskSpec { id: PlanTaskId(task.id).to_string(), by, goal });
+        }
     }
+}
+
+/// The plan's map: its overlay's built-in map, or else open sea around everything the plan
+/// places.
+fn plan_map(plan: &Plan) -> Result<Map, RehearsalError> {
+    if let Some(name) = plan.map.as_deref().and_then(map_for_overlay) {
+        let (map, _) = builtin_map(name).ok_or_else(|| RehearsalError::NoBuiltinMap(name.to_string()))?;
+        return Ok(map);
+    }
+    let request = plan.request.as_ref();
+    let mut pts: Vec<[f64; 2]> = plan.team.robots.iter().map(|r| r.position).collect();
+    pts.extend(request.into_iter().flat_map(|r| r.tasks.iter().filter_map(|t| t.location)));
+    let w = pts.iter().map(|p| p[0]).fold(0.0, f64::max) + 200.0;
+    let h = pts.iter().map(|p| p[1]).fold(0.0, f64::max) + 200.0;
+    Ok(Map::open(plan.map.as_deref().unwrap_or("open sea"), w, h))
+}
+
+/// What each allocated task puts in the world, and its goal.
+fn contents(plan: &Plan, map: &Map) -> Contents {
+    let mut contents = Contents::default();
+    let centre = [map.width / 2.0, map.height / 2.0];
+    for a in &plan.assignments {
+        let Some(task) = plan.request.as_ref().and_then(|r| r.task(a.task_id)) else { continue };
+        // A hybrid plan keeps each task's own FSA as `task:NAME#ID` (its robots run the bidder's).
+        let own = plan.sub_fsas.get(&TaskFsaName::of_task(&task.name, task.id).to_string());
+        let Some(fsa) = own.or_else(|| plan.robots.get(&a.robot)) else { continue };
+        let at = task.via.last().copied().or(task.location).unwrap_or(centre);
+        let pursuer = plan.team.robot(&a.robot).map_or(centre, |r| r.position);
+        let goal = contents.place(map, task, fsa, at, pursuer);
+        // In a hybrid plan a task may pass to another robot at runtime: any robot's work counts.
+        let by = (plan.design != Design::Hybrid).then(|| a.robot.clone());
+        contents.tasks.push(TaskSpec { id: PlanTaskId(task.id).to_string(), by, goal });
+    }
+    contents
+}
+
+/// The scenario that rehearses a pre-mission (or hybrid) plan.
+pub fn scenario_from_plan(plan: &Plan, time_limit: Option<f64>) -> Result<Scenario, RehearsalError> {
+    if plan.design == Design::Runtime {
+        return Err(RehearsalError::RuntimePlan);
+    }
+    let map = plan_map(plan)?;
+    let Contents { mines, vessels, objects, tasks } = contents(plan, &map);
     let scenario = Scenario {
         name: plan.name.clone(),
         map,

@@ -1,0 +1,217 @@
+//! Whether a scenario's parts fit together: every FSA has a robot, every task's target exists,
+//! robots start where their vehicles can be, the numbers are sane. The first problem found is
+//! reported, in the order the checks are written.
+
+use super::{Scenario, TaskGoal};
+use crate::fault::{UnknownFault, parse_fault};
+use crate::map::Map;
+use armada_mission::team::{Robot, VehicleType};
+use armada_runtime::Vec2;
+
+/// Why a scenario's parts do not fit together.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScenarioProblem {
+    /// The time step is out of range.
+    #[error("expected dt from above 0 to 10 seconds, found {0}")]
+    Step(f64),
+    /// The time limit is not a positive number of seconds.
+    #[error("expected a time_limit above 0, found {0}")]
+    TimeLimit(f64),
+    /// The radio's loss or latency is out of range.
+    #[error("expected comms.loss from 0 to 1 and comms.latency of 0 or more")]
+    Comms,
+    /// The random fault rate is out of range.
+    #[error("expected fault_rate from 0 to 1 per robot per second, found {0}")]
+    FaultRate(f64),
+    /// The mission has an FSA for a robot the team lacks.
+    #[error(
+        "the mission has an FSA for robot \"{robot}\", which the team does not have (the team has {team})"
+    )]
+    FsaWithoutRobot {
+        /// The FSA's robot id.
+        robot: String,
+        /// The team's robot ids, comma-separated.
+        team: String,
+    },
+    /// A robot starts off the map.
+    #[error("robot \"{robot}\" starts at ({x}, {y}), outside the {width} x {height} map")]
+    StartsOffMap {
+        /// Its id.
+        robot: String,
+        /// Where it starts.
+        x: f64,
+        /// Where it starts.
+        y: f64,
+        /// The map's size.
+        width: f64,
+        /// The map's size.
+        height: f64,
+    },
+    /// A robot starts on terrain its vehicle cannot be on.
+    #[error("robot \"{robot}\" is a {vehicle} and starts on {terrain} at ({x}, {y})")]
+    StartsOnWrongTerrain {
+        /// Its id.
+        robot: String,
+        /// Its vehicle.
+        vehicle: VehicleType,
+        /// `land` or `water`.
+        terrain: &'static str,
+        /// Where it starts.
+        x: f64,
+        /// Where it starts.
+        y: f64,
+    },
+    /// A task names a robot to do it that the team lacks.
+    #[error("task \"{task}\" is to be done by robot \"{robot}\", which the team does not have")]
+    TaskRobot {
+        /// The task's id.
+        task: String,
+        /// The robot it names.
+        robot: String,
+    },
+    /// Two tasks share an id.
+    #[error("the task id \"{0}\" is used twice")]
+    DuplicateTask(String),
+    /// A task's goal names something the scenario does not have.
+    #[error("task \"{task}\" names {missing}, which the scenario does not have")]
+    TaskTarget {
+        /// The task's id.
+        task: String,
+        /// What it names, as the message says it (`vessel "v1"`).
+        missing: String,
+    },
+    /// A vessel cannot sail.
+    #[error("vessel \"{0}\" needs a route of at least one point and a speed of 0 or more")]
+    VesselRoute(String),
+    /// A fault strikes a robot the team lacks.
+    #[error("a fault strikes robot \"{0}\", which the team does not have")]
+    FaultRobot(String),
+    /// A fault's kind is unknown.
+    #[error("the fault on \"{robot}\" at {at}: {source}")]
+    FaultKind {
+        /// The robot it strikes.
+        robot: String,
+        /// When.
+        at: f64,
+        /// What is wrong with its kind.
+        source: UnknownFault,
+    },
+}
+
+impl Scenario {
+    /// Checks that the parts fit: every FSA has a robot, every task's target exists, robots
+    /// start where their vehicles can be, numbers are sane.
+    pub fn check(&self) -> Result<(), ScenarioProblem> {
+        self.check_numbers()?;
+        for r in &self.mission.robots {
+            if self.team.robot(&r.id).is_none() {
+                let team = self.team.robots.iter().map(|r| r.id.as_str()).collect::<Vec<_>>().join(", ");
+                return Err(ScenarioProblem::FsaWithoutRobot { robot: r.id.clone(), team });
+            }
+        }
+        for r in &self.team.robots {
+            check_start(&self.map, r)?;
+        }
+        self.check_tasks()?;
+        for v in &self.vessels {
+            if v.route.is_empty() || !(v.speed >= 0.0 && v.speed.is_finite()) {
+                return Err(ScenarioProblem::VesselRoute(v.id.clone()));
+            }
+        }
+        for f in &self.faults {
+            if self.team.robot(&f.robot).is_none() {
+                return Err(ScenarioProblem::FaultRobot(f.robot.clone()));
+            }
+            parse_fault(&f.kind).map_err(|source| ScenarioProblem::FaultKind {
+                robot: f.robot.clone(),
+                at: f.at,
+                source,
+            })?;
+        }
+        Ok(())
+    }
+
+    fn check_numbers(&self) -> Result<(), ScenarioProblem> {
+        if !(self.dt > 0.0 && self.dt <= 10.0) {
+            return Err(ScenarioProblem::Step(self.dt));
+        }
+        if !(self.time_limit > 0.0 && self.time_limit.is_finite()) {
+            return Err(ScenarioProblem::TimeLimit(self.time_limit));
+        }
+        if !(0.0..=1.0).contains(&self.comms.loss) || self.comms.latency < 0.0 {
+            return Err(ScenarioProblem::Comms);
+        }
+        if !(0.0..=1.0).contains(&self.fault_rate) {
+            return Err(ScenarioProblem::FaultRate(self.fault_rate));
+        }
+        Ok(())
+    }
+
+    fn check_tasks(&self) -> Result<(), ScenarioProblem> {
+        let mut ids: Vec<&str> = Vec::new();
+        for t in &self.tasks {
+            if let Some(by) = &t.by {
+                if self.team.robot(by).is_none() {
+                    return Err(ScenarioProblem::TaskRobot { task: t.id.clone(), robot: by.clone() });
+                }
+            }
+            if ids.contains(&t.id.as_str()) {
+                return Err(ScenarioProblem::DuplicateTask(t.id.clone()));
+            }
+            ids.push(&t.id);
+            if let Some(missing) = self.missing_target(&t.goal) {
+                return Err(ScenarioProblem::TaskTarget { task: t.id.clone(), missing });
+            }
+        }
+        Ok(())
+    }
+
+    /// What a goal names that the scenario lacks, as the message says it.
+    fn missing_target(&self, goal: &TaskGoal) -> Option<String> {
+        let vessel = |id: &str| self.vessels.iter().any(|v| v.id == id);
+        let object = |id: &str| self.objects.iter().any(|o| o.id == id);
+        let mine = |id: &str| self.mines.iter().any(|m| m.id == id);
+        match goal {
+            TaskGoal::Neutralize { mine: m } => (!mine(m)).then(|| format!("mine \"{m}\"")),
+            TaskGoal::Intercept { vessel: v, .. } | TaskGoal::Track { vessel: v, .. } => {
+                (!vessel(v)).then(|| format!("vessel \"{v}\""))
+            }
+            TaskGoal::Dispose { object: o } => (!object(o)).then(|| format!("object \"{o}\"")),
+            TaskGoal::Inspect { target, .. } => (!vessel(target) && !object(target) && !mine(target))
+                .then(|| format!("object, vessel or mine \"{target}\"")),
+            TaskGoal::Reach { robot: Some(r), .. } => {
+                self.team.robot(r).is_none().then(|| format!("robot \"{r}\""))
+            }
+            TaskGoal::Reach { .. } => None,
+        }
+    }
+}
+
+fn check_start(map: &Map, r: &Robot) -> Result<(), ScenarioProblem> {
+    let p = Vec2::from_point(r.position);
+    if !map.contains(p) {
+        return Err(ScenarioProblem::StartsOffMap {
+            robot: r.id.clone(),
+            x: p.x,
+            y: p.y,
+            width: map.width,
+            height: map.height,
+        });
+    }
+    let land = map.is_land(p);
+    let wrong = if land {
+        !crate::sensors::allowed_on_land(r.vehicle)
+    } else {
+        !crate::sensors::allowed_on_water(r.vehicle)
+    };
+    if wrong {
+        return Err(ScenarioProblem::StartsOnWrongTerrain {
+            robot: r.id.clone(),
+            vehicle: r.vehicle,
+            terrain: if land { "land" } else { "water" },
+            x: p.x,
+            y: p.y,
+        });
+    }
+    Ok(())
+}
