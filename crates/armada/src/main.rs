@@ -34,7 +34,8 @@ enum Command {
     /// Assemble a mission whose tasks are allocated while it runs: a leader that auctions
     /// tasks and bidders that win and do them (the runtime design).
     Assemble(cmd::assemble::Args),
-    /// Rehearse a scenario in the simulator and report how it went.
+    /// Rehearse a plan (pre-mission, hybrid, or assembled runtime) or a scenario in the
+    /// simulator and report how it went.
     Simulate(cmd::simulate::Args),
     /// Rehearse a plan, find what went wrong, and propose repairs, each rehearsed again.
     Repair(cmd::repair::Args),

@@ -19,7 +19,7 @@ use armada_net::{Log, MissionSpec, Part};
 /// Arguments of `armada run`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The scenario (or pre-mission plan) to run.
+    /// The scenario or plan (pre-mission, hybrid, or assembled runtime) to run.
     pub file: String,
     /// One process per robot, the leader's and the world's (the only way `run` runs).
     #[arg(long)]
