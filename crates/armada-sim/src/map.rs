@@ -14,20 +14,20 @@ use serde::{Deserialize, Serialize};
 pub struct Place {
     /// Its name (`StartPlace`, `Pier` ...; a trailing `*` marks it hidden in MissionLab).
     pub name: String,
-    /// Where it is.
+    /// Its centre, in map coordinates.
     pub position: Vec2,
-    /// Its radius.
+    /// Map units; MissionLab draws the place as a circle this size.
     pub radius: f64,
 }
 
 /// An object drawn on the map (MissionLab's `OBJECT`): in sea-mines, the mines.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MapObject {
-    /// Where it is.
+    /// Its centre, in map coordinates.
     pub position: Vec2,
-    /// Its radius.
+    /// Map units.
     pub radius: f64,
-    /// Whether it can be moved.
+    /// MissionLab's movable flag (mines are movable objects).
     pub movable: bool,
     /// The colour it is drawn in (MissionLab marks mines orange).
     pub colour: String,
@@ -40,14 +40,14 @@ pub enum Land {
     /// An axis-aligned box, covering `min <= p < max` (so a mine exactly on a box's east edge,
     /// as in MissionLab's sea-mines, is in the water beside it).
     Box {
-        /// One corner.
+        /// The south-west corner (the smaller x and y).
         min: Vec2,
-        /// The opposite corner.
+        /// The north-east corner.
         max: Vec2,
     },
     /// A polygon (its corners in order).
     Polygon {
-        /// The corners.
+        /// In order round the polygon, either way; the last joins the first.
         corners: Vec<Vec2>,
     },
 }
@@ -96,20 +96,17 @@ impl Land {
     }
 }
 
-/// A mission area.
+/// A mission area: the rectangle from `origin` to `origin + (width, height)`, in map units
+/// (MissionLab's overlays use metres).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[allow(missing_docs)] // the fields are named for what they hold
 pub struct Map {
-    /// Its name (the overlay's SCENARIO, or the file's).
+    /// The overlay's SCENARIO, or the file's name.
     pub name: String,
-    /// Its width.
     pub width: f64,
-    /// Its height.
     pub height: f64,
-    /// The map's origin.
     pub origin: Vec2,
-    /// Named places.
     pub places: Vec<Place>,
-    /// Objects drawn on it.
     pub objects: Vec<MapObject>,
     /// Land; the rest is water.
     pub land: Vec<Land>,

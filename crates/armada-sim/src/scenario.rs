@@ -27,9 +27,9 @@ pub const SCENARIO_VERSION: u32 = 1;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MineSpec {
-    /// Its id.
+    /// Unique among the scenario's mines; tasks name the mine by it.
     pub id: String,
-    /// Where it is.
+    /// In map coordinates.
     pub position: [f64; 2],
 }
 
@@ -93,7 +93,7 @@ pub enum MapRef {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VesselSpec {
-    /// Its id.
+    /// Unique among the scenario's vessels; tasks name the vessel by it.
     pub id: String,
     /// Its class as missions name it (`Enemy` for a hostile vessel, `Vessel` otherwise).
     #[serde(default = "enemy")]
@@ -102,7 +102,7 @@ pub struct VesselSpec {
     pub route: Vec<[f64; 2]>,
     /// Its speed, map units per second.
     pub speed: f64,
-    /// When it sets off.
+    /// World seconds before it sets off (it lies at the route's first point until then).
     #[serde(default)]
     pub depart: f64,
     /// Whether it starts the route again at its end.
@@ -118,11 +118,11 @@ fn enemy() -> String {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectSpec {
-    /// Its id.
+    /// Unique among the scenario's objects; tasks name the object by it.
     pub id: String,
     /// Its class as missions name it (`Explosive`, `Chemical_Agent`, `Container` ...).
     pub class: String,
-    /// Where it is.
+    /// In map coordinates.
     pub position: [f64; 2],
     /// What a TestObject on it finds.
     #[serde(default)]
@@ -142,7 +142,7 @@ pub enum TaskGoal {
     Intercept {
         /// The vessel's id.
         vessel: String,
-        /// How close.
+        /// Map units (default 25).
         #[serde(default = "intercept_distance")]
         distance: f64,
     },
@@ -150,7 +150,7 @@ pub enum TaskGoal {
     Track {
         /// The vessel's id.
         vessel: String,
-        /// How close.
+        /// Map units (default 150).
         #[serde(default = "track_distance")]
         distance: f64,
         /// For how long.
@@ -158,7 +158,7 @@ pub enum TaskGoal {
     },
     /// Some robot (or the named one) reaches the point.
     Reach {
-        /// The point.
+        /// In map coordinates.
         point: [f64; 2],
         /// How close counts.
         #[serde(default = "reach_radius")]
@@ -177,7 +177,7 @@ pub enum TaskGoal {
     Inspect {
         /// The object's or vessel's id.
         target: String,
-        /// How close.
+        /// Map units (default 20).
         #[serde(default = "inspect_distance")]
         distance: f64,
         /// For how long.
@@ -206,13 +206,13 @@ fn inspect_duration() -> f64 {
 /// but `id`: serde's `flatten` and `deny_unknown_fields` cannot both sit on this struct.)
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TaskSpec {
-    /// Its id.
+    /// Unique among the scenario's tasks; the metrics and the trace name the task by it.
     pub id: String,
     /// The robot that must do it, if only one counts (a plan's rehearsal: the robot the plan
     /// gave it to); any robot, if none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub by: Option<String>,
-    /// What it takes.
+    /// What counts as it done (`kind = "neutralize"` and the goal's fields).
     #[serde(flatten)]
     pub goal: TaskGoal,
 }
@@ -221,9 +221,9 @@ pub struct TaskSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FaultSpec {
-    /// The robot.
+    /// The robot's id.
     pub robot: String,
-    /// When.
+    /// World seconds.
     pub at: f64,
     /// What: `drive` (it stops), `radio` (it goes silent), `fuel_leak` (it loses fuel fast),
     /// or `sensor:NAME` (it loses that sensor).
@@ -254,15 +254,15 @@ impl Default for CommsSpec {
 pub struct ScenarioFile {
     /// Always `"scenario"`.
     pub kind: String,
-    /// The document version.
+    /// The document version; a newer one than [`SCENARIO_VERSION`] is refused.
     #[serde(default = "scenario_version")]
     pub version: u32,
-    /// Its name.
+    /// What reports call the rehearsal.
     pub name: String,
-    /// What it rehearses.
+    /// One sentence for a person choosing a scenario.
     #[serde(default)]
     pub description: String,
-    /// The map.
+    /// A built-in map by name, or a MissionLab overlay file.
     pub map: MapRef,
     /// The team file's path, relative to the scenario file, or a list of them whose robots
     /// make the team together.
@@ -277,13 +277,13 @@ pub struct ScenarioFile {
     /// Whether the map's mines are in the world (`true`), or only these.
     #[serde(default)]
     pub mines_from_map: bool,
-    /// More mines.
+    /// Mines besides the map's (`[[mine]]` tables).
     #[serde(default)]
     pub mine: Vec<MineSpec>,
-    /// Vessels.
+    /// `[[vessel]]` tables.
     #[serde(default)]
     pub vessel: Vec<VesselSpec>,
-    /// Objects.
+    /// `[[object]]` tables.
     #[serde(default)]
     pub object: Vec<ObjectSpec>,
     /// The tasks that make the mission.
@@ -295,7 +295,7 @@ pub struct ScenarioFile {
     /// Faults drawn at random: the chance per robot per second.
     #[serde(default)]
     pub fault_rate: f64,
-    /// The radio.
+    /// The radio's loss and latency (default: lossless and instant).
     #[serde(default)]
     pub comms: CommsSpec,
     /// When the rehearsal stops, in seconds.
@@ -309,7 +309,7 @@ pub struct ScenarioFile {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum FileList {
-    /// One file.
+    /// `team = "FILE"`.
     One(String),
     /// Several, their robots merged.
     Many(Vec<String>),
@@ -333,41 +333,40 @@ fn default_dt() -> f64 {
     0.5
 }
 
-/// A scenario with its files read: everything a world is built from.
+/// A scenario with its files read: everything a world is built from. (Fields named for what
+/// they hold go without a doc of their own.)
 #[derive(Debug, Clone, PartialEq)]
+#[allow(missing_docs)]
 pub struct Scenario {
-    /// Its name.
+    /// What reports call the rehearsal.
     pub name: String,
-    /// The map.
     pub map: Map,
-    /// The mines.
+    /// The map's mines (if the file takes them) and the file's own.
     pub mines: Vec<MineSpec>,
-    /// The team.
+    /// Every team file's robots, in file order.
     pub team: Team,
-    /// The mission.
+    /// Every mission file's FSAs merged.
     pub mission: Mission,
     /// Contract Net reneging and reallocation switched off (the lesioned baseline).
     pub lesion: bool,
-    /// Vessels.
     pub vessels: Vec<VesselSpec>,
-    /// Objects.
     pub objects: Vec<ObjectSpec>,
-    /// Tasks.
     pub tasks: Vec<TaskSpec>,
-    /// Scheduled faults.
+    /// Faults at given times, in any order (the world sorts them).
     pub faults: Vec<FaultSpec>,
     /// Random faults per robot per second.
     pub fault_rate: f64,
-    /// The radio.
     pub comms: CommsSpec,
-    /// The time limit.
+    /// World seconds after which the rehearsal stops.
     pub time_limit: f64,
-    /// The time step.
+    /// World seconds per step.
     pub dt: f64,
 }
 
-/// Why a scenario cannot be built. `file` is the scenario file's name as the caller shows it.
+/// Why a scenario cannot be built. `file` is the scenario file's name as the caller shows it;
+/// the other fields are what the message names.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[allow(missing_docs)]
 pub enum ScenarioError {
     /// A file it names is malformed (`file` is that file).
     #[error("{file}:{error}")]
@@ -387,56 +386,27 @@ pub enum ScenarioError {
     },
     /// Its map is neither built in nor an overlay.
     #[error("{file}: expected a built-in map ({}) or {{ overlay = \"FILE.ovl\" }}, found \"{name}\"", BUILTIN_MAPS.join(", "))]
-    UnknownMap {
-        /// The scenario file.
-        file: String,
-        /// The map it names.
-        name: String,
-    },
+    UnknownMap { file: String, name: String },
     /// A robot is in two of its team files.
     #[error("{file}: {team_file}: robot \"{robot}\" is in an earlier team file too")]
-    RobotTwice {
-        /// The scenario file.
-        file: String,
-        /// The later team file.
-        team_file: String,
-        /// The robot's id.
-        robot: String,
-    },
+    RobotTwice { file: String, team_file: String, robot: String },
     /// It names no mission file.
     #[error("{file}: expected mission to name a mission or plan file, found an empty list")]
-    NoMission {
-        /// The scenario file.
-        file: String,
-    },
+    NoMission { file: String },
     /// A file it names as a mission is another kind of document.
     #[error("{file}: expected {mission_file} to be a mission or a plan, found a {kind}")]
     NotAMission {
-        /// The scenario file.
         file: String,
-        /// The file named as a mission.
         mission_file: String,
         /// What that file is (`team`, `request` ...).
         kind: String,
     },
     /// A mission file does not fit with the ones before it.
     #[error("{file}: {mission_file}: {problem}")]
-    Merge {
-        /// The scenario file.
-        file: String,
-        /// The mission file that does not fit.
-        mission_file: String,
-        /// How it does not.
-        problem: MergeProblem,
-    },
+    Merge { file: String, mission_file: String, problem: MergeProblem },
     /// The parts do not fit together.
     #[error("{file}: {problem}")]
-    Invalid {
-        /// The scenario file.
-        file: String,
-        /// What does not fit.
-        problem: ScenarioProblem,
-    },
+    Invalid { file: String, problem: ScenarioProblem },
 }
 
 /// How a mission file does not fit with the ones before it.

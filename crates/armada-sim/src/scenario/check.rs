@@ -8,8 +8,10 @@ use crate::map::Map;
 use armada_mission::team::{Robot, VehicleType};
 use armada_runtime::Vec2;
 
-/// Why a scenario's parts do not fit together.
+/// Why a scenario's parts do not fit together. (Each variant's fields are what its message
+/// names.)
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[allow(missing_docs)]
 pub enum ScenarioProblem {
     /// The time step is out of range.
     #[error("expected dt from above 0 to 10 seconds, found {0}")]
@@ -27,59 +29,22 @@ pub enum ScenarioProblem {
     #[error(
         "the mission has an FSA for robot \"{robot}\", which the team does not have (the team has {team})"
     )]
-    FsaWithoutRobot {
-        /// The FSA's robot id.
-        robot: String,
-        /// The team's robot ids, comma-separated.
-        team: String,
-    },
+    FsaWithoutRobot { robot: String, team: String },
     /// A robot starts off the map.
     #[error("robot \"{robot}\" starts at ({x}, {y}), outside the {width} x {height} map")]
-    StartsOffMap {
-        /// Its id.
-        robot: String,
-        /// Where it starts.
-        x: f64,
-        /// Where it starts.
-        y: f64,
-        /// The map's size.
-        width: f64,
-        /// The map's size.
-        height: f64,
-    },
+    StartsOffMap { robot: String, x: f64, y: f64, width: f64, height: f64 },
     /// A robot starts on terrain its vehicle cannot be on.
     #[error("robot \"{robot}\" is a {vehicle} and starts on {terrain} at ({x}, {y})")]
-    StartsOnWrongTerrain {
-        /// Its id.
-        robot: String,
-        /// Its vehicle.
-        vehicle: VehicleType,
-        /// `land` or `water`.
-        terrain: &'static str,
-        /// Where it starts.
-        x: f64,
-        /// Where it starts.
-        y: f64,
-    },
+    StartsOnWrongTerrain { robot: String, vehicle: VehicleType, terrain: &'static str, x: f64, y: f64 },
     /// A task names a robot to do it that the team lacks.
     #[error("task \"{task}\" is to be done by robot \"{robot}\", which the team does not have")]
-    TaskRobot {
-        /// The task's id.
-        task: String,
-        /// The robot it names.
-        robot: String,
-    },
+    TaskRobot { task: String, robot: String },
     /// Two tasks share an id.
     #[error("the task id \"{0}\" is used twice")]
     DuplicateTask(String),
     /// A task's goal names something the scenario does not have.
     #[error("task \"{task}\" names {missing}, which the scenario does not have")]
-    TaskTarget {
-        /// The task's id.
-        task: String,
-        /// What it names, as the message says it (`vessel "v1"`).
-        missing: String,
-    },
+    TaskTarget { task: String, missing: String },
     /// A vessel cannot sail.
     #[error("vessel \"{0}\" needs a route of at least one point and a speed of 0 or more")]
     VesselRoute(String),
@@ -88,14 +53,7 @@ pub enum ScenarioProblem {
     FaultRobot(String),
     /// A fault's kind is unknown.
     #[error("the fault on \"{robot}\" at {at}: {source}")]
-    FaultKind {
-        /// The robot it strikes.
-        robot: String,
-        /// When.
-        at: f64,
-        /// What is wrong with its kind.
-        source: UnknownFault,
-    },
+    FaultKind { robot: String, at: f64, source: UnknownFault },
 }
 
 impl Scenario {
