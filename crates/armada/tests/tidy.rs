@@ -261,6 +261,37 @@ fn file_facts(file: &Path, module: &[String]) -> FileFacts {
     facts
 }
 
+/// The groups of modules that reach each other through their imports (strongly connected
+/// components of more than one module), each sorted, in order.
+fn cycles_of(edges: &std::collections::BTreeSet<(Vec<String>, Vec<String>)>) -> Vec<Vec<Vec<String>>> {
+    let nodes: std::collections::BTreeSet<&Vec<String>> = edges.iter().flat_map(|(a, b)| [a, b]).collect();
+    let reach = |from: &Vec<String>| {
+        let mut seen = std::collections::BTreeSet::new();
+        let mut todo = vec![from.clone()];
+        while let Some(n) = todo.pop() {
+            for (a, b) in edges {
+                if *a == n && seen.insert(b.clone()) {
+                    todo.push(b.clone());
+                }
+            }
+        }
+        seen
+    };
+    let reaches: std::collections::BTreeMap<&Vec<String>, _> = nodes.iter().map(|n| (*n, reach(n))).collect();
+    let mut groups: Vec<Vec<Vec<String>>> = Vec::new();
+    for n in &nodes {
+        let group: Vec<Vec<String>> = nodes
+            .iter()
+            .filter(|m| reaches[*n].contains(**m) && reaches[**m].contains(*n))
+            .map(|m| (*m).clone())
+            .collect();
+        if group.len() > 1 && !groups.contains(&group) {
+            groups.push(group);
+        }
+    }
+    groups
+}
+
 /// No module imports a module that imports it back. Modules are compared as siblings: a
 /// reference from `a::x` to `b::y` is an edge from `a` to `b` under their common parent, so a
 /// cycle through a module's children counts; a module and its own ancestors or descendants
@@ -284,11 +315,10 @@ fn no_module_imports_a_module_that_imports_it_back() {
                 edges.insert((module[..=common].to_vec(), target[..=common].to_vec()));
             }
         }
-        for (a, b) in &edges {
-            if a < b && edges.contains(&(b.clone(), a.clone())) {
-                let name = krate.file_name().unwrap().to_string_lossy().into_owned();
-                cycles.push(format!("{name}: {} <-> {}", a.join("::"), b.join("::")));
-            }
+        let name = krate.file_name().unwrap().to_string_lossy().into_owned();
+        for cycle in cycles_of(&edges) {
+            let names: Vec<String> = cycle.iter().map(|m| m.join("::")).collect();
+            cycles.push(format!("{name}: {}", names.join(" <-> ")));
         }
     }
     assert!(cycles.is_empty(), "modules that import each other:\n{}", cycles.join("\n"));
