@@ -32,7 +32,8 @@ pub const EXAMPLE_TEAM: &str = include_str!("../../../examples/team.toml");
 
 /// How the server is set up.
 pub struct Config {
-    /// The case library.
+    /// The case library, which the server shares behind one lock and uses on blocking
+    /// threads only.
     pub store: Box<dyn CaseStore + Send>,
     /// How the library is named to clients (its file, or "in memory").
     pub store_name: String,
@@ -73,11 +74,11 @@ pub struct AppState {
     pub store_name: Arc<str>,
     /// The token, if set.
     pub token: Option<Arc<str>>,
-    /// The body limit.
+    /// The largest request body taken, in bytes.
     pub body_limit: usize,
-    /// Rehearsal permits.
+    /// One permit per rehearsal that may run at once.
     pub simulations: Arc<Semaphore>,
-    /// The example team.
+    /// `examples/team.toml`, the team the wizard opens with.
     pub example_team: Arc<Team>,
 }
 

@@ -10,7 +10,7 @@ use armada_net::{AgentEnd, AgentOptions, Log, Part, run_agent};
 /// Arguments of `armada agent`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The robot.
+    /// The robot this process is: its id in the plan's team.
     #[arg(long, value_name = "ID")]
     pub robot: String,
     #[command(flatten)]

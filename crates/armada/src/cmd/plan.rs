@@ -25,10 +25,11 @@ pub enum AllocatorArg {
 pub struct Args {
     /// The request: MissionLab `.feature.data`, or armada's TOML or JSON.
     pub request: String,
-    /// The team file.
+    /// The team file: a [[robot]] table per robot (id, vehicle, position ...).
     #[arg(long)]
     pub team: String,
-    /// The allocator.
+    /// How tasks are allocated: cnp, one auction per task in request order (the paper's), or
+    /// optimal, the most tasks and then the greatest total bid.
     #[arg(long, value_enum, default_value = "cnp")]
     pub allocator: AllocatorArg,
     /// The case library (default: $ARMADA_DB, else the XDG data directory).
