@@ -336,6 +336,11 @@ fn no_function_is_over_120_lines_without_saying_why() {
         if krate.join("build.rs").exists() {
             files.push((krate.join("build.rs"), Vec::new()));
         }
+        for dir in ["benches", "examples"] {
+            let mut more = Vec::new();
+            rust_files(&krate.join(dir), &mut more);
+            files.extend(more.into_iter().map(|f| (f, Vec::new())));
+        }
         for (file, module) in files {
             let text = std::fs::read_to_string(&file).unwrap();
             let lines: Vec<&str> = text.lines().collect();
