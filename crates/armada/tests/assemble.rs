@@ -151,14 +151,21 @@ fn bad_arguments_say_what_was_expected() {
 }
 
 #[test]
-fn a_runtime_plan_is_rehearsed_in_a_scenario_and_the_lesion_is_a_flag() {
-    let out = Command::new(env!("CARGO_BIN_EXE_armada"))
-        .args(["simulate", "examples/scenarios/runtime-nmc.plan.json"])
-        .current_dir(root())
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    assert!(text(&out.stderr).contains("a runtime plan is rehearsed in a scenario"), "{}", text(&out.stderr));
+fn a_runtime_plan_rehearses_in_its_mission_types_world_and_the_lesion_is_a_flag() {
+    // The example scenario names the plan in the world of its mission type: the same run.
+    let simulate = |file: &str| {
+        let out = Command::new(env!("CARGO_BIN_EXE_armada"))
+            .args(["simulate", file, "--json"])
+            .current_dir(root())
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{file}: {}", text(&out.stderr));
+        text(&out.stdout)
+    };
+    assert_eq!(
+        simulate("examples/scenarios/runtime-nmc.plan.json"),
+        simulate("examples/scenarios/runtime-nmc.toml")
+    );
     let run = |extra: &[&str]| {
         let mut args = vec!["simulate", "examples/scenarios/runtime-intercept-faults.toml", "--json"];
         args.extend_from_slice(extra);

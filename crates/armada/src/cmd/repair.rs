@@ -88,7 +88,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
     };
     if plan.design == Design::Runtime {
         return Err(Failure::bad_input(format!(
-            "{}: a runtime plan is rehearsed in a scenario; repair takes a pre-mission or hybrid plan",
+            "{}: expected a pre-mission or hybrid plan, found a runtime plan: its tasks are found as it runs, so there is no plan of them to repair (rehearse it with armada simulate)",
             input.name
         )));
     }
