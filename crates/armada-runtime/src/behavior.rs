@@ -3,10 +3,12 @@
 //! scaled by the robot's top speed. Aggressiveness shifts weight from avoidance to the goal
 //! and shrinks stand-off distances.
 
-use crate::executor::Local;
 use crate::geom::{Vec2, intercept_time};
+use crate::memory::{Route, StateMemory, WanderLeg};
 use crate::params::{P, Resolved};
-use crate::world::{Action, Perception};
+use crate::world::{Action, Command, Perception, Seen};
+use armada_mission::catalogue::Primitive;
+use armada_mission::fsa::Mission;
 use rand_chacha::ChaCha8Rng;
 use rand_core::RngCore;
 
@@ -26,6 +28,16 @@ impl Default for Globals {
 }
 
 impl Globals {
+    /// The globals a mission sets (MaxVelocity, Aggressiveness), the neutral ones where it
+    /// sets none.
+    pub fn of(mission: &Mission) -> Globals {
+        let global = |name: &str| mission.globals.get(name).and_then(|v| v.as_f64());
+        Globals {
+            max_velocity: global("MaxVelocity"),
+            aggressiveness: global("Aggressiveness").unwrap_or(Globals::default().aggressiveness),
+        }
+    }
+
     /// The factor on goal-seeking gains: 1 at neutral aggressiveness, up to 1.5.
     pub fn goal_factor(&self) -> f64 {
         0.5 + self.aggressiveness
@@ -39,97 +51,108 @@ impl Globals {
 
 /// What one behaviour tick needs.
 pub struct Ctx<'a> {
-    /// The current time.
+    /// The tick's time, mission seconds.
     pub now: f64,
-    /// What the robot perceives.
+    /// What the robot perceives this tick (taken before any transition fired).
     pub p: &'a Perception,
-    /// The state's parameters.
+    /// The running state's parameters, resolved when its FSA was compiled (and moved to a won
+    /// task's place for a task FSA).
     pub args: &'a Resolved,
-    /// The globals.
+    /// The mission's MaxVelocity and Aggressiveness.
     pub globals: Globals,
-    /// The robot's random source (wander).
+    /// The executor's generator: only a wander draws from it, one draw a leg, so the draws
+    /// are in tick order.
     pub rng: &'a mut ChaCha8Rng,
-    /// The state's memory since it was entered.
-    pub local: &'a mut Local,
+    /// The running state's memory since it was entered.
+    pub memory: &'a mut StateMemory,
 }
 
 /// The behaviours the runtime runs, resolved from their names once, when an FSA is compiled.
+/// Every moving behaviour but Follow, StayWith, Survey, Loiter and AboutFace adds a wander
+/// weighted by `wander_gain`, and every one but AboutFace avoids obstacles.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BehaviorKind {
-    /// GoTo.
+    /// GoTo: to `Goal_Location`, stopping within half `Goal_Tolerance` of it.
     GoTo,
-    /// MoveForward.
+    /// MoveForward: along the heading the robot has this tick.
     MoveForward,
-    /// MoveAhead.
+    /// MoveAhead: along the compass `heading` (degrees) the state sets.
     MoveAhead,
-    /// MoveToward.
+    /// MoveToward: to the nearest object of the state's classes.
     MoveToward,
-    /// MoveAway.
+    /// MoveAway: away from every object of the state's classes within `avoid_objects_sphere`.
     MoveAway,
-    /// Follow.
+    /// Follow: behind the nearest object of the state's classes, `stand_off` away, at its pace.
     Follow,
-    /// StayWith.
+    /// StayWith: as Follow, with the escort's close default stand-off (5 map units).
     StayWith,
-    /// Intercept.
+    /// Intercept: to where the nearest object of the state's classes will be met at top speed.
     Intercept,
-    /// Wander.
+    /// Wander: a direction drawn at random, held for `wander_persistence` seconds.
     Wander,
-    /// LookFor.
+    /// LookFor: wanders; its Detect transition ends the search.
     LookFor,
-    /// Survey.
+    /// Survey: lawnmower lanes `lane_spacing` apart over the bounding box of `Area`.
     Survey,
-    /// Loiter.
+    /// Loiter: circles `Center` at `radius`, counter-clockwise.
     Loiter,
-    /// PickUp.
+    /// PickUp: asks once to pick up the nearest object of the state's classes.
     PickUp,
-    /// DropObject.
+    /// DropObject: asks once to release what the robot holds.
     DropObject,
-    /// PutInEOD.
+    /// PutInEOD: asks once to put the held explosive in the disposal container.
     PutInEOD,
-    /// Neutralize.
+    /// Neutralize: asks once to neutralise the nearest object of the state's classes, taking
+    /// `duration` seconds.
     Neutralize,
-    /// TerminateObject.
+    /// TerminateObject: asks once to neutralise the nearest object of its class at once.
     TerminateObject,
-    /// TestObject.
+    /// TestObject: asks once for `test` on the nearest object of the state's classes.
     TestObject,
-    /// Alert.
+    /// Alert: raises `alert_subject` and `alert_message` to the operator, once.
     Alert,
-    /// Notify.
+    /// Notify: sends `notify_message` to the operator's console, once.
     Notify,
-    /// Terminate.
+    /// Terminate: ends this robot's mission (a won task's run, not the mission).
     Terminate,
-    /// TerminateMission.
+    /// TerminateMission: ends the whole team's mission (a won task's run, not the mission).
     TerminateMission,
-    /// AboutFace.
+    /// AboutFace: turns to the opposite of the heading it was entered with, at a quarter of top
+    /// speed.
     AboutFace,
-    /// FollowWaypoints.
+    /// FollowWaypoints: to each point of `Waypoints` in turn, within `Goal_Tolerance`.
     FollowWaypoints,
     /// Stop, Telop, Localize: the robot holds still.
     Still,
     /// NotifyRobots and NotifyRobots_ObjectLocation: a broadcast, sent by the executor.
     Broadcast,
-    /// An assemblage that runs a sub-FSA (CNP_ExecuteWonTask, StartSubMission, Run_*Task).
+    /// A behaviour the catalogue marks `assemblage` (CNP_ExecuteWonTask, StartSubMission, the
+    /// `Run_NAME` task runs): the robot runs its sub-FSA, the state itself holds still.
     Assemblage,
     /// A Contract Net behaviour, carried out by the robot's CNP role (the robot holds still).
     Cnp(CnpBehavior),
 }
 
-/// The Contract Net behaviours.
+/// The Contract Net behaviours, each carried out once on entering its state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CnpBehavior {
     /// CNP_BidOnTask: the bid goes out as the call for proposals comes in; the robot waits.
     BidOnTask,
-    /// CNP_InjectTask.
+    /// CNP_InjectTask: the leader opens an auction (or, for a hybrid plan's pre-mission task,
+    /// starts it awarded to `awarded_to`).
     InjectTask,
     /// CNP_NotifyWonTaskStarted: progress reports go out on their own; it marks the start.
     NotifyWonTaskStarted,
-    /// CNP_NotifyTaskCompleted.
+    /// CNP_NotifyTaskCompleted: the contractor tells its leader the won task is done.
     NotifyTaskCompleted,
-    /// CNP_NotifyTaskReneged.
+    /// CNP_NotifyTaskReneged: the contractor gives the won task up, saying what a successor
+    /// needs.
     NotifyTaskReneged,
-    /// CNP_SaveDynConstraints_Track.
+    /// CNP_SaveDynConstraints_Track: the contractor notes the tracked target's place and
+    /// motion, for its renege.
     SaveDynConstraintsTrack,
-    /// CNP_SaveTargetLocation.
+    /// CNP_SaveTargetLocation: the leader notes the nearest target's place and motion, for the
+    /// next task it injects.
     SaveTargetLocation,
 }
 
@@ -144,9 +167,12 @@ impl BehaviorKind {
     }
 
     /// The kind of a catalogue behaviour, if the runtime runs it.
-    pub fn of(name: &str) -> Option<BehaviorKind> {
+    pub fn of(behavior: &Primitive) -> Option<BehaviorKind> {
         use BehaviorKind as B;
-        Some(match name {
+        if behavior.assemblage {
+            return Some(B::Assemblage);
+        }
+        Some(match behavior.name.as_str() {
             "GoTo" => B::GoTo,
             "MoveForward" => B::MoveForward,
             "MoveAhead" => B::MoveAhead,
@@ -173,8 +199,6 @@ impl BehaviorKind {
             "FollowWaypoints" => B::FollowWaypoints,
             "Stop" | "Telop" | "Localize" => B::Still,
             "NotifyRobots" | "NotifyRobots_ObjectLocation" => B::Broadcast,
-            "CNP_ExecuteWonTask" | "StartSubMission" | "Run_EODTask" | "Run_InspectTask"
-            | "Run_InterceptTask" | "Run_ObserveTask" | "Run_TrackTask" => B::Assemblage,
             "CNP_BidOnTask" => B::Cnp(CnpBehavior::BidOnTask),
             "CNP_InjectTask" => B::Cnp(CnpBehavior::InjectTask),
             "CNP_NotifyWonTaskStarted" => B::Cnp(CnpBehavior::NotifyWonTaskStarted),
@@ -229,19 +253,28 @@ impl Ctx<'_> {
             return Vec2::ZERO;
         }
         let persistence = self.args.num(P::WanderPersistence).max(self.p.dt);
-        if self.now >= self.local.wander_until || self.local.wander_dir == Vec2::ZERO {
+        if self.memory.behavior.wander.is_none_or(|leg| self.now >= leg.until) {
             let angle = uniform(self.rng) * 360.0;
-            self.local.wander_dir = Vec2::from_heading(angle);
-            self.local.wander_until = self.now + persistence;
+            let leg = WanderLeg { direction: Vec2::from_heading(angle), until: self.now + persistence };
+            self.memory.behavior.wander = Some(leg);
         }
-        self.local.wander_dir * gain
+        self.memory.behavior.wander.map_or(Vec2::ZERO, |leg| leg.direction * gain)
+    }
+
+    /// The next point of the state's route, first planned by `plan` from the parameters and
+    /// the robot's position; points within `reach` of the robot count as reached.
+    fn next_on_route(&mut self, reach: f64, plan: impl FnOnce(&Resolved, Vec2) -> Vec<Vec2>) -> Option<Vec2> {
+        let position = self.p.position;
+        let args = self.args;
+        let route = self.memory.behavior.route.get_or_insert_with(|| Route::new(plan(args, position)));
+        route.next_beyond(position, reach)
     }
 
     fn velocity(&self, sum: Vec2) -> Vec2 {
         sum.clamp_len(1.0) * self.speed()
     }
 
-    fn nearest(&self) -> Option<crate::world::Seen> {
+    fn nearest(&self) -> Option<Seen> {
         self.p.nearest(&self.args.objects).cloned()
     }
 }
@@ -291,223 +324,224 @@ pub fn survey_waypoints(area: &[Vec2], spacing: f64, from: Vec2) -> Vec<Vec2> {
     out
 }
 
-/// Runs the behaviour `name` for one tick: the velocity to move at and the actions to take.
-pub fn run(kind: BehaviorKind, cx: &mut Ctx<'_>) -> (Vec2, Vec<Action>) {
-    let mut actions = Vec::new();
-    let once = |cx: &mut Ctx<'_>, actions: &mut Vec<Action>, a: Action| {
-        if !cx.local.acted {
-            cx.local.acted = true;
-            cx.local.acted_at = cx.now;
-            actions.push(a);
-        }
-    };
+/// Runs the behaviour `kind` for one tick: the velocity to move at (within the top speed,
+/// unless the perception holds non-finite numbers) and the actions to take.
+pub fn run(kind: BehaviorKind, cx: &mut Ctx<'_>) -> Command {
     use BehaviorKind as B;
-    let v = match kind {
-        B::GoTo => {
-            let goal = cx.args.point.unwrap_or(cx.p.position);
-            let tol = cx.args.num(P::GoalTolerance);
-            let to_goal = if goal.dist(cx.p.position) <= tol * 0.5 {
-                Vec2::ZERO
-            } else {
-                cx.move_to(goal, cx.args.num(P::MoveToLocationGain))
-            };
-            let sum = to_goal + cx.avoid_obstacles() + cx.wander();
-            cx.velocity(sum)
+    let velocity = match kind {
+        B::GoTo => go_to(cx),
+        B::MoveForward => {
+            let heading = cx.p.heading;
+            move_ahead(cx, heading)
         }
-        B::MoveForward | B::MoveAhead => {
-            let heading = if kind == B::MoveAhead { cx.args.num(P::Heading) } else { cx.p.heading };
-            let ahead =
-                Vec2::from_heading(heading) * (cx.args.num(P::MoveForwardGain) * cx.globals.goal_factor());
-            let sum = ahead + cx.avoid_obstacles() + cx.wander();
-            cx.velocity(sum)
+        B::MoveAhead => {
+            let heading = cx.args.num(P::Heading);
+            move_ahead(cx, heading)
         }
-        B::MoveToward => {
-            let toward = match cx.nearest() {
-                Some(o) => cx.move_to(o.position, cx.args.num(P::MoveToObjectGain)),
-                None => Vec2::ZERO,
-            };
-            let sum = toward + cx.avoid_obstacles() + cx.wander();
-            cx.velocity(sum)
-        }
-        B::MoveAway => {
-            let sphere = cx.args.num(P::AvoidObjectsSphere) * cx.globals.caution_factor();
-            let margin = cx.args.num(P::AvoidObjectsSafetyMargin).min(sphere);
-            let gain = cx.args.num(P::MoveAwayObjectGain);
-            let classes = &cx.args.objects;
-            let mut away = Vec2::ZERO;
-            for o in classes.select(&cx.p.objects) {
-                let d = cx.p.position - o.position;
-                away += d.unit() * repulsion(d.len(), sphere, margin, gain);
-            }
-            let sum = away + cx.avoid_obstacles() + cx.wander();
-            cx.velocity(sum)
-        }
-        B::Follow | B::StayWith => {
-            let stand_off = cx.args.num(P::StandOff) * cx.globals.caution_factor();
-            let follow = match cx.nearest() {
-                Some(o) => {
-                    let d = o.position - cx.p.position;
-                    let gap = d.len() - stand_off;
-                    // Hold the gap: close it when too far, open it when too near, and keep
-                    // the object's pace.
-                    let pace = o.velocity * (1.0 / cx.speed().max(1e-9));
-                    let step = (cx.speed() * cx.p.dt).max(1e-9);
-                    d.unit() * (cx.args.num(P::FollowGain) * (gap / step).clamp(-1.0, 1.0)) + pace
-                }
-                None => Vec2::ZERO,
-            };
-            let sum = follow + cx.avoid_obstacles();
-            cx.velocity(sum)
-        }
-        B::Intercept => {
-            let chase = match cx.nearest() {
-                Some(o) => {
-                    let aim = match intercept_time(cx.p.position, cx.speed(), o.position, o.velocity) {
-                        Some(t) => o.position + o.velocity * t,
-                        None => o.position,
-                    };
-                    cx.move_to(aim, cx.args.num(P::InterceptGain))
-                }
-                None => Vec2::ZERO,
-            };
-            let sum = chase + cx.avoid_obstacles() + cx.wander();
-            cx.velocity(sum)
-        }
+        B::MoveToward => move_toward(cx),
+        B::MoveAway => move_away(cx),
+        B::Follow | B::StayWith => follow(cx),
+        B::Intercept => intercept(cx),
         B::Wander | B::LookFor => {
             let sum = cx.wander() + cx.avoid_obstacles();
             cx.velocity(sum)
         }
-        B::Survey => {
-            if cx.local.waypoints.is_none() {
-                let area = cx.args.area.clone();
-                cx.local.waypoints =
-                    Some(survey_waypoints(&area, cx.args.num(P::LaneSpacing), cx.p.position));
-                cx.local.next_waypoint = 0;
-            }
-            let wps = cx.local.waypoints.clone().unwrap_or_default();
-            let reach = (cx.speed() * cx.p.dt).max(1.0);
-            while cx.local.next_waypoint < wps.len()
-                && wps[cx.local.next_waypoint].dist(cx.p.position) <= reach
-            {
-                cx.local.next_waypoint += 1;
-            }
-            match wps.get(cx.local.next_waypoint) {
-                Some(wp) => {
-                    let sum = cx.move_to(*wp, cx.args.num(P::SurveyGain)) + cx.avoid_obstacles();
-                    cx.velocity(sum)
-                }
-                None => Vec2::ZERO,
-            }
-        }
-        B::FollowWaypoints => {
-            if cx.local.waypoints.is_none() {
-                cx.local.waypoints = Some(cx.args.area.clone());
-                cx.local.next_waypoint = 0;
-            }
-            let tol = cx.args.num(P::GoalTolerance).max(cx.speed() * cx.p.dt * 0.5);
-            let n = cx.local.waypoints.as_ref().map_or(0, Vec::len);
-            while cx.local.next_waypoint < n
-                && cx
-                    .local
-                    .waypoints
-                    .as_ref()
-                    .is_some_and(|w| w[cx.local.next_waypoint].dist(cx.p.position) <= tol)
-            {
-                cx.local.next_waypoint += 1;
-            }
-            match cx.local.waypoints.as_ref().and_then(|w| w.get(cx.local.next_waypoint)).copied() {
-                Some(wp) => {
-                    let sum = cx.move_to(wp, cx.args.num(P::MoveToLocationGain))
-                        + cx.avoid_obstacles()
-                        + cx.wander();
-                    cx.velocity(sum)
-                }
-                None => Vec2::ZERO,
-            }
-        }
-        B::Loiter => {
-            let center = cx.args.point.unwrap_or(cx.p.position);
-            let radius = cx.args.num(P::Radius);
-            let out = cx.p.position - center;
-            let r = out.len();
-            let radial = -out.unit() * ((r - radius) / radius.max(1.0)).clamp(-1.0, 1.0);
-            let tangent = if r < 1e-9 { Vec2::new(1.0, 0.0) } else { out.unit().perp() };
-            let gain = cx.args.num(P::MoveToLocationGain) * cx.globals.goal_factor();
-            let sum = (tangent + radial * 2.0).unit() * gain + cx.avoid_obstacles();
-            cx.velocity(sum)
-        }
+        B::Survey => survey(cx),
+        B::FollowWaypoints => follow_waypoints(cx),
+        B::Loiter => loiter(cx),
+        B::AboutFace => about_face(cx),
         B::PickUp => {
-            if let Some(o) = cx.nearest() {
-                once(cx, &mut actions, Action::PickUp { object: o.id.to_string() });
-            }
-            Vec2::ZERO
+            let pick = cx.nearest().map(|o| Action::PickUp { object: o.id.to_string() });
+            return act_once(cx, pick);
         }
-        B::DropObject => {
-            once(cx, &mut actions, Action::Drop);
-            Vec2::ZERO
-        }
-        B::PutInEOD => {
-            once(cx, &mut actions, Action::PutInEod);
-            Vec2::ZERO
-        }
+        B::DropObject => return act_once(cx, Some(Action::Drop)),
+        B::PutInEOD => return act_once(cx, Some(Action::PutInEod)),
         B::Neutralize => {
-            if let Some(o) = cx.nearest() {
-                let duration = cx.args.num(P::Duration);
-                once(cx, &mut actions, Action::Neutralize { object: o.id.to_string(), duration });
-            }
-            Vec2::ZERO
+            let duration = cx.args.num(P::Duration);
+            let neutralize = cx.nearest().map(|o| Action::Neutralize { object: o.id.to_string(), duration });
+            return act_once(cx, neutralize);
         }
         B::TerminateObject => {
-            if let Some(o) = cx.nearest() {
-                once(cx, &mut actions, Action::Neutralize { object: o.id.to_string(), duration: 0.0 });
-            }
-            Vec2::ZERO
+            let destroy =
+                cx.nearest().map(|o| Action::Neutralize { object: o.id.to_string(), duration: 0.0 });
+            return act_once(cx, destroy);
         }
         B::TestObject => {
-            if let Some(o) = cx.nearest() {
-                cx.local.tested = Some(o.id.to_string());
-                let test = cx.args.text("test").to_string();
-                once(cx, &mut actions, Action::Test { object: o.id.to_string(), test });
-            }
-            Vec2::ZERO
+            let test = test_object(cx);
+            return act_once(cx, test);
         }
         B::Alert => {
-            let a = Action::Alert {
+            let alert = Action::Alert {
                 subject: cx.args.text("alert_subject").to_string(),
                 message: cx.args.text("alert_message").to_string(),
             };
-            once(cx, &mut actions, a);
-            Vec2::ZERO
+            return act_once(cx, Some(alert));
         }
         B::Notify => {
-            once(
-                cx,
-                &mut actions,
-                Action::NotifyOperator { message: cx.args.text("notify_message").to_string() },
-            );
-            Vec2::ZERO
+            let notify = Action::NotifyOperator { message: cx.args.text("notify_message").to_string() };
+            return act_once(cx, Some(notify));
         }
-        B::Terminate => {
-            once(cx, &mut actions, Action::TerminateRobot);
-            Vec2::ZERO
-        }
-        B::TerminateMission => {
-            once(cx, &mut actions, Action::TerminateMission);
-            Vec2::ZERO
-        }
-        B::AboutFace => {
-            if cx.local.about_face.is_none() {
-                cx.local.about_face = Some((cx.p.heading + 180.0) % 360.0);
-            }
-            let h = cx.local.about_face.unwrap_or(cx.p.heading);
-            Vec2::from_heading(h) * cx.speed() * 0.25
-        }
+        B::Terminate => return act_once(cx, Some(Action::TerminateRobot)),
+        B::TerminateMission => return act_once(cx, Some(Action::TerminateMission)),
         // Stop, Telop (the operator drives; nothing moves the robot by itself), Localize, the
         // broadcast behaviours (their messages go out through the radio, see the executor), and
         // the assemblages (their sub-FSA's innermost state runs instead).
         B::Still | B::Broadcast | B::Assemblage | B::Cnp(_) => Vec2::ZERO,
     };
-    (v, actions)
+    Command { velocity, actions: Vec::new() }
+}
+
+/// The command of a behaviour whose work is one action: the action, the first tick it is ready
+/// in this entry of the state (never again until the state is entered anew), the robot holding
+/// still.
+fn act_once(cx: &mut Ctx<'_>, action: Option<Action>) -> Command {
+    let actions = match action {
+        Some(a) if cx.memory.act.take() => vec![a],
+        _ => Vec::new(),
+    };
+    Command { velocity: Vec2::ZERO, actions }
+}
+
+/// GoTo: to `Goal_Location` (the robot's own place when it has none), still within half the
+/// goal tolerance.
+fn go_to(cx: &mut Ctx<'_>) -> Vec2 {
+    let goal = cx.args.point.unwrap_or(cx.p.position);
+    let tol = cx.args.num(P::GoalTolerance);
+    let to_goal = if goal.dist(cx.p.position) <= tol * 0.5 {
+        Vec2::ZERO
+    } else {
+        cx.move_to(goal, cx.args.num(P::MoveToLocationGain))
+    };
+    let sum = to_goal + cx.avoid_obstacles() + cx.wander();
+    cx.velocity(sum)
+}
+
+/// MoveForward and MoveAhead: along a compass `heading` (degrees).
+fn move_ahead(cx: &mut Ctx<'_>, heading: f64) -> Vec2 {
+    let ahead = Vec2::from_heading(heading) * (cx.args.num(P::MoveForwardGain) * cx.globals.goal_factor());
+    let sum = ahead + cx.avoid_obstacles() + cx.wander();
+    cx.velocity(sum)
+}
+
+/// MoveToward: to the nearest object of the state's classes.
+fn move_toward(cx: &mut Ctx<'_>) -> Vec2 {
+    let toward = match cx.nearest() {
+        Some(o) => cx.move_to(o.position, cx.args.num(P::MoveToObjectGain)),
+        None => Vec2::ZERO,
+    };
+    let sum = toward + cx.avoid_obstacles() + cx.wander();
+    cx.velocity(sum)
+}
+
+/// MoveAway: away from every object of the state's classes within the (caution-scaled)
+/// avoidance sphere.
+fn move_away(cx: &mut Ctx<'_>) -> Vec2 {
+    let sphere = cx.args.num(P::AvoidObjectsSphere) * cx.globals.caution_factor();
+    let margin = cx.args.num(P::AvoidObjectsSafetyMargin).min(sphere);
+    let gain = cx.args.num(P::MoveAwayObjectGain);
+    let classes = &cx.args.objects;
+    let mut away = Vec2::ZERO;
+    for o in classes.select(&cx.p.objects) {
+        let d = cx.p.position - o.position;
+        away += d.unit() * repulsion(d.len(), sphere, margin, gain);
+    }
+    let sum = away + cx.avoid_obstacles() + cx.wander();
+    cx.velocity(sum)
+}
+
+/// Follow and StayWith: hold the (caution-scaled) stand-off from the nearest object of the
+/// state's classes, at its pace.
+fn follow(cx: &mut Ctx<'_>) -> Vec2 {
+    let stand_off = cx.args.num(P::StandOff) * cx.globals.caution_factor();
+    let follow = match cx.nearest() {
+        Some(o) => {
+            let d = o.position - cx.p.position;
+            let gap = d.len() - stand_off;
+            // Hold the gap: close it when too far, open it when too near, and keep the
+            // object's pace.
+            let pace = o.velocity * (1.0 / cx.speed().max(1e-9));
+            let step = (cx.speed() * cx.p.dt).max(1e-9);
+            d.unit() * (cx.args.num(P::FollowGain) * (gap / step).clamp(-1.0, 1.0)) + pace
+        }
+        None => Vec2::ZERO,
+    };
+    let sum = follow + cx.avoid_obstacles();
+    cx.velocity(sum)
+}
+
+/// Intercept: to where the nearest object of the state's classes will be met at top speed (to
+/// where it is, if it cannot be met).
+fn intercept(cx: &mut Ctx<'_>) -> Vec2 {
+    let chase = match cx.nearest() {
+        Some(o) => {
+            let aim = match intercept_time(cx.p.position, cx.speed(), o.position, o.velocity) {
+                Some(t) => o.position + o.velocity * t,
+                None => o.position,
+            };
+            cx.move_to(aim, cx.args.num(P::InterceptGain))
+        }
+        None => Vec2::ZERO,
+    };
+    let sum = chase + cx.avoid_obstacles() + cx.wander();
+    cx.velocity(sum)
+}
+
+/// Survey: along lawnmower lanes over the state's area, planned from where the robot is on its
+/// first tick; a lane's end counts as reached within a tick's travel (at least 1 map unit).
+fn survey(cx: &mut Ctx<'_>) -> Vec2 {
+    let reach = (cx.speed() * cx.p.dt).max(1.0);
+    let spacing = cx.args.num(P::LaneSpacing);
+    let next = cx.next_on_route(reach, |args, from| survey_waypoints(&args.area, spacing, from));
+    match next {
+        Some(wp) => {
+            let sum = cx.move_to(wp, cx.args.num(P::SurveyGain)) + cx.avoid_obstacles();
+            cx.velocity(sum)
+        }
+        None => Vec2::ZERO,
+    }
+}
+
+/// FollowWaypoints: to each of the state's waypoints in turn, each reached within the goal
+/// tolerance (or half a tick's travel, if more).
+fn follow_waypoints(cx: &mut Ctx<'_>) -> Vec2 {
+    let tol = cx.args.num(P::GoalTolerance).max(cx.speed() * cx.p.dt * 0.5);
+    let next = cx.next_on_route(tol, |args, _| args.area.clone());
+    match next {
+        Some(wp) => {
+            let sum = cx.move_to(wp, cx.args.num(P::MoveToLocationGain)) + cx.avoid_obstacles() + cx.wander();
+            cx.velocity(sum)
+        }
+        None => Vec2::ZERO,
+    }
+}
+
+/// Loiter: round the state's centre (the robot's own place when it has none) at its radius,
+/// counter-clockwise, pulled back to the circle from inside or out.
+fn loiter(cx: &mut Ctx<'_>) -> Vec2 {
+    let center = cx.args.point.unwrap_or(cx.p.position);
+    let radius = cx.args.num(P::Radius);
+    let out = cx.p.position - center;
+    let r = out.len();
+    let radial = -out.unit() * ((r - radius) / radius.max(1.0)).clamp(-1.0, 1.0);
+    let tangent = if r < 1e-9 { Vec2::new(1.0, 0.0) } else { out.unit().perp() };
+    let gain = cx.args.num(P::MoveToLocationGain) * cx.globals.goal_factor();
+    let sum = (tangent + radial * 2.0).unit() * gain + cx.avoid_obstacles();
+    cx.velocity(sum)
+}
+
+/// AboutFace: at a quarter of top speed along the heading it was entered with, turned half
+/// round.
+fn about_face(cx: &mut Ctx<'_>) -> Vec2 {
+    let heading = *cx.memory.behavior.about_face.get_or_insert((cx.p.heading + 180.0) % 360.0);
+    Vec2::from_heading(heading) * cx.speed() * 0.25
+}
+
+/// TestObject: asks for a test of the nearest object of the state's classes, remembering which
+/// object it was (every tick one is in view, so the triggers read the latest).
+fn test_object(cx: &mut Ctx<'_>) -> Option<Action> {
+    let o = cx.nearest()?;
+    cx.memory.behavior.tested = Some(o.id.to_string());
+    Some(Action::Test { object: o.id.to_string(), test: cx.args.text("test").to_string() })
 }
 
 #[cfg(test)]
@@ -519,6 +553,20 @@ mod tests {
         assert_eq!(repulsion(11.0, 10.0, 2.0, 1.0), 0.0);
         assert!((repulsion(6.0, 10.0, 2.0, 1.0) - 0.5).abs() < 1e-12);
         assert_eq!(repulsion(1.0, 10.0, 2.0, 1.0), 10.0);
+    }
+
+    #[test]
+    fn every_catalogue_assemblage_runs_its_sub_fsa_and_every_task_run_is_one() {
+        let cat = armada_mission::catalogue::catalogue();
+        for b in &cat.behaviors {
+            let kind = BehaviorKind::of(b);
+            assert_eq!(kind == Some(BehaviorKind::Assemblage), b.assemblage, "{}", b.name);
+            if armada_mission::names::RunTask::task_of(&b.name).is_some() {
+                assert_eq!(kind, Some(BehaviorKind::Assemblage), "{}", b.name);
+            }
+        }
+        let go_to = cat.behavior("GoTo").unwrap();
+        assert_eq!(BehaviorKind::of(go_to), Some(BehaviorKind::GoTo));
     }
 
     #[test]

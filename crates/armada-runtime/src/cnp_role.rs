@@ -41,15 +41,30 @@ pub struct CnpSetup {
     pub agents: BTreeMap<String, AgentId>,
     /// Each robot's profile as the team file gives it (its bids start from it).
     pub profiles: BTreeMap<String, RobotProfile>,
-    /// Reneging and reallocation switched off.
+    /// The paper's lesioned baseline: no reneging, yielding, re-auctioning or challenges.
     pub lesion: bool,
-    /// How the leader runs its auctions.
+    /// How the leader runs its auctions (one round and no progress deadline when lesioned).
     pub initiator: InitiatorConfig,
-    /// How the bidders take part.
+    /// How the bidders take part (no yielding when lesioned).
     pub participant: ParticipantConfig,
-    /// The pre-mission awards a hybrid plan hands over, by contractor: the conversation and
-    /// the bid it stands by (its leader's CNP_InjectTask states name them).
-    pub preawards: BTreeMap<String, Vec<(ConversationId, armada_cnp::Bid)>>,
+    /// The pre-mission awards a hybrid plan hands over, by contractor (its leader's
+    /// CNP_InjectTask states name them).
+    pub preawards: BTreeMap<String, Vec<Preaward>>,
+}
+
+/// A task a hybrid plan awarded before the mission: the contractor expects its leader's award
+/// in this conversation and stands by this bid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Preaward {
+    /// Round 0 of the task's conversation with its leader.
+    pub conversation: ConversationId,
+    /// The bid the plan awarded the task on.
+    pub bid: armada_cnp::Bid,
+}
+
+/// The bid of an award made outside an auction: `value` if it is a bid's (in (0, 1]), else 1.
+pub fn outside_bid(value: f64) -> Option<armada_cnp::Bid> {
+    armada_cnp::Bid::external(value).or_else(|| armada_cnp::Bid::external(1.0))
 }
 
 impl CnpSetup {
@@ -68,25 +83,7 @@ impl CnpSetup {
             InitiatorConfig::default()
         };
         let agents: BTreeMap<String, AgentId> = agents;
-        let mut preawards: BTreeMap<String, Vec<(ConversationId, armada_cnp::Bid)>> = BTreeMap::new();
-        for r in &mission.robots {
-            let Some(&leader) = agents.get(&r.id) else { continue };
-            for s in r.fsa.states.iter().filter(|s| s.behavior == "CNP_InjectTask") {
-                let text = |k: &str| s.params.get(k).and_then(|v| v.as_str()).unwrap_or("").to_string();
-                let to = text("awarded_to");
-                let Ok(id) = text("task_id").trim().parse::<u32>() else { continue };
-                if to.is_empty() {
-                    continue;
-                }
-                let value = s.params.get("awarded_bid").and_then(|v| v.as_f64()).unwrap_or(1.0);
-                let Some(bid) = armada_cnp::Bid::external(value).or_else(|| armada_cnp::Bid::external(1.0))
-                else {
-                    continue;
-                };
-                let conversation = ConversationId { initiator: leader, task: TaskId(id), round: 0 };
-                preawards.entry(to).or_default().push((conversation, bid));
-            }
-        }
+        let preawards = preawards(mission, &agents);
         let participant = ParticipantConfig {
             yield_margin: (!lesion).then_some(YIELD_MARGIN),
             ..ParticipantConfig::default()
@@ -100,12 +97,36 @@ impl CnpSetup {
     }
 }
 
+/// The pre-mission awards of a hybrid plan's leaders, by contractor: every CNP_InjectTask state
+/// with a numeric `task_id` and an `awarded_to`.
+fn preawards(mission: &Mission, agents: &BTreeMap<String, AgentId>) -> BTreeMap<String, Vec<Preaward>> {
+    let mut preawards: BTreeMap<String, Vec<Preaward>> = BTreeMap::new();
+    for r in &mission.robots {
+        let Some(&leader) = agents.get(&r.id) else { continue };
+        for s in r.fsa.states.iter().filter(|s| s.behavior == "CNP_InjectTask") {
+            let text = |k: &str| s.params.get(k).and_then(|v| v.as_str()).unwrap_or("").to_string();
+            let to = text("awarded_to");
+            let Ok(id) = text("task_id").trim().parse::<u32>() else { continue };
+            if to.is_empty() {
+                continue;
+            }
+            let value = s.params.get("awarded_bid").and_then(|v| v.as_f64()).unwrap_or(1.0);
+            let Some(bid) = outside_bid(value) else { continue };
+            let conversation = ConversationId { initiator: leader, task: TaskId(id), round: 0 };
+            preawards.entry(to).or_default().push(Preaward { conversation, bid });
+        }
+    }
+    preawards
+}
+
 /// The protocol clock from the mission clock (seconds).
 pub fn instant(now: f64) -> Instant {
     Instant((now.max(0.0) * 1000.0).round() as u64)
 }
 
-/// Something that happened in the robot's Contract Net, for traces and metrics.
+/// Something that happened in the robot's Contract Net, for traces and metrics. Task ids are
+/// the leader's numbering (a hybrid plan's own, for a pre-mission task); rounds count the
+/// task's calls for proposals from 0; places are map points.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "cnp", rename_all = "snake_case")]
 pub enum CnpEvent {
@@ -113,29 +134,31 @@ pub enum CnpEvent {
     Injected {
         /// The task's id.
         task: u32,
-        /// Its type.
+        /// The task type (`InterceptTask`).
         name: String,
-        /// Where it is.
+        /// Where the task is: its constraints' place, else the saved target's, else the
+        /// leader's own.
         at: Option<[f64; 2]>,
     },
     /// The leader awarded a task.
     Awarded {
-        /// The task.
+        /// The task's id.
         task: u32,
-        /// The round.
+        /// The round that was won.
         round: u32,
-        /// The contractor.
+        /// The contractor's robot id.
         robot: String,
-        /// Its bid.
+        /// The winning bid, in (0, 1].
         bid: f64,
     },
     /// The leader auctions a task again after its contract ended without it done.
     Reallocated {
-        /// The task.
+        /// The task's id.
         task: u32,
         /// The new round.
         round: u32,
-        /// Why.
+        /// How the last contract ended, naming its contractor (`usv2 reneged: its drive
+        /// failed`).
         after: String,
         /// Where the task is auctioned now (a moving target's place as its last contractor
         /// saw it, when it said).
@@ -144,22 +167,22 @@ pub enum CnpEvent {
     },
     /// A task ended: done, or failed with the reason.
     Ended {
-        /// The task.
+        /// The task's id.
         task: u32,
-        /// Its type.
+        /// The task type.
         name: String,
-        /// Whether it was done.
+        /// Whether its contractor reported it done.
         done: bool,
-        /// By whom, or why not.
+        /// The contractor's robot id when done, else why the task failed.
         detail: String,
     },
     /// This robot answered a call for proposals: its bid, or why it refused.
     Bid {
-        /// The task.
+        /// The task's id.
         task: u32,
-        /// The round.
+        /// The round called.
         round: u32,
-        /// The bid, if it bid.
+        /// The bid, in (0, 1], if it bid.
         #[serde(skip_serializing_if = "Option::is_none")]
         bid: Option<f64>,
         /// The constraints it fails, if it refused.
@@ -168,23 +191,23 @@ pub enum CnpEvent {
     },
     /// This robot won a task.
     Won {
-        /// The task.
+        /// The task's id.
         task: u32,
-        /// Its type.
+        /// The task type.
         name: String,
     },
     /// This robot reneged on a task.
     Reneged {
-        /// The task.
+        /// The task's id.
         task: u32,
-        /// Why.
+        /// What it lost (`lost its SONAR, its drive failed`), as its leader was told.
         reason: String,
     },
     /// This robot yielded a task to a much better placed one.
     Yielded {
-        /// The task.
+        /// The task's id.
         task: u32,
-        /// Why: the two bids.
+        /// The two bids, as the participant machine words them.
         reason: String,
     },
 }
@@ -206,9 +229,38 @@ impl Bidder for Live {
     }
 }
 
+/// The Contract Net triggers, answered by [`Role::holds`]. A bidder answers those about its
+/// auction and contract; a leader those about the latest task it injected (of `task_name`, with
+/// `cnp_task = CHECK_SPECIFIC_CNP_TASK`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CnpTrigger {
+    /// CNP_AuctionReady: the bidder has bid, or the auction is decided.
+    AuctionReady,
+    /// CNP_IsAuctionEnded: the bidder's auction is decided; the leader's task has ended.
+    IsAuctionEnded,
+    /// CNP_IsAuctionFailed: the leader's task failed (once per failure).
+    IsAuctionFailed,
+    /// CNP_WonTask: the bidder won the auction (taking the result).
+    WonTask,
+    /// CNP_WonTaskIs: the contract the bidder holds is for a task of type `task_name`.
+    WonTaskIs,
+    /// CNP_LostTask: the bidder lost the auction (taking the result).
+    LostTask,
+    /// CNP_TaskChanged: the bidder's contract ended without its doing (cancelled, expired,
+    /// yielded).
+    TaskChanged,
+    /// CNP_TaskCompletionNotified: the bidder reported its task done; the leader's task ended.
+    TaskCompletionNotified,
+    /// CNP_TaskRenegingNotified: the bidder's contract ended otherwise (reneged, cancelled,
+    /// expired, yielded).
+    TaskRenegingNotified,
+}
+
 /// What a CNP trigger that holds takes with it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Consume {
+    /// Nothing: the news stays for the next trigger that reads it.
+    Nothing,
     /// The auction's result (won or lost).
     Result,
     /// The news that the won task was completed.
@@ -219,24 +271,57 @@ pub enum Consume {
     Failed(usize),
 }
 
+/// How the auction a bidder bid in was decided.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum AuctionResult {
+    Won,
+    /// Another robot won, or the auction was cancelled or expired before an award.
+    Lost,
+}
+
+/// A contract a bidder holds.
+#[derive(Debug, Clone)]
+struct Contract {
+    conversation: ConversationId,
+    task: Arc<TaskSpec>,
+}
+
+/// A target's place and motion as seen at one time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct TargetFix {
+    position: Vec2,
+    /// Map units per second.
+    velocity: Vec2,
+    /// Mission seconds.
+    at: f64,
+}
+
+impl TargetFix {
+    /// Where the target is at `now` (mission seconds) if it kept its motion (where it was, for a
+    /// time before the fix).
+    fn dead_reckoned(&self, now: f64) -> Vec2 {
+        self.position + self.velocity * (now - self.at).max(0.0)
+    }
+}
+
 /// The bidder's side.
 pub struct BidderRole {
     part: Participant<Live>,
     lesion: bool,
     /// A proposal sent and not yet answered.
     pending: bool,
-    /// The auction's result, not yet taken by a transition: won (true) or lost.
-    result: Option<bool>,
-    /// The contract held.
-    contract: Option<(ConversationId, Arc<TaskSpec>)>,
+    /// The auction's result, not yet taken by a transition.
+    result: Option<AuctionResult>,
+    contract: Option<Contract>,
+    /// News for the triggers, each set by the protocol and cleared by the transition that
+    /// takes it: the contract was completed; it ended otherwise; it changed under the robot.
     completed: bool,
     ended: bool,
     changed: bool,
-    /// The tracked target as last seen (for CNP_SaveDynConstraints_Track): where, how it
-    /// moves, and when (mission seconds).
-    pub saved: Option<(Vec2, Vec2, f64)>,
-    /// The world id of the object the sighting is of.
-    saved_id: Option<Arc<str>>,
+    /// The contract's moving target as last seen (or as CNP_SaveDynConstraints_Track saved it).
+    saved: Option<TargetFix>,
+    /// The world id of the object last taken for the target.
+    target_id: Option<Arc<str>>,
     /// When the contract held was won (mission seconds).
     awarded_at: f64,
     /// The mission time of the last update.
@@ -248,14 +333,16 @@ impl BidderRole {
     /// followed (by its world id) if it is in view, else the one nearest to where the last
     /// sighting (or the task's place) puts it now, within [`TARGET_GATE`].
     fn follow_target(&mut self, p: &Perception, now: f64) {
-        let Some((_, task)) = &self.contract else { return };
-        let (Some(v), Some(at)) = (task.velocity, task.location) else { return };
-        let predicted = match self.saved {
-            Some((pos, vel, seen)) => pos + vel * (now - seen).max(0.0),
-            None => Vec2::from_point(at) + Vec2::from_point(v) * (now - self.awarded_at).max(0.0),
-        };
+        let Some(contract) = &self.contract else { return };
+        let (Some(v), Some(at)) = (contract.task.velocity, contract.task.location) else { return };
+        let last = self.saved.unwrap_or(TargetFix {
+            position: Vec2::from_point(at),
+            velocity: Vec2::from_point(v),
+            at: self.awarded_at,
+        });
+        let predicted = last.dead_reckoned(now);
         let candidates = || p.objects.iter().filter(|o| !crate::world::class_is(&o.class, "friendly_robot"));
-        let same = self.saved_id.as_ref().and_then(|id| candidates().find(|o| &o.id == id));
+        let same = self.target_id.as_ref().and_then(|id| candidates().find(|o| &o.id == id));
         let target = same.or_else(|| {
             candidates().filter(|o| o.position.dist(predicted) <= TARGET_GATE).min_by(|a, b| {
                 a.position
@@ -265,9 +352,137 @@ impl BidderRole {
             })
         });
         if let Some(o) = target {
-            self.saved = Some((o.position, o.velocity, now));
-            self.saved_id = Some(o.id.clone());
+            self.saved = Some(TargetFix { position: o.position, velocity: o.velocity, at: now });
+            self.target_id = Some(o.id.clone());
         }
+    }
+
+    /// Brings the bid's profile up to date with the robot's state: where it is, the range its
+    /// fuel gives, its top speed, and no sensor its faults say it lost.
+    fn update_profile(&mut self, p: &Perception) {
+        let live = self.part.bidder_mut();
+        live.faulty = !p.faults.is_empty();
+        let prof = &mut live.profile;
+        prof.position = p.position.point();
+        prof.range = p.fuel * prof.full_range;
+        prof.speed = p.max_speed;
+        for f in &p.faults {
+            if let Fault::Sensor(name) = f {
+                if let Some(s) = Sensor::from_name(name) {
+                    let mut set = armada_cnp::SensorSet::default();
+                    for other in prof.sensors.iter().filter(|x| *x != s) {
+                        set.insert(other);
+                    }
+                    prof.sensors = set;
+                }
+            }
+        }
+    }
+
+    /// Sends the participant's messages and takes in its events.
+    fn flush(&mut self, comms: &mut dyn Comms, events: &mut Vec<CnpEvent>) {
+        while let Some(m) = self.part.poll_transmit() {
+            self.note_sent(&m, events);
+            comms.send_cnp(m);
+        }
+        while let Some(e) = self.part.poll_event() {
+            self.take_event(e, events);
+        }
+    }
+
+    /// A bid or refusal going out, for the trace.
+    fn note_sent(&mut self, m: &Message, events: &mut Vec<CnpEvent>) {
+        let (task, round) = (m.conversation.task.0, m.conversation.round);
+        match &m.body {
+            Body::Propose(bid) => {
+                self.pending = true;
+                events.push(CnpEvent::Bid { task, round, bid: Some(bid.value), refused: None });
+            }
+            Body::Refuse(r) => {
+                events.push(CnpEvent::Bid { task, round, bid: None, refused: Some(r.unmet.to_string()) });
+            }
+            _ => {}
+        }
+    }
+
+    /// What the participant machine tells, as news for the triggers.
+    fn take_event(&mut self, e: ParticipantEvent, events: &mut Vec<CnpEvent>) {
+        match e {
+            ParticipantEvent::Awarded { conversation, task } => {
+                self.pending = false;
+                self.result = Some(AuctionResult::Won);
+                events.push(CnpEvent::Won { task: task.id.0, name: task.name.clone() });
+                self.contract = Some(Contract { conversation, task });
+                // A new contract: any earlier sighting was of another target.
+                (self.saved, self.target_id, self.awarded_at) = (None, None, self.clock);
+            }
+            ParticipantEvent::Lost { .. } => self.lose_auction(),
+            ParticipantEvent::Yielded { conversation, reason } => {
+                if self.end_contract(conversation) {
+                    events.push(CnpEvent::Yielded { task: conversation.task.0, reason });
+                }
+            }
+            ParticipantEvent::Cancelled { conversation } | ParticipantEvent::Expired { conversation } => {
+                if !self.end_contract(conversation) {
+                    self.lose_auction();
+                }
+            }
+        }
+    }
+
+    /// The auction bid in was lost, unless its result (a win) has not been taken yet.
+    fn lose_auction(&mut self) {
+        self.pending = false;
+        if self.result.is_none() {
+            self.result = Some(AuctionResult::Lost);
+        }
+    }
+
+    /// Ends the contract of `conversation` without its doing, if that is the one held.
+    fn end_contract(&mut self, conversation: ConversationId) -> bool {
+        if self.contract.as_ref().is_none_or(|c| c.conversation != conversation) {
+            return false;
+        }
+        self.contract = None;
+        self.ended = true;
+        self.changed = true;
+        true
+    }
+
+    fn holds(&self, trigger: CnpTrigger, task_name: &str) -> Option<Consume> {
+        match trigger {
+            CnpTrigger::AuctionReady => (self.pending || self.result.is_some()).then_some(Consume::Nothing),
+            CnpTrigger::IsAuctionEnded => self.result.is_some().then_some(Consume::Nothing),
+            CnpTrigger::WonTask => (self.result == Some(AuctionResult::Won)).then_some(Consume::Result),
+            CnpTrigger::LostTask => (self.result == Some(AuctionResult::Lost)).then_some(Consume::Result),
+            CnpTrigger::WonTaskIs => {
+                self.contract.as_ref().filter(|c| c.task.name == task_name).map(|_| Consume::Nothing)
+            }
+            CnpTrigger::TaskCompletionNotified => self.completed.then_some(Consume::Completed),
+            CnpTrigger::TaskRenegingNotified => self.ended.then_some(Consume::Ended),
+            CnpTrigger::TaskChanged => self.changed.then_some(Consume::Nothing),
+            CnpTrigger::IsAuctionFailed => None,
+        }
+    }
+
+    /// Fails the contract held with what a successor needs and, for a moving target, where it
+    /// was last seen (dead-reckoned to `now`).
+    fn renege(&mut self, now: Instant, cause: RenegeCause, events: &mut Vec<CnpEvent>) {
+        let Some(Contract { conversation, task }) = self.contract.take() else { return };
+        let sighting = match (task.velocity, self.saved) {
+            (Some(_), Some(fix)) => {
+                let here = fix.dead_reckoned(now.as_secs_f64());
+                Some(armada_cnp::Sighting { location: here.point(), velocity: fix.velocity.point() })
+            }
+            _ => None,
+        };
+        let RenegeCause { needs, reason } = cause;
+        // Only fails if the contract is not held, and it was.
+        let _ = match sighting {
+            Some(s) => self.part.renege_tracking(now, conversation, needs, reason.clone(), s),
+            None => self.part.renege(now, conversation, needs, reason.clone()),
+        };
+        events.push(CnpEvent::Reneged { task: task.id.0, reason });
     }
 }
 
@@ -278,25 +493,171 @@ const TARGET_GATE: f64 = 300.0;
 /// One task the leader injected.
 struct Injected {
     init: Initiator,
+    /// The task type.
     name: String,
+    /// How the task ended, once it has.
     outcome: Option<Outcome>,
+    /// Whether a CNP_IsAuctionFailed transition has taken its failure.
     failure_seen: bool,
 }
 
 /// The leader's side.
 pub struct LeaderRole {
     me: AgentId,
+    /// Every other robot of the team, each sent every call for proposals.
     participants: Vec<AgentId>,
     config: InitiatorConfig,
+    /// The tasks injected, in order.
     tasks: Vec<Injected>,
+    /// The id the next task auctioned gets (above every pre-mission task's).
     next_id: u32,
     /// Whether running contracts are challenged when a robot becomes free (not lesioned).
     challenges: bool,
     /// Robots that completed a task since the last tick: they challenge the running
     /// contracts on the next.
     freed: Vec<AgentId>,
-    /// The target as last saved (CNP_SaveTargetLocation): where, and how it moves.
-    pub saved: Option<(Vec2, Vec2)>,
+    /// The target as last saved (CNP_SaveTargetLocation), for the next task injected.
+    saved: Option<TargetFix>,
+}
+
+impl LeaderRole {
+    /// Hands each running task's initiator the messages of its conversation and the time, and
+    /// has robots freed since the last tick challenge the running contracts.
+    fn handle(&mut self, now: Instant, inbox: &[Message]) {
+        for m in inbox {
+            for t in self.tasks.iter_mut().filter(|t| t.outcome.is_none()) {
+                if m.conversation.task == t.init.task().id {
+                    t.init.handle_message(now, m);
+                }
+            }
+        }
+        for t in self.tasks.iter_mut().filter(|t| t.outcome.is_none()) {
+            if t.init.poll_timeout().is_some_and(|d| d <= now) {
+                t.init.handle_timeout(now);
+            }
+        }
+        let freed = std::mem::take(&mut self.freed);
+        if self.challenges && !freed.is_empty() {
+            for t in self.tasks.iter_mut().filter(|t| t.outcome.is_none() && t.init.contractor().is_some()) {
+                // A challenge already under way, or no freed robot that may take the task:
+                // nothing to do.
+                let _ = t.init.challenge(now, freed.iter().copied());
+            }
+        }
+    }
+
+    /// Sends the initiators' messages and takes in their events.
+    fn flush(&mut self, setup: &CnpSetup, comms: &mut dyn Comms, events: &mut Vec<CnpEvent>) {
+        let name = |a: AgentId| setup.robot_of(a).unwrap_or("?").to_string();
+        for t in &mut self.tasks {
+            while let Some(m) = t.init.poll_transmit() {
+                comms.send_cnp(m);
+            }
+            let id = t.init.task().id.0;
+            while let Some(e) = t.init.poll_event() {
+                match e {
+                    InitiatorEvent::Awarded { round, contractor, bid } => {
+                        events.push(CnpEvent::Awarded {
+                            task: id,
+                            round,
+                            robot: name(contractor),
+                            bid: bid.value,
+                        });
+                    }
+                    InitiatorEvent::Reauction { round, after } => {
+                        if let Some(after) = reauction_reason(&after, &name) {
+                            let at = t.init.task().location;
+                            events.push(CnpEvent::Reallocated { task: id, round, after, at });
+                        }
+                    }
+                    InitiatorEvent::Ended(outcome) => {
+                        let (done, detail) = match &outcome {
+                            Outcome::Done { contractor, .. } => {
+                                self.freed.push(*contractor);
+                                (true, name(*contractor))
+                            }
+                            Outcome::Failed(f) => (false, f.to_string()),
+                        };
+                        events.push(CnpEvent::Ended { task: id, name: t.name.clone(), done, detail });
+                        t.outcome = Some(outcome);
+                    }
+                    InitiatorEvent::Proposals { .. } => {}
+                }
+            }
+        }
+    }
+
+    /// The latest task injected that a trigger watches: any, or one of `task_name` when it asks
+    /// for a specific one.
+    fn holds(&self, trigger: CnpTrigger, task_name: &str, specific: bool) -> Option<Consume> {
+        let latest = self
+            .tasks
+            .iter()
+            .enumerate()
+            .rev()
+            .find(|(_, t)| !specific || task_name.is_empty() || t.name == task_name);
+        match trigger {
+            CnpTrigger::TaskCompletionNotified | CnpTrigger::IsAuctionEnded => {
+                latest.filter(|(_, t)| t.outcome.is_some()).map(|_| Consume::Nothing)
+            }
+            CnpTrigger::IsAuctionFailed => latest
+                .filter(|(_, t)| matches!(t.outcome, Some(Outcome::Failed(_))) && !t.failure_seen)
+                .map(|(i, _)| Consume::Failed(i)),
+            _ => None,
+        }
+    }
+
+    /// Puts a task up for auction, or starts a pre-mission one awarded; see [`Role::inject`].
+    fn inject(&mut self, now: Instant, inject: &Inject<'_>, here: Vec2, events: &mut Vec<CnpEvent>) {
+        let id = match inject.task_id.trim().parse::<u32>() {
+            Ok(n) if inject.awarded_to.is_some() => n,
+            _ => self.next_id,
+        };
+        self.next_id = self.next_id.max(id + 1);
+        let id = TaskId(id);
+        let mut spec = TaskSpec::new(id, inject.name);
+        let (at, v) = match location(inject.constraints) {
+            Some(p) => (p, Vec2::ZERO),
+            None => self.saved.map_or((here, Vec2::ZERO), |fix| (fix.position, fix.velocity)),
+        };
+        spec.location = Some(at.point());
+        if v.len() > 1e-9 {
+            spec.velocity = Some(v.point());
+        }
+        spec.requirements = requirements(inject.constraints);
+        events.push(CnpEvent::Injected { task: id.0, name: inject.name.to_string(), at: spec.location });
+        let participants = self.participants.iter().copied();
+        let init = match inject.awarded_to {
+            Some(Award { contractor, bid }) => {
+                Initiator::awarded(self.me, spec, participants, self.config, contractor, bid, now)
+            }
+            None => {
+                let mut init = Initiator::new(self.me, spec, participants, self.config);
+                init.start(now);
+                init
+            }
+        };
+        self.tasks.push(Injected { init, name: inject.name.to_string(), outcome: None, failure_seen: false });
+    }
+}
+
+/// Why a task is auctioned again, naming the contractor it had, for the trace; `None` for a
+/// round that ended without a contract (no answer, a revision).
+fn reauction_reason(after: &RoundEnd, name: &dyn Fn(AgentId) -> String) -> Option<String> {
+    match after {
+        RoundEnd::Reneged { contractor, reason, .. } => {
+            Some(format!("{} reneged: {reason}", name(*contractor)))
+        }
+        RoundEnd::Lost { contractor } => {
+            Some(format!("{} fell silent and is presumed lost", name(*contractor)))
+        }
+        RoundEnd::Withdrew { contractor } => Some(format!("{} cancelled", name(*contractor))),
+        RoundEnd::Lapsed { contractor } => Some(format!("the award to {} lapsed", name(*contractor))),
+        RoundEnd::Yielded { contractor, reason } => {
+            Some(format!("{} yielded it to a free robot much better placed: {reason}", name(*contractor)))
+        }
+        RoundEnd::Unanswered { .. } | RoundEnd::Revised { .. } => None,
+    }
 }
 
 /// A robot's part.
@@ -309,15 +670,15 @@ pub enum Role {
 }
 
 impl Role {
-    /// The bidder role of robot `me`.
+    /// The bidder role of robot `me`, if the setup has it as an agent with a profile.
     pub fn bidder(setup: &CnpSetup, me: &str) -> Option<Role> {
         let agent = *setup.agents.get(me)?;
         let profile = setup.profiles.get(me)?.clone();
         let mut part = Participant::new(agent, Live { profile, faulty: false }, setup.participant);
         // A hybrid plan's pre-mission award stands until its leader's award comes (or a later
         // round of the task replaces it).
-        for (conversation, bid) in setup.preawards.get(me).into_iter().flatten() {
-            part.expect_award(*conversation, *bid, Instant(u64::MAX / 4));
+        for award in setup.preawards.get(me).into_iter().flatten() {
+            part.expect_award(award.conversation, award.bid, Instant(u64::MAX / 4));
         }
         Some(Role::Bidder(Box::new(BidderRole {
             part,
@@ -329,13 +690,14 @@ impl Role {
             ended: false,
             changed: false,
             saved: None,
-            saved_id: None,
+            target_id: None,
             awarded_at: 0.0,
             clock: 0.0,
         })))
     }
 
-    /// The leader role of robot `me`, auctioning to every other robot.
+    /// The leader role of robot `me`, auctioning to every other robot; `None` if the setup has
+    /// no such agent.
     pub fn leader(setup: &CnpSetup, me: &str) -> Option<Role> {
         let agent = *setup.agents.get(me)?;
         let participants = setup.agents.values().copied().filter(|a| *a != agent).collect();
@@ -358,23 +720,7 @@ impl Role {
         if let Role::Bidder(b) = self {
             b.clock = now;
             b.follow_target(p, now);
-            let live = b.part.bidder_mut();
-            live.faulty = !p.faults.is_empty();
-            let prof = &mut live.profile;
-            prof.position = p.position.point();
-            prof.range = p.fuel * prof.full_range;
-            prof.speed = p.max_speed;
-            for f in &p.faults {
-                if let Fault::Sensor(name) = f {
-                    if let Some(s) = Sensor::from_name(name) {
-                        let mut set = armada_cnp::SensorSet::default();
-                        for other in prof.sensors.iter().filter(|x| *x != s) {
-                            set.insert(other);
-                        }
-                        prof.sensors = set;
-                    }
-                }
-            }
+            b.update_profile(p);
         }
     }
 
@@ -389,188 +735,24 @@ impl Role {
                     b.part.handle_timeout(now);
                 }
             }
-            Role::Leader(l) => {
-                for m in inbox {
-                    for t in l.tasks.iter_mut().filter(|t| t.outcome.is_none()) {
-                        if m.conversation.task == t.init.task().id {
-                            t.init.handle_message(now, m);
-                        }
-                    }
-                }
-                for t in l.tasks.iter_mut().filter(|t| t.outcome.is_none()) {
-                    if t.init.poll_timeout().is_some_and(|d| d <= now) {
-                        t.init.handle_timeout(now);
-                    }
-                }
-                let freed = std::mem::take(&mut l.freed);
-                if l.challenges && !freed.is_empty() {
-                    for t in
-                        l.tasks.iter_mut().filter(|t| t.outcome.is_none() && t.init.contractor().is_some())
-                    {
-                        // A challenge already under way, or no freed robot that may take the
-                        // task: nothing to do.
-                        let _ = t.init.challenge(now, freed.iter().copied());
-                    }
-                }
-            }
+            Role::Leader(l) => l.handle(now, inbox),
         }
     }
 
     /// Sends what the machines have to send, and takes in what they tell.
     pub fn flush(&mut self, setup: &CnpSetup, comms: &mut dyn Comms, events: &mut Vec<CnpEvent>) {
-        let name = |a: AgentId| setup.robot_of(a).unwrap_or("?").to_string();
         match self {
-            Role::Bidder(b) => {
-                while let Some(m) = b.part.poll_transmit() {
-                    let (task, round) = (m.conversation.task.0, m.conversation.round);
-                    match &m.body {
-                        Body::Propose(bid) => {
-                            b.pending = true;
-                            events.push(CnpEvent::Bid { task, round, bid: Some(bid.value), refused: None });
-                        }
-                        Body::Refuse(r) => {
-                            events.push(CnpEvent::Bid {
-                                task,
-                                round,
-                                bid: None,
-                                refused: Some(r.unmet.to_string()),
-                            });
-                        }
-                        _ => {}
-                    }
-                    comms.send_cnp(m);
-                }
-                while let Some(e) = b.part.poll_event() {
-                    match e {
-                        ParticipantEvent::Awarded { conversation, task } => {
-                            b.pending = false;
-                            b.result = Some(true);
-                            events.push(CnpEvent::Won { task: task.id.0, name: task.name.clone() });
-                            b.contract = Some((conversation, task));
-                            // A new contract: any earlier sighting was of another target.
-                            (b.saved, b.saved_id, b.awarded_at) = (None, None, b.clock);
-                        }
-                        ParticipantEvent::Lost { .. } => {
-                            b.pending = false;
-                            if b.result.is_none() {
-                                b.result = Some(false);
-                            }
-                        }
-                        ParticipantEvent::Yielded { conversation, reason } => {
-                            if b.contract.as_ref().is_some_and(|(c, _)| *c == conversation) {
-                                b.contract = None;
-                                b.ended = true;
-                                b.changed = true;
-                                events.push(CnpEvent::Yielded { task: conversation.task.0, reason });
-                            }
-                        }
-                        ParticipantEvent::Cancelled { conversation }
-                        | ParticipantEvent::Expired { conversation } => {
-                            if b.contract.as_ref().is_some_and(|(c, _)| *c == conversation) {
-                                b.contract = None;
-                                b.ended = true;
-                                b.changed = true;
-                            } else {
-                                b.pending = false;
-                                if b.result.is_none() {
-                                    b.result = Some(false);
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-            Role::Leader(l) => {
-                for t in &mut l.tasks {
-                    while let Some(m) = t.init.poll_transmit() {
-                        comms.send_cnp(m);
-                    }
-                    let id = t.init.task().id.0;
-                    while let Some(e) = t.init.poll_event() {
-                        match e {
-                            InitiatorEvent::Awarded { round, contractor, bid } => {
-                                events.push(CnpEvent::Awarded {
-                                    task: id,
-                                    round,
-                                    robot: name(contractor),
-                                    bid: bid.value,
-                                });
-                            }
-                            InitiatorEvent::Reauction { round, after } => {
-                                let after = match &after {
-                                    RoundEnd::Reneged { contractor, reason, .. } => {
-                                        Some(format!("{} reneged: {reason}", name(*contractor)))
-                                    }
-                                    RoundEnd::Lost { contractor } => Some(format!(
-                                        "{} fell silent and is presumed lost",
-                                        name(*contractor)
-                                    )),
-                                    RoundEnd::Withdrew { contractor } => {
-                                        Some(format!("{} cancelled", name(*contractor)))
-                                    }
-                                    RoundEnd::Lapsed { contractor } => {
-                                        Some(format!("the award to {} lapsed", name(*contractor)))
-                                    }
-                                    RoundEnd::Yielded { contractor, reason } => Some(format!(
-                                        "{} yielded it to a free robot much better placed: {reason}",
-                                        name(*contractor)
-                                    )),
-                                    RoundEnd::Unanswered { .. } | RoundEnd::Revised { .. } => None,
-                                };
-                                if let Some(after) = after {
-                                    let at = t.init.task().location;
-                                    events.push(CnpEvent::Reallocated { task: id, round, after, at });
-                                }
-                            }
-                            InitiatorEvent::Ended(outcome) => {
-                                let (done, detail) = match &outcome {
-                                    Outcome::Done { contractor, .. } => {
-                                        l.freed.push(*contractor);
-                                        (true, name(*contractor))
-                                    }
-                                    Outcome::Failed(f) => (false, f.to_string()),
-                                };
-                                events.push(CnpEvent::Ended { task: id, name: t.name.clone(), done, detail });
-                                t.outcome = Some(outcome);
-                            }
-                            InitiatorEvent::Proposals { .. } => {}
-                        }
-                    }
-                }
-            }
+            Role::Bidder(b) => b.flush(comms, events),
+            Role::Leader(l) => l.flush(setup, comms, events),
         }
     }
 
-    /// Whether a CNP trigger holds, and what it takes.
-    pub fn holds(&self, trigger: &str, task_name: &str, specific: bool) -> Option<Option<Consume>> {
+    /// Whether a CNP trigger holds, and what it takes; `task_name` is the trigger's, and
+    /// `specific` whether it asks about that task type only.
+    pub fn holds(&self, trigger: CnpTrigger, task_name: &str, specific: bool) -> Option<Consume> {
         match self {
-            Role::Bidder(b) => match trigger {
-                "CNP_AuctionReady" => (b.pending || b.result.is_some()).then_some(None),
-                "CNP_IsAuctionEnded" => b.result.is_some().then_some(None),
-                "CNP_WonTask" => (b.result == Some(true)).then_some(Some(Consume::Result)),
-                "CNP_LostTask" => (b.result == Some(false)).then_some(Some(Consume::Result)),
-                "CNP_WonTaskIs" => b.contract.as_ref().filter(|(_, t)| t.name == task_name).map(|_| None),
-                "CNP_TaskCompletionNotified" => b.completed.then_some(Some(Consume::Completed)),
-                "CNP_TaskRenegingNotified" => b.ended.then_some(Some(Consume::Ended)),
-                "CNP_TaskChanged" => b.changed.then_some(None),
-                _ => None,
-            },
-            Role::Leader(l) => {
-                let latest = l
-                    .tasks
-                    .iter()
-                    .enumerate()
-                    .rev()
-                    .find(|(_, t)| !specific || task_name.is_empty() || t.name == task_name);
-                match trigger {
-                    "CNP_TaskCompletionNotified" => latest.filter(|(_, t)| t.outcome.is_some()).map(|_| None),
-                    "CNP_IsAuctionFailed" => latest
-                        .filter(|(_, t)| matches!(t.outcome, Some(Outcome::Failed(_))) && !t.failure_seen)
-                        .map(|(i, _)| Some(Consume::Failed(i))),
-                    "CNP_IsAuctionEnded" => latest.filter(|(_, t)| t.outcome.is_some()).map(|_| None),
-                    _ => None,
-                }
-            }
+            Role::Bidder(b) => b.holds(trigger, task_name),
+            Role::Leader(l) => l.holds(trigger, task_name, specific),
         }
     }
 
@@ -600,21 +782,21 @@ impl Role {
         }
     }
 
-    /// The contract the bidder holds: its task.
+    /// The task of the contract the bidder holds; `None` for a leader.
     pub fn won_task(&self) -> Option<&TaskSpec> {
         match self {
-            Role::Bidder(b) => b.contract.as_ref().map(|(_, t)| t.as_ref()),
+            Role::Bidder(b) => b.contract.as_ref().map(|c| c.task.as_ref()),
             Role::Leader(_) => None,
         }
     }
 
     /// CNP_NotifyTaskCompleted: inform the initiator the won task is done.
-    pub fn complete(&mut self, now: Instant, events: &mut Vec<CnpEvent>) {
+    pub fn complete(&mut self, now: Instant) {
         if let Role::Bidder(b) = self {
-            if let Some((conv, _)) = b.contract.take() {
-                let _ = b.part.complete(now, conv, Report::Done);
+            if let Some(contract) = b.contract.take() {
+                // Only fails if the contract is not held, and it was.
+                let _ = b.part.complete(now, contract.conversation, Report::Done);
                 b.completed = true;
-                let _ = events;
             }
         }
     }
@@ -622,36 +804,22 @@ impl Role {
     /// CNP_NotifyTaskReneged: fail the contract with what a robot needs to continue, and for
     /// a moving target where it was last seen (dead-reckoned to now). A lesioned bidder
     /// cannot renege: it keeps the contract and stops.
-    pub fn renege(&mut self, now: Instant, needs: Requirements, reason: String, events: &mut Vec<CnpEvent>) {
+    pub fn renege(&mut self, now: Instant, cause: RenegeCause, events: &mut Vec<CnpEvent>) {
         if let Role::Bidder(b) = self {
-            if b.lesion {
-                b.ended = true;
-                return;
-            }
-            if let Some((conv, task)) = b.contract.take() {
-                let sighting = match (task.velocity, b.saved) {
-                    (Some(_), Some((at, v, seen))) => {
-                        let here = at + v * (now.as_secs_f64() - seen).max(0.0);
-                        Some(armada_cnp::Sighting { location: here.point(), velocity: v.point() })
-                    }
-                    _ => None,
-                };
-                let _ = match sighting {
-                    Some(s) => b.part.renege_tracking(now, conv, needs, reason.clone(), s),
-                    None => b.part.renege(now, conv, needs, reason.clone()),
-                };
-                events.push(CnpEvent::Reneged { task: task.id.0, reason });
+            if !b.lesion {
+                b.renege(now, cause, events);
             }
             b.ended = true;
         }
     }
 
     /// CNP_SaveTargetLocation (leader) and CNP_SaveDynConstraints_Track (bidder): remember the
-    /// target's place and motion.
+    /// target's place and motion (map units, and per second) at `now` (mission seconds).
     pub fn save_target(&mut self, at: Vec2, velocity: Vec2, now: f64) {
+        let fix = Some(TargetFix { position: at, velocity, at: now });
         match self {
-            Role::Leader(l) => l.saved = Some((at, velocity)),
-            Role::Bidder(b) => b.saved = Some((at, velocity, now)),
+            Role::Leader(l) => l.saved = fix,
+            Role::Bidder(b) => b.saved = fix,
         }
     }
 
@@ -660,55 +828,31 @@ impl Role {
     /// pre-mission task, start it awarded to the robot the plan gave it to.
     pub fn inject(&mut self, now: Instant, inject: &Inject<'_>, here: Vec2, events: &mut Vec<CnpEvent>) {
         if let Role::Leader(l) = self {
-            let id = match inject.task_id.trim().parse::<u32>() {
-                Ok(n) if inject.awarded_to.is_some() => n,
-                _ => l.next_id,
-            };
-            l.next_id = l.next_id.max(id + 1);
-            let id = TaskId(id);
-            let mut spec = TaskSpec::new(id, inject.name);
-            let (at, v) = match location(inject.constraints) {
-                Some(p) => (p, Vec2::ZERO),
-                None => l.saved.unwrap_or((here, Vec2::ZERO)),
-            };
-            spec.location = Some(at.point());
-            if v.len() > 1e-9 {
-                spec.velocity = Some(v.point());
-            }
-            spec.requirements = requirements(inject.constraints);
-            events.push(CnpEvent::Injected { task: id.0, name: inject.name.to_string(), at: spec.location });
-            let participants = l.participants.iter().copied();
-            let init = match inject.awarded_to {
-                Some((contractor, bid)) => {
-                    Initiator::awarded(l.me, spec, participants, l.config, contractor, bid, now)
-                }
-                None => {
-                    let mut init = Initiator::new(l.me, spec, participants, l.config);
-                    init.start(now);
-                    init
-                }
-            };
-            l.tasks.push(Injected {
-                init,
-                name: inject.name.to_string(),
-                outcome: None,
-                failure_seen: false,
-            });
+            l.inject(now, inject, here, events);
         }
     }
 }
 
-/// What a CNP_InjectTask state asks for.
+/// What a CNP_InjectTask state asks for, its text parameters as written.
 #[derive(Debug, Clone, Copy)]
 pub struct Inject<'a> {
-    /// The task type.
+    /// The task type (`task_name`).
     pub name: &'a str,
-    /// Its id (used for a pre-mission task; others are numbered by the leader).
+    /// The task's id (`task_id`), used for a pre-mission task; the leader numbers the others.
     pub task_id: &'a str,
-    /// Its constraints, `NAME:TYPE:VALUE,...`.
+    /// Its constraints, `NAME:TYPE:VALUE,...` (`task_constraints`).
     pub constraints: &'a str,
-    /// The contractor the pre-mission allocation gave it to, and its bid.
-    pub awarded_to: Option<(AgentId, armada_cnp::Bid)>,
+    /// The contractor the pre-mission allocation gave it to, if any (`awarded_to`).
+    pub awarded_to: Option<Award>,
+}
+
+/// A pre-mission award a leader hands over as it injects the task.
+#[derive(Debug, Clone, Copy)]
+pub struct Award {
+    /// The contractor's agent id.
+    pub contractor: AgentId,
+    /// The bid it won on.
+    pub bid: armada_cnp::Bid,
 }
 
 /// The place TARGET_LOCATION_X and _Y give, when they are numbers (not `*`).
@@ -745,8 +889,9 @@ pub fn requirements(constraints: &str) -> Requirements {
     r
 }
 
-/// What a robot that reneges needs a successor to have: what it lost.
-pub fn renege_needs(p: &Perception, fuel_low: bool) -> (Requirements, String) {
+/// Why a robot with the perception `p` reneges: what a successor needs (what it lost), and the
+/// faults in words; the fuel is the reason when `fuel_low`, or when there is no fault.
+pub fn renege_needs(p: &Perception, fuel_low: bool) -> RenegeCause {
     let mut r = Requirements::default();
     let mut why = Vec::new();
     for f in &p.faults {
@@ -768,5 +913,14 @@ pub fn renege_needs(p: &Perception, fuel_low: bool) -> (Requirements, String) {
     if fuel_low || why.is_empty() {
         why.push(format!("fuel low ({:.0}% of a full tank)", p.fuel * 100.0));
     }
-    (r, why.join(", "))
+    RenegeCause { needs: r, reason: why.join(", ") }
+}
+
+/// Why a contractor gives its task up, as its leader is told.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenegeCause {
+    /// What a successor must have that the reneger lost (a sensor, a working drive).
+    pub needs: Requirements,
+    /// What went wrong, in words for the trace (`lost its SONAR, its drive failed`).
+    pub reason: String,
 }

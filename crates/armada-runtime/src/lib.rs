@@ -13,6 +13,7 @@ pub mod behavior;
 pub mod cnp_role;
 pub mod executor;
 pub mod geom;
+pub mod memory;
 pub mod params;
 pub mod trigger;
 pub mod world;

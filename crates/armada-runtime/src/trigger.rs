@@ -1,133 +1,102 @@
 //! Perceptual triggers: whether a transition's condition holds this tick.
 
-use crate::executor::Local;
+use crate::cnp_role::{Consume, Role};
+use crate::memory::StateMemory;
 use crate::params::{P, Resolved};
 use crate::world::{Notice, Perception};
 
+pub use crate::cnp_role::CnpTrigger;
+
 /// What a trigger looks at.
 pub struct TriggerCtx<'a> {
-    /// The current time.
+    /// The tick's time, mission seconds.
     pub now: f64,
-    /// What the robot perceives.
+    /// What the robot perceives this tick (taken before any transition fired).
     pub p: &'a Perception,
     /// The memory of the state the transition leaves.
-    pub local: &'a Local,
-    /// Notices received and not yet taken by a `Notified` transition.
+    pub memory: &'a StateMemory,
+    /// Notices received and not yet taken by a `Notified` transition, oldest first.
     pub mailbox: &'a [Notice],
-    /// Whether the state runs a sub-FSA that has come to its end.
+    /// Whether the state runs a sub-FSA whose innermost state is a dead end (TaskExited).
     pub sub_done: bool,
-    /// Whether the state runs a sub-FSA.
+    /// Whether the state runs a sub-FSA (SubMissionReady).
     pub has_sub: bool,
-    /// The robot's part in the Contract Net, if it has one.
-    pub role: Option<&'a crate::cnp_role::Role>,
+    /// The robot's part in the Contract Net; `None` for a robot without one, on which every
+    /// CNP trigger fails.
+    pub role: Option<&'a Role>,
 }
 
 /// The outcome of a trigger that holds: whether it takes a notice from the mailbox.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Fired {
-    /// It holds.
+    /// It holds and takes nothing.
     Yes,
     /// It holds on the notice at this index of the mailbox, which it takes.
     TakesNotice(usize),
     /// A Contract Net trigger holds and takes this news with it.
-    TakesCnp(crate::cnp_role::Consume),
+    TakesCnp(Consume),
 }
 
 /// The triggers the runtime evaluates, resolved from their names once, when an FSA is compiled.
+/// "The state's objects" are those of the transition's `Objects` classes; distances are map
+/// units, times mission seconds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TriggerKind {
-    /// Immediate.
+    /// Immediate: holds at once, so transitions chain within a tick (up to the hop limit).
     Immediate,
-    /// Never.
+    /// Never: never holds (a state only a parent's transition leaves).
     Never,
-    /// AtGoal.
+    /// AtGoal: within `Goal_Tolerance` of `Goal_Location`; never without a location.
     AtGoal,
-    /// Detect.
+    /// Detect: an object of the classes is in view.
     Detect,
-    /// TrackTarget.
+    /// TrackTarget: as Detect, for a target being tracked.
     TrackTarget,
-    /// NotDetected.
+    /// NotDetected: no object of the classes is in view.
     NotDetected,
-    /// TargetUntrackable.
+    /// TargetUntrackable: as NotDetected, for a target being tracked.
     TargetUntrackable,
-    /// Near.
+    /// Near: the nearest object of the classes is within `Distance`.
     Near,
-    /// AwayFrom.
+    /// AwayFrom: no object of the classes is within `Distance`.
     AwayFrom,
-    /// Wait.
+    /// Wait: `Delay` seconds since the state was entered.
     Wait,
-    /// MessageSent.
+    /// MessageSent: the state's one act (its broadcast or notice) has been taken.
     MessageSent,
-    /// Alerted.
+    /// Alerted: the state's one act (its alert) has been taken.
     Alerted,
-    /// Notified.
+    /// Notified: a notice whose text is `notify_message` (any notice, if empty) has come; it
+    /// is taken from the mailbox.
     Notified,
-    /// TaskExited.
+    /// TaskExited: the sub-FSA the state runs has come to a dead end.
     TaskExited,
-    /// SubMissionReady.
+    /// SubMissionReady: the state runs a sub-FSA.
     SubMissionReady,
-    /// TestPositive.
+    /// TestPositive: the world answered the state's object test positive.
     TestPositive,
-    /// TestNegative.
+    /// TestNegative: the world answered the state's object test negative.
     TestNegative,
-    /// MovedDistance.
+    /// MovedDistance: the path travelled since entry is at least `Distance`.
     MovedDistance,
-    /// Holding.
+    /// Holding: the robot holds an object of the classes.
     Holding,
-    /// NotHolding.
+    /// NotHolding: the robot holds nothing of the classes.
     NotHolding,
-    /// NoProgress.
+    /// NoProgress: the robot is less than `Distance` from where it was `Delay` seconds ago
+    /// (never in the state's first `Delay` seconds).
     NoProgress,
-    /// FuelLow.
+    /// FuelLow: fuel at or below `fuel_fraction` of a full tank.
     FuelLow,
-    /// FaultDetected.
+    /// FaultDetected: the robot's self-monitoring reports any fault.
     FaultDetected,
-    /// SurveyComplete.
+    /// SurveyComplete: the state's survey has reached its last lane's end.
     SurveyComplete,
-    /// PathComplete.
+    /// PathComplete: the state's path has reached its last waypoint.
     PathComplete,
     /// A Contract Net trigger (CNP_AuctionReady, CNP_WonTask ...), answered by the robot's
     /// CNP role.
     Cnp(CnpTrigger),
-}
-
-/// The Contract Net triggers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CnpTrigger {
-    /// CNP_AuctionReady.
-    AuctionReady,
-    /// CNP_IsAuctionEnded.
-    IsAuctionEnded,
-    /// CNP_IsAuctionFailed.
-    IsAuctionFailed,
-    /// CNP_WonTask.
-    WonTask,
-    /// CNP_WonTaskIs.
-    WonTaskIs,
-    /// CNP_LostTask.
-    LostTask,
-    /// CNP_TaskChanged.
-    TaskChanged,
-    /// CNP_TaskCompletionNotified.
-    TaskCompletionNotified,
-    /// CNP_TaskRenegingNotified.
-    TaskRenegingNotified,
-}
-
-impl CnpTrigger {
-    fn name(self) -> &'static str {
-        match self {
-            CnpTrigger::AuctionReady => "CNP_AuctionReady",
-            CnpTrigger::IsAuctionEnded => "CNP_IsAuctionEnded",
-            CnpTrigger::IsAuctionFailed => "CNP_IsAuctionFailed",
-            CnpTrigger::WonTask => "CNP_WonTask",
-            CnpTrigger::WonTaskIs => "CNP_WonTaskIs",
-            CnpTrigger::LostTask => "CNP_LostTask",
-            CnpTrigger::TaskChanged => "CNP_TaskChanged",
-            CnpTrigger::TaskCompletionNotified => "CNP_TaskCompletionNotified",
-            CnpTrigger::TaskRenegingNotified => "CNP_TaskRenegingNotified",
-        }
-    }
 }
 
 impl TriggerKind {
@@ -197,8 +166,8 @@ pub fn holds(kind: TriggerKind, args: &Resolved, cx: &TriggerCtx<'_>) -> Option<
             let classes = &args.objects;
             yes(!classes.select(&p.objects).any(|o| o.position.dist(p.position) <= d))
         }
-        T::Wait => yes(cx.now - cx.local.entered_at >= args.num(P::Delay) - 1e-9),
-        T::MessageSent | T::Alerted => yes(cx.local.acted),
+        T::Wait => yes(cx.now - cx.memory.track.entered_at() >= args.num(P::Delay) - 1e-9),
+        T::MessageSent | T::Alerted => yes(cx.memory.act.is_taken()),
         T::Notified => {
             let want = args.text("notify_message");
             cx.mailbox.iter().position(|n| want.is_empty() || n.text == want).map(Fired::TakesNotice)
@@ -207,30 +176,30 @@ pub fn holds(kind: TriggerKind, args: &Resolved, cx: &TriggerCtx<'_>) -> Option<
         T::SubMissionReady => yes(cx.has_sub),
         T::TestPositive | T::TestNegative => {
             let want = kind == T::TestPositive;
-            let tested = cx.local.tested.as_deref()?;
+            let tested = cx.memory.behavior.tested.as_deref()?;
             yes(p.test_results.iter().any(|(id, r)| id == tested && *r == want))
         }
-        T::MovedDistance => yes(cx.local.travelled >= args.num(P::Distance)),
+        T::MovedDistance => yes(cx.memory.track.travelled() >= args.num(P::Distance)),
         T::Holding => yes(p.holding.as_ref().is_some_and(|h| args.objects.matches(&h.class))),
         T::NotHolding => yes(!p.holding.as_ref().is_some_and(|h| args.objects.matches(&h.class))),
         T::NoProgress => {
             let window = args.num(P::Delay);
-            if cx.now - cx.local.entered_at < window {
+            if cx.now - cx.memory.track.entered_at() < window {
                 return None;
             }
-            let then = cx.local.history.iter().rev().find(|(t, _)| *t <= cx.now - window)?;
-            yes(then.1.dist(p.position) < args.num(P::Distance))
+            let then = cx.memory.track.position_at_or_before(cx.now - window)?;
+            yes(then.dist(p.position) < args.num(P::Distance))
         }
         T::FuelLow => yes(p.fuel <= args.num(P::FuelFraction)),
         T::FaultDetected => yes(!p.faults.is_empty()),
         T::SurveyComplete | T::PathComplete => {
-            yes(cx.local.waypoints.as_ref().is_some_and(|w| cx.local.next_waypoint >= w.len()))
+            yes(cx.memory.behavior.route.as_ref().is_some_and(|route| route.is_done()))
         }
         T::Cnp(t) => {
             let specific = args.text("cnp_task") == "CHECK_SPECIFIC_CNP_TASK";
-            match cx.role?.holds(t.name(), args.text("task_name"), specific)? {
-                Some(c) => Some(Fired::TakesCnp(c)),
-                None => Some(Fired::Yes),
+            match cx.role?.holds(t, args.text("task_name"), specific)? {
+                Consume::Nothing => Some(Fired::Yes),
+                c => Some(Fired::TakesCnp(c)),
             }
         }
     }
