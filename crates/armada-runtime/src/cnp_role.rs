@@ -924,3 +924,268 @@ pub struct RenegeCause {
     /// What went wrong, in words for the trace (`lost its SONAR, its drive failed`).
     pub reason: String,
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
+
+    use super::*;
+    use crate::world::{Mailbox, Seen};
+    use armada_mission::team::{Robot, VehicleType};
+
+    /// A leader ("boss") and one bidder ("usv1") with a radio each, every message delivered by
+    /// the next step.
+    struct Net {
+        setup: CnpSetup,
+        leader: Role,
+        bidder: Role,
+        leader_radio: Mailbox,
+        bidder_radio: Mailbox,
+        events: Vec<CnpEvent>,
+    }
+
+    const DT: f64 = 0.1;
+
+    fn perception(faults: Vec<Fault>, objects: Vec<Seen>) -> Perception {
+        Perception {
+            dt: DT,
+            position: Vec2::new(100.0, 0.0),
+            max_speed: 5.0,
+            fuel: 1.0,
+            faults,
+            objects,
+            ..Perception::default()
+        }
+    }
+
+    impl Net {
+        fn new(lesion: bool) -> Net {
+            let team = Team {
+                robots: vec![
+                    Robot::new("boss", VehicleType::Usv, [0.0, 0.0]),
+                    Robot::new("usv1", VehicleType::Usv, [100.0, 0.0]),
+                ],
+            };
+            let setup = CnpSetup::new(&Mission::new("t"), &team, lesion);
+            let leader = Role::leader(&setup, "boss").unwrap();
+            let bidder = Role::bidder(&setup, "usv1").unwrap();
+            let (leader_radio, bidder_radio) = (Mailbox::default(), Mailbox::default());
+            Net { setup, leader, bidder, leader_radio, bidder_radio, events: Vec::new() }
+        }
+
+        fn inject(&mut self, t: f64, constraints: &str) {
+            let inject = Inject { name: "InterceptTask", task_id: "", constraints, awarded_to: None };
+            self.leader.inject(instant(t), &inject, Vec2::ZERO, &mut self.events);
+        }
+
+        /// Steps from `from` to `to` seconds, the bidder perceiving `p`.
+        fn run(&mut self, from: f64, to: f64, p: &Perception) {
+            let mut t = from;
+            while t <= to + 1e-9 {
+                let for_bidder = std::mem::take(&mut self.leader_radio.cnp_outbox);
+                let for_leader = std::mem::take(&mut self.bidder_radio.cnp_outbox);
+                self.bidder.update(p, t);
+                self.bidder.handle(instant(t), &for_bidder);
+                self.bidder.flush(&self.setup, &mut self.bidder_radio, &mut self.events);
+                self.leader.handle(instant(t), &for_leader);
+                self.leader.flush(&self.setup, &mut self.leader_radio, &mut self.events);
+                t += DT;
+            }
+        }
+
+        /// The leader's task 1 auctioned and won by the bidder, by 3 s.
+        fn won(lesion: bool) -> Net {
+            let mut net = Net::new(lesion);
+            net.inject(0.0, "TARGET_LOCATION_X:2:200,TARGET_LOCATION_Y:2:0");
+            net.run(0.0, 3.0, &perception(vec![], vec![]));
+            assert_eq!(net.bidder.won_task().map(|t| t.id), Some(TaskId(1)), "{:?}", net.events);
+            net
+        }
+    }
+
+    #[test]
+    fn a_bidder_wins_the_task_nobody_bids_better_on() {
+        let mut net = Net::won(false);
+        assert!(net.events.contains(&CnpEvent::Injected {
+            task: 1,
+            name: "InterceptTask".into(),
+            at: Some([200.0, 0.0])
+        }));
+        assert!(net.events.iter().any(|e| matches!(e, CnpEvent::Bid { task: 1, bid: Some(_), .. })));
+        assert!(
+            net.events
+                .iter()
+                .any(|e| matches!(e, CnpEvent::Awarded { task: 1, robot, .. } if robot == "usv1"))
+        );
+        assert!(net.events.contains(&CnpEvent::Won { task: 1, name: "InterceptTask".into() }));
+        let b = &net.bidder;
+        assert_eq!(b.holds(CnpTrigger::WonTask, "", false), Some(Consume::Result));
+        assert_eq!(b.holds(CnpTrigger::LostTask, "", false), None);
+        assert_eq!(b.holds(CnpTrigger::WonTaskIs, "InterceptTask", false), Some(Consume::Nothing));
+        assert_eq!(b.holds(CnpTrigger::WonTaskIs, "EODTask", false), None);
+        assert_eq!(b.contracts(instant(3.0)), [1]);
+        net.bidder.consume(Consume::Result);
+        assert_eq!(net.bidder.holds(CnpTrigger::WonTask, "", false), None, "the result is taken");
+        assert_eq!(net.bidder.holds(CnpTrigger::AuctionReady, "", false), None);
+    }
+
+    #[test]
+    fn a_bidder_reneges_when_its_drive_fails() {
+        let mut net = Net::won(false);
+        let broken = perception(vec![Fault::Drive], vec![]);
+        let cause = renege_needs(&broken, false);
+        assert_eq!(cause.needs.min_speed, Some(0.1), "a successor must be able to move");
+        assert_eq!(cause.reason, "its drive failed");
+        net.bidder.renege(instant(3.5), cause, &mut net.events);
+        assert!(net.events.contains(&CnpEvent::Reneged { task: 1, reason: "its drive failed".into() }));
+        assert_eq!(net.bidder.won_task(), None);
+        assert_eq!(net.bidder.holds(CnpTrigger::TaskRenegingNotified, "", false), Some(Consume::Ended));
+        net.run(3.6, 6.0, &broken);
+        assert!(net.events.iter().any(|e| matches!(e,
+            CnpEvent::Reallocated { task: 1, round: 1, after, .. } if after == "usv1 reneged: its drive failed")));
+        assert!(
+            net.events.iter().any(|e| matches!(e,
+                CnpEvent::Ended { task: 1, done: false, detail, .. } if detail.contains("1 excluded"))),
+            "the reneger is not asked again, and there is nobody else: {:?}",
+            net.events
+        );
+    }
+
+    #[test]
+    fn a_robot_with_a_fault_bids_on_nothing() {
+        let mut net = Net::new(false);
+        net.inject(0.0, "TARGET_LOCATION_X:2:200,TARGET_LOCATION_Y:2:0");
+        net.run(0.0, 0.5, &perception(vec![Fault::Sensor("SONAR".into())], vec![]));
+        assert!(
+            net.events
+                .iter()
+                .any(|e| matches!(e, CnpEvent::Bid { task: 1, bid: None, refused: Some(_), .. }))
+        );
+        assert_eq!(net.bidder.holds(CnpTrigger::AuctionReady, "", false), None, "no proposal pending");
+    }
+
+    #[test]
+    fn a_lesioned_bidder_keeps_its_contract_when_it_cannot_go_on() {
+        let mut net = Net::won(true);
+        let before = net.events.len();
+        net.bidder.renege(
+            instant(3.5),
+            renege_needs(&perception(vec![Fault::Drive], vec![]), false),
+            &mut net.events,
+        );
+        assert_eq!(net.events.len(), before, "no renege goes out");
+        assert_eq!(net.bidder.won_task().map(|t| t.id), Some(TaskId(1)));
+        assert_eq!(net.bidder.holds(CnpTrigger::TaskRenegingNotified, "", false), Some(Consume::Ended));
+    }
+
+    #[test]
+    fn a_task_done_ends_the_leaders_auction_naming_its_contractor() {
+        let mut net = Net::won(false);
+        net.bidder.complete(instant(3.5));
+        assert_eq!(net.bidder.holds(CnpTrigger::TaskCompletionNotified, "", false), Some(Consume::Completed));
+        net.run(3.6, 4.0, &perception(vec![], vec![]));
+        assert!(net.events.contains(&CnpEvent::Ended {
+            task: 1,
+            name: "InterceptTask".into(),
+            done: true,
+            detail: "usv1".into()
+        }));
+        let l = &net.leader;
+        assert_eq!(l.holds(CnpTrigger::TaskCompletionNotified, "", false), Some(Consume::Nothing));
+        assert_eq!(l.holds(CnpTrigger::TaskCompletionNotified, "EODTask", true), None, "not that type");
+        assert_eq!(l.holds(CnpTrigger::IsAuctionFailed, "", false), None);
+    }
+
+    #[test]
+    fn an_auction_nobody_can_take_fails_once_for_the_leaders_trigger() {
+        let mut net = Net::new(true);
+        net.inject(0.0, "SONAR:0:True,TARGET_LOCATION_X:2:200,TARGET_LOCATION_Y:2:0");
+        net.run(0.0, 4.0, &perception(vec![], vec![]));
+        assert!(net.events.iter().any(|e| matches!(e, CnpEvent::Bid { refused: Some(_), .. })), "no sonar");
+        assert!(net.events.iter().any(|e| matches!(e, CnpEvent::Ended { task: 1, done: false, .. })));
+        assert_eq!(net.leader.holds(CnpTrigger::IsAuctionFailed, "", false), Some(Consume::Failed(0)));
+        net.leader.consume(Consume::Failed(0));
+        assert_eq!(net.leader.holds(CnpTrigger::IsAuctionFailed, "", false), None, "seen once");
+        assert_eq!(net.leader.holds(CnpTrigger::IsAuctionEnded, "", false), Some(Consume::Nothing));
+    }
+
+    #[test]
+    fn a_contractor_reneges_saying_where_its_moving_target_is_now() {
+        let mut net = Net::new(false);
+        // No place in the constraints: the task is where the leader saw the target.
+        net.leader.save_target(Vec2::new(200.0, 0.0), Vec2::new(1.0, 0.0), 0.0);
+        net.inject(0.0, "");
+        net.run(0.0, 3.0, &perception(vec![], vec![]));
+        assert_eq!(net.bidder.won_task().and_then(|t| t.velocity), Some([1.0, 0.0]));
+        let enemy = Seen {
+            class: "Enemy".into(),
+            id: "v1".into(),
+            position: Vec2::new(205.0, 0.0),
+            velocity: Vec2::new(1.0, 0.0),
+        };
+        net.run(3.1, 3.1, &perception(vec![], vec![enemy]));
+        // Out of sight since 3.1 s: at 10.1 s, dead-reckoned 7 s on.
+        net.bidder.renege(
+            instant(10.1),
+            renege_needs(&perception(vec![Fault::Radio], vec![]), false),
+            &mut net.events,
+        );
+        net.run(10.2, 10.3, &perception(vec![], vec![]));
+        let at = net.events.iter().find_map(|e| match e {
+            CnpEvent::Reallocated { at, .. } => *at,
+            _ => None,
+        });
+        let at = at.unwrap();
+        assert!((at[0] - 212.0).abs() < 1e-6 && at[1].abs() < 1e-9, "{at:?}");
+    }
+
+    #[test]
+    fn a_hybrid_plans_leader_hands_its_contractors_their_awards() {
+        let text = r#"
+kind = "mission"
+name = "t"
+
+[[robot]]
+id = "boss"
+[robot.fsa]
+start = "A"
+[[robot.fsa.state]]
+id = "A"
+behavior = "CNP_InjectTask"
+params = { task_name = "EODTask", task_id = "3", awarded_to = "usv1", awarded_bid = 0.8 }
+[[robot.fsa.state]]
+id = "B"
+behavior = "CNP_InjectTask"
+params = { task_name = "EODTask", task_id = "4" }
+"#;
+        let mission = Mission::from_toml(text).unwrap();
+        let setup = CnpSetup::new(&mission, &Team::default(), false);
+        let boss = setup.agents["boss"];
+        assert_eq!(
+            setup.preawards["usv1"],
+            [Preaward {
+                conversation: ConversationId { initiator: boss, task: TaskId(3), round: 0 },
+                bid: outside_bid(0.8).unwrap()
+            }]
+        );
+        assert_eq!(setup.preawards.len(), 1, "task 4 is auctioned, not handed over");
+        assert_eq!(outside_bid(0.0), outside_bid(1.0), "a value no bid has stands as 1");
+    }
+
+    #[test]
+    fn inject_constraints_give_requirements_and_a_place_only_in_numbers() {
+        let r = requirements(
+            "ENVIRONMENT:0:SURFACE,MISSION_STEALTHINESS:0:STEALTHY,SONAR:0:True,TARGET_LOCATION_X:2:*",
+        );
+        assert_eq!(r.environment, Environment::from_name("SURFACE"));
+        assert!(r.stealthy && r.sensors.contains(Sensor::from_name("SONAR").unwrap()));
+        assert_eq!(location("TARGET_LOCATION_X:2:*,TARGET_LOCATION_Y:2:*"), None);
+        assert_eq!(location("TARGET_LOCATION_X:2:10,TARGET_LOCATION_Y:2:-5"), Some(Vec2::new(10.0, -5.0)));
+    }
+
+    #[test]
+    fn the_protocol_clock_counts_milliseconds_from_zero() {
+        assert_eq!(instant(2.5), Instant(2500));
+        assert_eq!(instant(-1.0), Instant(0), "no time before the mission");
+    }
+}
