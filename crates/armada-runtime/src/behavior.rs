@@ -113,9 +113,10 @@ pub enum BehaviorKind {
     Alert,
     /// Notify: sends `notify_message` to the operator's console, once.
     Notify,
-    /// Terminate: ends this robot's mission (a won task's run, not the mission).
+    /// Terminate: ends this robot's mission; in a won task's FSA, only the task's run.
     Terminate,
-    /// TerminateMission: ends the whole team's mission (a won task's run, not the mission).
+    /// TerminateMission: ends the whole team's mission; in a won task's FSA, only the task's
+    /// run.
     TerminateMission,
     /// AboutFace: turns to the opposite of the heading it was entered with, at a quarter of top
     /// speed.

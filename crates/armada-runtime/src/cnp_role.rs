@@ -91,7 +91,7 @@ impl CnpSetup {
         CnpSetup { agents, profiles, lesion, initiator, participant, preawards }
     }
 
-    /// The robot of an agent id.
+    /// The robot id of an agent id, if it is one of the setup's agents.
     pub fn robot_of(&self, agent: AgentId) -> Option<&str> {
         self.agents.iter().find(|(_, a)| **a == agent).map(|(r, _)| r.as_str())
     }
@@ -124,17 +124,17 @@ pub fn instant(now: f64) -> Instant {
     Instant((now.max(0.0) * 1000.0).round() as u64)
 }
 
-/// Something that happened in the robot's Contract Net, for traces and metrics. Task ids are
-/// the leader's numbering (a hybrid plan's own, for a pre-mission task); rounds count the
-/// task's calls for proposals from 0; places are map points.
+/// Something that happened in the robot's Contract Net, for traces and metrics. A leader numbers
+/// its tasks from 1 (a pre-mission task keeps its hybrid plan's id); rounds count a task's calls
+/// for proposals from 0; places are map points.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "cnp", rename_all = "snake_case")]
 pub enum CnpEvent {
     /// The leader put a task up for auction.
     Injected {
-        /// The task's id.
+        /// The task's id, as its leader numbered it.
         task: u32,
-        /// The task type (`InterceptTask`).
+        /// The task type, as the CNP_InjectTask state names it (`InterceptTask`).
         name: String,
         /// Where the task is: its constraints' place, else the saved target's, else the
         /// leader's own.
@@ -142,7 +142,7 @@ pub enum CnpEvent {
     },
     /// The leader awarded a task.
     Awarded {
-        /// The task's id.
+        /// The task's id, as its leader numbered it.
         task: u32,
         /// The round that was won.
         round: u32,
@@ -153,9 +153,9 @@ pub enum CnpEvent {
     },
     /// The leader auctions a task again after its contract ended without it done.
     Reallocated {
-        /// The task's id.
+        /// The task's id, as its leader numbered it.
         task: u32,
-        /// The new round.
+        /// The round of the new call for proposals.
         round: u32,
         /// How the last contract ended, naming its contractor (`usv2 reneged: its drive
         /// failed`).
@@ -167,9 +167,9 @@ pub enum CnpEvent {
     },
     /// A task ended: done, or failed with the reason.
     Ended {
-        /// The task's id.
+        /// The task's id, as its leader numbered it.
         task: u32,
-        /// The task type.
+        /// The task type, as injected.
         name: String,
         /// Whether its contractor reported it done.
         done: bool,
@@ -178,9 +178,9 @@ pub enum CnpEvent {
     },
     /// This robot answered a call for proposals: its bid, or why it refused.
     Bid {
-        /// The task's id.
+        /// The task's id, as its leader numbered it.
         task: u32,
-        /// The round called.
+        /// The round of the call answered.
         round: u32,
         /// The bid, in (0, 1], if it bid.
         #[serde(skip_serializing_if = "Option::is_none")]
@@ -191,21 +191,21 @@ pub enum CnpEvent {
     },
     /// This robot won a task.
     Won {
-        /// The task's id.
+        /// The task's id, as its leader numbered it.
         task: u32,
-        /// The task type.
+        /// The task type, which picks the won-task sub-FSA's `Run_NAME` branch.
         name: String,
     },
     /// This robot reneged on a task.
     Reneged {
-        /// The task's id.
+        /// The task's id, as its leader numbered it.
         task: u32,
         /// What it lost (`lost its SONAR, its drive failed`), as its leader was told.
         reason: String,
     },
     /// This robot yielded a task to a much better placed one.
     Yielded {
-        /// The task's id.
+        /// The task's id, as its leader numbered it.
         task: u32,
         /// The two bids, as the participant machine words them.
         reason: String,
@@ -292,7 +292,7 @@ struct TargetFix {
     position: Vec2,
     /// Map units per second.
     velocity: Vec2,
-    /// Mission seconds.
+    /// When the fix was taken, mission seconds.
     at: f64,
 }
 
@@ -304,7 +304,8 @@ impl TargetFix {
     }
 }
 
-/// The bidder's side.
+/// The bidder's side: one participant machine bidding with the robot's live state, and the
+/// news of its auction and contract that the CNP triggers read.
 pub struct BidderRole {
     part: Participant<Live>,
     lesion: bool,
@@ -493,7 +494,7 @@ const TARGET_GATE: f64 = 300.0;
 /// One task the leader injected.
 struct Injected {
     init: Initiator,
-    /// The task type.
+    /// The task type, as injected.
     name: String,
     /// How the task ended, once it has.
     outcome: Option<Outcome>,
@@ -501,7 +502,7 @@ struct Injected {
     failure_seen: bool,
 }
 
-/// The leader's side.
+/// The leader's side: one initiator machine per task injected.
 pub struct LeaderRole {
     me: AgentId,
     /// Every other robot of the team, each sent every call for proposals.
@@ -660,7 +661,10 @@ fn reauction_reason(after: &RoundEnd, name: &dyn Fn(AgentId) -> String) -> Optio
     }
 }
 
-/// A robot's part.
+/// A robot's part in the runtime Contract Net, driven by its executor: the executor calls
+/// [`Role::update`], [`Role::handle`] and [`Role::flush`] at the start of each tick, the
+/// triggers ask [`Role::holds`], the CNP behaviours act once per state entry, and
+/// [`Role::flush`] again at the tick's end sends what they did.
 pub enum Role {
     /// It bids on tasks and does those it wins. (Boxed: the participant machine is large, and
     /// a role lives in every robot's executor.)
@@ -851,7 +855,7 @@ pub struct Inject<'a> {
 pub struct Award {
     /// The contractor's agent id.
     pub contractor: AgentId,
-    /// The bid it won on.
+    /// The bid the plan awarded the task on.
     pub bid: armada_cnp::Bid,
 }
 

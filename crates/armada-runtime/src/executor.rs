@@ -165,7 +165,8 @@ struct Frame {
     task: TaskRunWatch,
 }
 
-/// Runs one robot's FSA.
+/// Runs one robot's FSA. Call [`Executor::tick`] once per tick; all its randomness comes from
+/// the seed it was built with.
 pub struct Executor {
     robot: String,
     /// The robot's FSA (index 0) and the sub-FSAs of the mission, compiled (and shared with
@@ -420,7 +421,8 @@ impl Executor {
         &self.robot
     }
 
-    /// Whether its mission has ended.
+    /// Whether its mission has ended (a Terminate, or its own FSA's dead end): every tick
+    /// since holds the robot still.
     pub fn is_finished(&self) -> bool {
         self.finished
     }
@@ -526,7 +528,8 @@ impl Executor {
         slot
     }
 
-    /// One tick at time `now`.
+    /// One tick at time `now` (mission seconds, rising from tick to tick): perceive, fire
+    /// transitions, run the innermost state's behaviour, act. What happened, in order.
     pub fn tick(&mut self, now: f64, body: &mut dyn Body, comms: &mut dyn Comms) -> Vec<Event> {
         // The perception buffer comes out of the executor for the tick (so the tick can borrow
         // the rest of it) and goes back after, keeping its memory.

@@ -6,17 +6,17 @@ use std::ops::{Add, AddAssign, Mul, Neg, Sub};
 /// A vector (or point) on the map, in map units; x east, y north.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Vec2 {
-    /// East.
+    /// Map units east of the map's origin (for a velocity, map units per second eastward).
     pub x: f64,
-    /// North.
+    /// Map units north of the map's origin (for a velocity, map units per second northward).
     pub y: f64,
 }
 
 impl Vec2 {
-    /// The zero vector.
+    /// No motion, or the map's origin.
     pub const ZERO: Vec2 = Vec2 { x: 0.0, y: 0.0 };
 
-    /// A vector.
+    /// The vector `x` east and `y` north.
     pub const fn new(x: f64, y: f64) -> Vec2 {
         Vec2 { x, y }
     }
@@ -43,12 +43,12 @@ impl Vec2 {
         d.x * d.x + d.y * d.y
     }
 
-    /// The distance to another point.
+    /// The straight-line distance to another point, map units.
     pub fn dist(self, o: Vec2) -> f64 {
         (self - o).len()
     }
 
-    /// The dot product.
+    /// The dot product: the lengths' product times the cosine of the angle between them.
     pub fn dot(self, o: Vec2) -> f64 {
         self.x * o.x + self.y * o.y
     }
@@ -65,7 +65,7 @@ impl Vec2 {
         if l > max && l > 0.0 { self * (max / l) } else { self }
     }
 
-    /// Turned a quarter turn counter-clockwise.
+    /// Turned a quarter turn counter-clockwise (east becomes north).
     pub fn perp(self) -> Vec2 {
         Vec2 { x: -self.y, y: self.x }
     }
@@ -85,7 +85,7 @@ impl Vec2 {
         if h < 0.0 { h + 360.0 } else { h }
     }
 
-    /// Whether both coordinates are finite.
+    /// Whether both coordinates are finite (neither NaN nor infinite).
     pub fn is_finite(self) -> bool {
         self.x.is_finite() && self.y.is_finite()
     }

@@ -48,7 +48,7 @@ pub struct Track {
 /// Where the robot was at one tick.
 #[derive(Debug, Clone, Copy)]
 struct Sample {
-    /// Mission seconds.
+    /// When, mission seconds.
     at: f64,
     position: Vec2,
 }

@@ -13,53 +13,58 @@ use armada_mission::value::Value;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(usize)]
 pub enum P {
-    /// `Goal_Tolerance`.
+    /// `Goal_Tolerance`: how near a goal or waypoint counts as reached (map units).
     GoalTolerance,
-    /// `lane_spacing`.
+    /// `lane_spacing`: the distance between a survey's lanes (map units).
     LaneSpacing,
-    /// `radius`.
+    /// `radius`: a loiter circle's radius (map units).
     Radius,
-    /// `Distance`.
+    /// `Distance`: the distance a Near, AwayFrom, MovedDistance or NoProgress trigger decides on
+    /// (map units).
     Distance,
-    /// `Delay`.
+    /// `Delay`: a Wait's wait, or how far back a NoProgress looks (seconds).
     Delay,
-    /// `heading`.
+    /// `heading`: a MoveAhead's compass heading (degrees, 0 north, clockwise).
     Heading,
-    /// `stand_off`.
+    /// `stand_off`: the gap a Follow or StayWith keeps (map units, before Aggressiveness).
     StandOff,
-    /// `fuel_fraction`.
+    /// `fuel_fraction`: the fraction of a full tank at or below which FuelLow holds.
     FuelFraction,
-    /// `duration`.
+    /// `duration`: how long a Neutralize takes (seconds).
     Duration,
-    /// `move_to_location_gain`.
+    /// `move_to_location_gain`: the weight of the goal-seeking schema (GoTo, FollowWaypoints,
+    /// Loiter).
     MoveToLocationGain,
-    /// `move_to_object_gain`.
+    /// `move_to_object_gain`: the weight of MoveToward's schema.
     MoveToObjectGain,
-    /// `move_away_object_gain`.
+    /// `move_away_object_gain`: the weight of MoveAway's schema.
     MoveAwayObjectGain,
-    /// `move_forward_gain`.
+    /// `move_forward_gain`: the weight of MoveForward's and MoveAhead's schema.
     MoveForwardGain,
-    /// `intercept_gain`.
+    /// `intercept_gain`: the weight of Intercept's schema.
     InterceptGain,
-    /// `follow_gain`.
+    /// `follow_gain`: the weight of Follow's and StayWith's schema.
     FollowGain,
-    /// `survey_gain`.
+    /// `survey_gain`: the weight of Survey's lane-following schema.
     SurveyGain,
-    /// `avoid_obstacle_gain`.
+    /// `avoid_obstacle_gain`: the weight of obstacle avoidance (before Aggressiveness).
     AvoidObstacleGain,
-    /// `avoid_obstacle_sphere`.
+    /// `avoid_obstacle_sphere`: how near an obstacle's surface repels (map units).
     AvoidObstacleSphere,
-    /// `avoid_obstacle_safety_margin`.
+    /// `avoid_obstacle_safety_margin`: how near an obstacle's surface repulsion is greatest
+    /// (map units).
     AvoidObstacleSafetyMargin,
-    /// `avoid_objects_sphere`.
+    /// `avoid_objects_sphere`: how near MoveAway's objects repel (map units, before
+    /// Aggressiveness).
     AvoidObjectsSphere,
-    /// `avoid_objects_safety_margin`.
+    /// `avoid_objects_safety_margin`: how near MoveAway's objects repulsion is greatest (map
+    /// units).
     AvoidObjectsSafetyMargin,
-    /// `wander_gain`.
+    /// `wander_gain`: the weight of the wander schema; 0 draws nothing from the generator.
     WanderGain,
-    /// `wander_persistence`.
+    /// `wander_persistence`: how long a wander direction is held (seconds, at least a tick).
     WanderPersistence,
-    /// `awarded_bid`.
+    /// `awarded_bid`: a hybrid plan's pre-mission winning bid (in (0, 1]; else taken as 1).
     AwardedBid,
 }
 
@@ -105,7 +110,8 @@ pub struct Resolved {
 }
 
 impl Resolved {
-    /// Resolves `params` of primitive `prim`.
+    /// Resolves the parameters a mission gives a state or transition of primitive `prim`,
+    /// filling in the catalogue's defaults.
     pub fn new(prim: &Primitive, params: &Params) -> Resolved {
         let mut all = Params::new();
         for spec in &prim.params {
@@ -142,7 +148,8 @@ impl Resolved {
         Resolved { nums, objects, point, area, all }
     }
 
-    /// A number.
+    /// The number parameter `p`: the mission's value, else the catalogue's default, else 0
+    /// (for a parameter the primitive does not take).
     pub fn num(&self, p: P) -> f64 {
         self.nums[p as usize]
     }
