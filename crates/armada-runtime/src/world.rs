@@ -12,9 +12,10 @@ pub struct Seen {
     /// Its class as missions name classes: `Mine`, `Enemy`, `Friendly_Robot`, `Vessel` ...
     /// (matched without regard to case or a plural ending, so `Mines` matches `Mine`).
     pub class: Arc<str>,
-    /// The world's id of it.
+    /// The world's id of the object, the same at every tick: what PickUp, Neutralize and Test
+    /// name.
     pub id: Arc<str>,
-    /// Where it is.
+    /// Where it is, a map point.
     pub position: Vec2,
     /// How it moves (map units per second).
     pub velocity: Vec2,
@@ -25,7 +26,7 @@ pub struct Seen {
 pub enum Fault {
     /// The drive has stopped.
     Drive,
-    /// A sensor has failed.
+    /// A sensor has failed: its name as team files write it (`SONAR`).
     Sensor(String),
     /// The radio has failed.
     Radio,
@@ -36,11 +37,11 @@ pub enum Fault {
 /// What a robot knows of itself and its surroundings at one tick.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Perception {
-    /// The tick's length in seconds.
+    /// The tick's length in seconds: how far ahead the behaviours look not to overshoot.
     pub dt: f64,
-    /// Where the robot is.
+    /// Where the robot is, a map point.
     pub position: Vec2,
-    /// Its heading in compass degrees.
+    /// Its heading in compass degrees (0 north, 90 east).
     pub heading: f64,
     /// Its top speed now (its vehicle's, capped by the mission's MaxVelocity).
     pub max_speed: f64,
@@ -48,13 +49,14 @@ pub struct Perception {
     pub fuel: f64,
     /// The objects its sensors see, nearest first.
     pub objects: Vec<Seen>,
-    /// Obstacles close by (land, other robots), as points with a radius.
+    /// Obstacles close by (land, other robots), each a centre (a map point) and a radius (map
+    /// units).
     pub obstacles: Vec<(Vec2, f64)>,
-    /// What it holds, if anything.
+    /// The object it carries since a PickUp, if any.
     pub holding: Option<Seen>,
     /// The results of object tests it asked for: object id and whether it came out positive.
     pub test_results: Vec<(String, bool)>,
-    /// What its self-monitoring reports.
+    /// What its self-monitoring reports wrong; empty for a sound robot.
     pub faults: Vec<Fault>,
 }
 
@@ -140,21 +142,28 @@ impl ClassSet {
     /// so each class is matched once and the answer kept for the objects after it: the
     /// matching ran for every object a robot sees at every tick.
     pub fn select<'s, 'a>(&'s self, objects: &'a [Seen]) -> impl Iterator<Item = &'a Seen> + use<'s, 'a> {
-        // (the class text's address and length, whether it matched) for the last two classes.
-        // While `objects` is borrowed every class text in it is alive, so one address is one
-        // text: the memo cannot mistake one class for another.
-        let mut memo: [(*const u8, usize, bool); 2] = [(std::ptr::null(), 0, false); 2];
+        // The last two classes met. While `objects` is borrowed every class text in it is
+        // alive, so one address is one text: the memo cannot mistake one class for another.
+        let mut memo = [ClassMatch { text: std::ptr::null(), len: 0, matched: false }; 2];
         objects.iter().filter(move |o| {
-            let key = (o.class.as_ptr(), o.class.len());
-            if let Some(m) = memo.iter().find(|m| (m.0, m.1) == key) {
-                return m.2;
+            let (text, len) = (o.class.as_ptr(), o.class.len());
+            if let Some(m) = memo.iter().find(|m| m.text == text && m.len == len) {
+                return m.matched;
             }
-            let yes = self.matches(&o.class);
+            let matched = self.matches(&o.class);
             memo[1] = memo[0];
-            memo[0] = (key.0, key.1, yes);
-            yes
+            memo[0] = ClassMatch { text, len, matched };
+            matched
         })
     }
+}
+
+/// Whether a class text, known by its address and length, is in a set.
+#[derive(Debug, Clone, Copy)]
+struct ClassMatch {
+    text: *const u8,
+    len: usize,
+    matched: bool,
 }
 
 /// Something a robot does beyond moving.
@@ -162,7 +171,7 @@ impl ClassSet {
 pub enum Action {
     /// Pick up the object.
     PickUp {
-        /// Its id.
+        /// The object's world id ([`Seen::id`]).
         object: String,
     },
     /// Release what it holds.
@@ -171,33 +180,33 @@ pub enum Action {
     PutInEod,
     /// Neutralise the object (a mine); it takes `duration` seconds of staying by it.
     Neutralize {
-        /// Its id.
+        /// The object's world id ([`Seen::id`]).
         object: String,
-        /// How long it takes.
+        /// Seconds the robot must stay by it; 0 for at once (TerminateObject).
         duration: f64,
     },
     /// Test the object; the result comes back in [`Perception::test_results`].
     Test {
-        /// Its id.
+        /// The object's world id ([`Seen::id`]).
         object: String,
-        /// Which test.
+        /// The test's name as the state's `test` parameter gives it (`radiation`).
         test: String,
     },
     /// Raise an alert to the operator.
     Alert {
-        /// Its subject.
+        /// The state's `alert_subject`.
         subject: String,
-        /// Its text.
+        /// The state's `alert_message`.
         message: String,
     },
     /// Send a message to the operator's console.
     NotifyOperator {
-        /// The text.
+        /// The state's `notify_message`.
         message: String,
     },
-    /// End this robot's mission.
+    /// End this robot's mission: it stops, and its executor with it.
     TerminateRobot,
-    /// End the whole mission.
+    /// End the whole team's mission: the world ends the run (and this robot's executor stops).
     TerminateMission,
 }
 
@@ -206,7 +215,7 @@ pub enum Action {
 pub struct Command {
     /// The velocity to move at, map units per second (already within the top speed).
     pub velocity: Vec2,
-    /// Actions to take.
+    /// Actions to take this tick, in the order the behaviour gave them.
     pub actions: Vec<Action>,
 }
 
@@ -216,7 +225,8 @@ pub struct Command {
 pub struct Notice {
     /// The sender's robot id.
     pub from: String,
-    /// The text.
+    /// The message: the state's `notify_message`, `ObjectLocation` when it carries an object,
+    /// or (posted by a robot to itself) a task run's `NAME completed.` or `NAME reneged.`.
     pub text: String,
     /// An object's class and location, for NotifyRobots_ObjectLocation.
     pub object: Option<(String, Vec2)>,
@@ -226,10 +236,19 @@ pub struct Notice {
 /// farthest distance at which it matters (infinite: as far as the sensors reach). A body may
 /// leave out of a perception everything else; the executor never looks at it.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Interest(Vec<(String, f64)>);
+pub struct Interest(Vec<ClassReach>);
+
+/// One class an interest wants, and how far out.
+#[derive(Debug, Clone, PartialEq)]
+struct ClassReach {
+    /// A [`class_key`], or `*` for every class.
+    class: String,
+    /// Map units; infinite for as far as the sensors reach.
+    radius: f64,
+}
 
 impl Interest {
-    /// Empties it, keeping its memory.
+    /// Empties it, keeping its memory (to build this tick's interest in last tick's buffer).
     pub fn rebuild(mut old: Interest) -> Interest {
         old.0.clear();
         old
@@ -238,37 +257,40 @@ impl Interest {
     /// Adds a class set, wanted within `radius`.
     pub fn add(&mut self, classes: &ClassSet, radius: f64) {
         for k in &classes.0 {
-            match self.0.iter_mut().find(|(c, _)| c == k) {
-                Some((_, r)) => *r = r.max(radius),
-                None => self.0.push((k.clone(), radius)),
-            }
+            self.want(k, radius);
         }
     }
 
-    /// Adds everything another interest wants.
+    /// Adds everything another interest wants, each class as far out as the farther of the
+    /// two wants it.
     pub fn merge(&mut self, other: &Interest) {
-        for (k, r) in &other.0 {
-            match self.0.iter_mut().find(|(c, _)| c == k) {
-                Some((_, mine)) => *mine = mine.max(*r),
-                None => self.0.push((k.clone(), *r)),
-            }
+        for w in &other.0 {
+            self.want(&w.class, w.radius);
+        }
+    }
+
+    /// Wants class key `class` at least `radius` out.
+    fn want(&mut self, class: &str, radius: f64) {
+        match self.0.iter_mut().find(|w| w.class == class) {
+            Some(w) => w.radius = w.radius.max(radius),
+            None => self.0.push(ClassReach { class: class.to_string(), radius }),
         }
     }
 
     /// How far out a class matters, if it matters at all.
     pub fn radius(&self, class: &str) -> Option<f64> {
-        self.0.iter().filter(|(k, _)| class_is(class, k)).map(|(_, r)| *r).reduce(f64::max)
+        self.0.iter().filter(|w| class_is(class, &w.class)).map(|w| w.radius).reduce(f64::max)
     }
 
     /// An interest in every class, as far as the sensors reach (for bodies and tests that
     /// want to report everything).
     pub fn everything() -> Interest {
-        Interest(vec![("*".into(), f64::INFINITY)])
+        Interest(vec![ClassReach { class: "*".into(), radius: f64::INFINITY }])
     }
 
-    /// Whether it wants everything.
+    /// Whether it wants every class as far as the sensors reach ([`Interest::everything`]).
     pub fn is_everything(&self) -> bool {
-        self.0.iter().any(|(k, _)| k == "*")
+        self.0.iter().any(|w| w.class == "*")
     }
 
     /// How far out a class matters, where `everything()` matters everywhere.
@@ -282,7 +304,7 @@ pub trait Body {
     /// Fills `into` with what the robot perceives now (clearing what it held), at least the
     /// object classes `interest` names within their distances.
     fn perceive(&mut self, interest: &Interest, into: &mut Perception);
-    /// Carries out a command.
+    /// Carries out the tick's command: moves at its velocity for the tick, takes its actions.
     fn act(&mut self, command: &Command);
 }
 
@@ -302,13 +324,14 @@ pub trait Comms {
 /// and what the tick sent, for the body's owner (a world, a robot process) to carry.
 #[derive(Debug, Default)]
 pub struct Mailbox {
-    /// The notices that arrived.
+    /// The notices that arrived for the tick, emptied when the executor receives them.
     pub inbox: Vec<Notice>,
-    /// The notices sent.
+    /// The notices the tick broadcast, for the owner to deliver to the robots in range.
     pub outbox: Vec<Notice>,
-    /// The Contract Net messages that arrived.
+    /// The Contract Net messages that arrived for the tick, emptied when the executor receives
+    /// them.
     pub cnp_inbox: Vec<armada_cnp::Message>,
-    /// The Contract Net messages sent.
+    /// The Contract Net messages the tick sent, for the owner to deliver to their receivers.
     pub cnp_outbox: Vec<armada_cnp::Message>,
 }
 
