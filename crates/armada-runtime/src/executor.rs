@@ -1081,7 +1081,8 @@ mod tests {
 
     /// `[robot.fsa]` with the states (`ID = "BEHAVIOR"`) and transitions (`FROM > TO: TRIGGER`).
     fn fsa_toml(prefix: &str, states: &[(&str, &str)], transitions: &[(&str, &str, &str)]) -> String {
-        let mut out = format!("[{prefix}]\nstart = \"{}\"\n", states[0].0);
+        let (start, _) = states[0];
+        let mut out = format!("[{prefix}]\nstart = \"{start}\"\n");
         for (id, behavior) in states {
             out += &format!("[[{prefix}.state]]\nid = \"{id}\"\nbehavior = \"{behavior}\"\n");
         }
