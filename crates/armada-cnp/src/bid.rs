@@ -9,7 +9,8 @@
 //! target) and the fuel left on arrival. Every [`Bid`] carries its [`Terms`], so it can
 //! explain itself to an operator.
 
-use crate::task::{Constraint, ConstraintSet, Refusal, SensorSet, TaskId, TaskSpec};
+use crate::id::TaskId;
+use crate::task::{Constraint, ConstraintSet, Refusal, SensorSet, TaskSpec};
 use crate::time::Instant;
 use armada_mission::{Point, Robot, VehicleType};
 use serde::{Deserialize, Serialize};

@@ -14,11 +14,12 @@
 //! "body": {"performative": "propose", "content": {...}}}`, checked as soundly.
 
 use crate::bid::{Bid, BidTerms, Terms};
+use crate::id::{AgentId, TaskId};
 use crate::message::{
-    AgentId, Body, ConversationId, FailureContent, Message, MessageId, Performative, Receivers, RejectReason,
-    Report, Sighting,
+    Body, ConversationId, FailureContent, Message, MessageId, Performative, Receivers, RejectReason, Report,
+    Sighting,
 };
-use crate::task::{ConstraintSet, Environment, Refusal, Requirements, SensorSet, TaskId, TaskSpec};
+use crate::task::{ConstraintSet, Environment, Refusal, Requirements, SensorSet, TaskSpec};
 use crate::time::Instant;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;

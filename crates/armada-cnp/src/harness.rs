@@ -18,10 +18,11 @@
 //! target and a property test use it.
 
 use crate::bid::{Bidder, RobotProfile};
+use crate::id::{AgentId, TaskId};
 use crate::initiator::{Initiator, InitiatorConfig, InitiatorEvent, Outcome};
-use crate::message::{AgentId, Message};
+use crate::message::Message;
 use crate::participant::{Participant, ParticipantConfig, ParticipantEvent};
-use crate::task::{Requirements, TaskId, TaskSpec};
+use crate::task::{Requirements, TaskSpec};
 use crate::time::{Duration, Instant};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{RngCore, SeedableRng};

@@ -31,8 +31,9 @@
 //! an ended round is ignored (a proposal is answered with reject-proposal).
 
 use crate::bid::Bid;
+use crate::id::AgentId;
 use crate::message::{
-    AgentId, Body, ConversationId, FailureContent, Message, MessageId, Receivers, RejectReason, Report,
+    Body, ConversationId, FailureContent, Message, MessageId, Receivers, RejectReason, Report,
 };
 use crate::queue::Queue;
 use crate::task::{Constraint, Refusal, Requirements, TaskSpec};

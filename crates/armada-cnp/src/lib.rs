@@ -1,6 +1,7 @@
 //! armada-cnp: task allocation by the Contract Net Protocol, after FIPA.
 //!
 //! It owns:
+//! - the ids of agents and tasks every other part speaks of ([`id`]);
 //! - the FIPA-ACL messages of the protocol ([`message`]) and their one encoding, versioned, in a
 //!   compact binary form and in JSON ([`codec`]);
 //! - the protocol as sans-IO state machines in the manner of quinn-proto: an [`Initiator`] per
@@ -24,6 +25,7 @@ pub mod allocate;
 pub mod bid;
 pub mod codec;
 pub mod harness;
+pub mod id;
 pub mod initiator;
 pub mod lap;
 pub mod message;
@@ -39,13 +41,14 @@ pub use allocate::{
 };
 pub use bid::{Bid, BidTerms, BidWeights, Bidder, RobotProfile, TableBidder, Terms};
 pub use codec::DecodeError;
+pub use id::{AgentId, TaskId};
 pub use initiator::{Failure, Initiator, InitiatorConfig, InitiatorEvent, Outcome};
 pub use message::{
-    AgentId, Body, ConversationId, FailureContent, Message, MessageId, Performative, Receivers, RejectReason,
-    Report, Sighting,
+    Body, ConversationId, FailureContent, Message, MessageId, Performative, Receivers, RejectReason, Report,
+    Sighting,
 };
 pub use participant::{LostReason, Participant, ParticipantConfig, ParticipantEvent};
 pub use task::{
-    Constraint, ConstraintSet, Environment, Refusal, Requirements, SensorSet, SpecError, TaskId, TaskSpec,
+    Constraint, ConstraintSet, Environment, Refusal, Requirements, SensorSet, SpecError, TaskSpec,
 };
 pub use time::{Duration, Instant};

@@ -6,24 +6,14 @@
 //! carries, so a `propose` without a bid cannot be written. [`crate::codec`] encodes it.
 
 use crate::bid::Bid;
-use crate::task::{Refusal, Requirements, TaskId, TaskSpec};
+use crate::id::{AgentId, TaskId};
+use crate::task::{Refusal, Requirements, TaskSpec};
 use crate::time::Instant;
 use armada_mission::Point;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::num::NonZeroU64;
 use std::sync::Arc;
-
-/// An agent: a robot, or the initiator (the planner, or the runtime leader).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-#[serde(transparent)]
-pub struct AgentId(pub u32);
-
-impl fmt::Display for AgentId {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "agent {}", self.0)
-    }
-}
 
 /// A message's own id, for reply-with and in-reply-to (unique per sender; never 0).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]

@@ -28,9 +28,9 @@
 //!   yielded); otherwise it keeps it (progress, quoting the challenge).
 
 use crate::bid::{Bid, Bidder};
+use crate::id::AgentId;
 use crate::message::{
-    AgentId, Body, ConversationId, FailureContent, Message, MessageId, Receivers, RejectReason, Report,
-    Sighting,
+    Body, ConversationId, FailureContent, Message, MessageId, Receivers, RejectReason, Report, Sighting,
 };
 use crate::queue::Queue;
 use crate::task::{Constraint, Refusal, Requirements, TaskSpec};

@@ -5,21 +5,10 @@
 //! block gives the [`Requirements`]) or built directly (the runtime leader's injected tasks).
 //! A [`Refusal`] names every hard constraint the robot fails, as a [`ConstraintSet`].
 
-use crate::message::AgentId;
+use crate::id::{AgentId, TaskId};
 use armada_mission::{FeatureValue, Point, Sensor, Task, VehicleType};
 use serde::{Deserialize, Serialize};
 use std::fmt;
-
-/// A task's id: its id in the request, or its row in a bid matrix.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-#[serde(transparent)]
-pub struct TaskId(pub u32);
-
-impl fmt::Display for TaskId {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "task {}", self.0)
-    }
-}
 
 /// Where a task is done (the ENVIRONMENT constraint).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]

@@ -21,11 +21,12 @@ mod csv;
 pub use csv::CsvError;
 
 use crate::bid::{Bid, Bidder, RobotProfile, TableBidder};
+use crate::id::{AgentId, TaskId};
 use crate::initiator::{Answer, Failure, Initiator, InitiatorConfig, InitiatorEvent};
 use crate::lap;
-use crate::message::{AgentId, Message};
+use crate::message::Message;
 use crate::participant::{Participant, ParticipantConfig};
-use crate::task::{Constraint, ConstraintSet, Environment, SpecError, TaskId, TaskSpec};
+use crate::task::{Constraint, ConstraintSet, Environment, SpecError, TaskSpec};
 use crate::time::Instant;
 use armada_mission::{Request, Team, VehicleType};
 use serde::Serialize;
