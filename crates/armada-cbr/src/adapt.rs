@@ -14,10 +14,10 @@
 //! Every change is recorded, with its place, old and new value and reason. Pure.
 
 use crate::case::{Case, ElementRef, FsaRef, SlotKind};
-use armada_mission::catalogue::{ParamType, catalogue};
+use armada_mission::catalogue::{ParamType, catalogue, check_value};
 use armada_mission::fsa::{Fsa, Mission, Params, RobotMission};
 use armada_mission::request::{Request, Task};
-use armada_mission::validate::{Place, PlacePart, check_value};
+use armada_mission::validate::{Place, PlacePart};
 use armada_mission::value::{Point, Value, fmt_number};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -185,13 +185,13 @@ fn check_inputs(a: &Adaptation) -> Result<(), AdaptError> {
     let cat = catalogue();
     for (name, v) in [("MaxVelocity", a.max_velocity), ("Aggressiveness", a.aggressiveness)] {
         if let (Some(v), Some(spec)) = (v, cat.global(name)) {
-            check_value(spec, &Value::Float(v)).map_err(|e| bad(name, e))?;
+            check_value(spec, &Value::Float(v)).map_err(|e| bad(name, e.to_string()))?;
         }
     }
     if let Some(t) = &a.target {
         let spec = cat.behavior("MoveToward").and_then(|b| b.param("Objects"));
         if let Some(spec) = spec {
-            check_value(spec, &Value::Text(t.clone())).map_err(|e| bad("target", e))?;
+            check_value(spec, &Value::Text(t.clone())).map_err(|e| bad("target", e.to_string()))?;
         }
     }
     let mut seen = std::collections::BTreeSet::new();

@@ -2,9 +2,11 @@
 //! parameters, and the global parameters of a mission.
 //!
 //! The catalogue is data (`data/primitives.toml`, compiled in); `armada primitives` prints it.
-//! Validation checks missions against it, CDL import uses it to type values, and the runtime
-//! implements what it lists.
+//! [`check_value`] says whether a value fits a parameter (the catalogue's own defaults are held
+//! to it when it loads); validation checks missions against the catalogue with it, CDL import
+//! uses the catalogue to type values, and the runtime implements what it lists.
 
+use crate::suggest::{closest, suggestion};
 use crate::value::{Value, fmt_number};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -116,6 +118,128 @@ impl ParamSpec {
     /// Whether a mission must give this parameter.
     pub fn required(&self) -> bool {
         self.default.is_none()
+    }
+}
+
+/// A value that does not fit its parameter's type: what the parameter takes and what was
+/// there, with the likely intended word when the value is a near miss of one of its choices.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("expected {expected}, found {found}{}", suggestion(.did_you_mean.as_deref()))]
+pub struct ValueError {
+    /// The values the parameter allows, as [`ParamType::expectation`] writes them.
+    pub expected: String,
+    /// The value given, described for a person: `text "high"`, `12`, `the item "X"` ...
+    pub found: String,
+    /// The choice a misspelt word most likely meant; none when no choice is close.
+    pub did_you_mean: Option<String>,
+}
+
+/// Describes a found value for a message: `text "high"`, `12`, `a list [1, 2, 3]`.
+fn found(v: &Value) -> String {
+    match v {
+        Value::Text(s) => format!("text {s:?}"),
+        Value::List(_) => format!("a list {v}"),
+        Value::Bool(b) => format!("{b}"),
+        other => other.to_string(),
+    }
+}
+
+fn is_identifier(s: &str) -> bool {
+    let mut chars = s.chars();
+    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+fn points_ok(v: &Value) -> bool {
+    matches!(v, Value::List(items) if items.iter().all(|p| p.as_point().is_some()))
+}
+
+/// Checks one value against its parameter's type: `Err` says what was expected and found.
+pub fn check_value(spec: &ParamSpec, value: &Value) -> Result<(), ValueError> {
+    let refuse = |found: String| {
+        Err(ValueError { expected: spec.ty.expectation(spec.unit.as_deref()), found, did_you_mean: None })
+    };
+    let mismatch = || refuse(found(value));
+    if !value.is_finite() {
+        return refuse("a number that is not finite".to_string());
+    }
+    match &spec.ty {
+        ParamType::Number { min, max } => match value.as_f64() {
+            Some(x) if x >= *min && x <= *max => Ok(()),
+            Some(x) => refuse(fmt_number(x)),
+            None => mismatch(),
+        },
+        ParamType::Integer { min, max } => match value {
+            Value::Int(i) if i >= min && i <= max => Ok(()),
+            Value::Float(f) if f.fract() == 0.0 && *f >= *min as f64 && *f <= *max as f64 => Ok(()),
+            _ => mismatch(),
+        },
+        ParamType::Bool => match value {
+            Value::Bool(_) => Ok(()),
+            _ => mismatch(),
+        },
+        ParamType::Text => match value {
+            Value::Text(_) => Ok(()),
+            _ => mismatch(),
+        },
+        ParamType::Choice { options } => match value {
+            Value::Text(s) if options.iter().any(|o| o == s) => Ok(()),
+            Value::Text(s) => Err(ValueError {
+                expected: spec.ty.expectation(spec.unit.as_deref()),
+                found: format!("{s:?}"),
+                did_you_mean: closest(s, options.iter().map(String::as_str)).map(str::to_string),
+            }),
+            _ => mismatch(),
+        },
+        ParamType::Objects => {
+            let ok = match value {
+                Value::Text(s) => s.split('|').all(|c| is_identifier(c.trim())),
+                Value::List(items) => {
+                    !items.is_empty() && items.iter().all(|i| matches!(i, Value::Text(s) if is_identifier(s)))
+                }
+                _ => false,
+            };
+            if ok { Ok(()) } else { mismatch() }
+        }
+        ParamType::Point => {
+            if value.as_point().is_some() {
+                Ok(())
+            } else {
+                mismatch()
+            }
+        }
+        ParamType::Points => {
+            if points_ok(value) {
+                Ok(())
+            } else {
+                mismatch()
+            }
+        }
+        ParamType::Polygons => match value {
+            Value::List(polys)
+                if polys.iter().all(|p| points_ok(p) && matches!(p, Value::List(pts) if pts.len() >= 3)) =>
+            {
+                Ok(())
+            }
+            _ => mismatch(),
+        },
+        ParamType::Constraints => match value {
+            Value::Text(s) if s.is_empty() => Ok(()),
+            Value::Text(s) => {
+                for item in s.split(',') {
+                    let parts: Vec<&str> = item.split(':').collect();
+                    let ok = parts.len() == 3
+                        && is_identifier(parts[0])
+                        && matches!(parts[1], "0" | "1" | "2" | "3" | "4" | "5")
+                        && !parts[2].is_empty();
+                    if !ok {
+                        return refuse(format!("the item {item:?}"));
+                    }
+                }
+                Ok(())
+            }
+            _ => mismatch(),
+        },
     }
 }
 
@@ -292,42 +416,124 @@ struct RawPrimitive {
     defaults: BTreeMap<String, Value>,
 }
 
-fn number(v: &Option<toml::Value>, what: &str) -> Result<f64, String> {
+/// Why catalogue data cannot be loaded: a fault in `data/primitives.toml` (caught by its unit
+/// test) or in a catalogue a test writes. Each names the primitive or parameter at fault.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CatalogueError {
+    /// The text is not TOML of the catalogue's shape.
+    #[error(transparent)]
+    Toml(#[from] toml::de::Error),
+    /// Two behaviours, or two triggers, share a name.
+    #[error("{primitive} is listed twice")]
+    ListedTwice {
+        /// The name given twice.
+        primitive: String,
+    },
+    /// A primitive takes a parameter no `[param.NAME]` table defines.
+    #[error("{primitive}: no param {param}")]
+    UnknownParam {
+        /// The primitive whose `params` list names it.
+        primitive: String,
+        /// The undefined parameter.
+        param: String,
+    },
+    /// A primitive's `defaults` gives a value for a parameter outside its `params` list.
+    #[error("{primitive}: default for {param}, which it does not take")]
+    DefaultNotTaken {
+        /// The primitive whose `defaults` table holds it.
+        primitive: String,
+        /// The parameter it does not take.
+        param: String,
+    },
+    /// One of a primitive's parameters is unsound (the source says how).
+    #[error("{primitive}: {source}")]
+    InPrimitive {
+        /// The primitive taking the parameter.
+        primitive: String,
+        /// What is wrong with the parameter: one of the variants below.
+        source: Box<CatalogueError>,
+    },
+    /// A number parameter's `min` or `max` is missing or not a number.
+    #[error("{param}.{bound}: expected a number")]
+    BoundNotNumber {
+        /// The parameter.
+        param: String,
+        /// `min` or `max`.
+        bound: &'static str,
+    },
+    /// An integer parameter's `min` or `max` is missing or not a whole number.
+    #[error("{param}.{bound}: expected a whole number")]
+    BoundNotWhole {
+        /// The parameter.
+        param: String,
+        /// `min` or `max`.
+        bound: &'static str,
+    },
+    /// A choice parameter lists no `options`.
+    #[error("{param}: a choice needs options")]
+    ChoiceWithoutOptions {
+        /// The parameter.
+        param: String,
+    },
+    /// A parameter's `type` is none of the [`ParamType`] names.
+    #[error("{param}: unknown type {ty}")]
+    UnknownType {
+        /// The parameter.
+        param: String,
+        /// The type written.
+        ty: String,
+    },
+    /// A parameter's default does not fit its own type.
+    #[error("{param}: default {default}: {source}")]
+    BadDefault {
+        /// The parameter.
+        param: String,
+        /// The default written.
+        default: Value,
+        /// How it misses the type.
+        source: ValueError,
+    },
+}
+
+/// A `min` or `max` bound of a number parameter.
+fn number(v: &Option<toml::Value>, param: &str, bound: &'static str) -> Result<f64, CatalogueError> {
     match v {
         Some(toml::Value::Float(f)) => Ok(*f),
         Some(toml::Value::Integer(i)) => Ok(*i as f64),
-        _ => Err(format!("{what}: expected a number")),
+        _ => Err(CatalogueError::BoundNotNumber { param: param.to_string(), bound }),
     }
 }
 
-fn integer(v: &Option<toml::Value>, what: &str) -> Result<i64, String> {
+/// A `min` or `max` bound of an integer parameter.
+fn integer(v: &Option<toml::Value>, param: &str, bound: &'static str) -> Result<i64, CatalogueError> {
     match v {
         Some(toml::Value::Integer(i)) => Ok(*i),
-        _ => Err(format!("{what}: expected a whole number")),
+        _ => Err(CatalogueError::BoundNotWhole { param: param.to_string(), bound }),
     }
 }
 
-fn resolve(name: &str, raw: RawParam) -> Result<ParamSpec, String> {
+fn resolve(name: &str, raw: RawParam) -> Result<ParamSpec, CatalogueError> {
     let ty = match raw.ty.as_str() {
-        "number" => ParamType::Number {
-            min: number(&raw.min, &format!("{name}.min"))?,
-            max: number(&raw.max, &format!("{name}.max"))?,
-        },
-        "integer" => ParamType::Integer {
-            min: integer(&raw.min, &format!("{name}.min"))?,
-            max: integer(&raw.max, &format!("{name}.max"))?,
-        },
+        "number" => {
+            ParamType::Number { min: number(&raw.min, name, "min")?, max: number(&raw.max, name, "max")? }
+        }
+        "integer" => {
+            ParamType::Integer { min: integer(&raw.min, name, "min")?, max: integer(&raw.max, name, "max")? }
+        }
         "bool" => ParamType::Bool,
         "text" => ParamType::Text,
         "choice" => ParamType::Choice {
-            options: raw.options.clone().ok_or(format!("{name}: a choice needs options"))?,
+            options: raw
+                .options
+                .clone()
+                .ok_or_else(|| CatalogueError::ChoiceWithoutOptions { param: name.to_string() })?,
         },
         "objects" => ParamType::Objects,
         "point" => ParamType::Point,
         "points" => ParamType::Points,
         "polygons" => ParamType::Polygons,
         "constraints" => ParamType::Constraints,
-        other => return Err(format!("{name}: unknown type {other}")),
+        other => return Err(CatalogueError::UnknownType { param: name.to_string(), ty: other.to_string() }),
     };
     let spec = ParamSpec {
         name: name.to_string(),
@@ -337,8 +543,8 @@ fn resolve(name: &str, raw: RawParam) -> Result<ParamSpec, String> {
         description: raw.description,
     };
     if let Some(d) = &spec.default {
-        if let Err(e) = crate::validate::check_value(&spec, d) {
-            return Err(format!("{name}: default {d}: {e}"));
+        if let Err(source) = check_value(&spec, d) {
+            return Err(CatalogueError::BadDefault { param: name.to_string(), default: d.clone(), source });
         }
     }
     Ok(spec)
@@ -357,24 +563,30 @@ fn flat(raw: RawParamFlat) -> RawParam {
 }
 
 /// Loads a catalogue from its TOML data, checking that every reference and default is sound.
-pub fn load(text: &str) -> Result<Catalogue, String> {
-    let raw: RawCatalogue = toml::from_str(text).map_err(|e| e.to_string())?;
+pub fn load(text: &str) -> Result<Catalogue, CatalogueError> {
+    let raw: RawCatalogue = toml::from_str(text)?;
     let primitives = |list: Vec<RawPrimitive>, kind: PrimitiveKind| {
         let mut out: Vec<Primitive> = Vec::new();
         for p in list {
             if out.iter().any(|q| q.name == p.name) {
-                return Err(format!("{} is listed twice", p.name));
+                return Err(CatalogueError::ListedTwice { primitive: p.name });
             }
             let mut params = Vec::new();
             for pname in &p.params {
-                let mut rp = raw.param.get(pname).cloned().ok_or(format!("{}: no param {pname}", p.name))?;
+                let mut rp = raw.param.get(pname).cloned().ok_or_else(|| CatalogueError::UnknownParam {
+                    primitive: p.name.clone(),
+                    param: pname.clone(),
+                })?;
                 if let Some(d) = p.defaults.get(pname) {
                     rp.default = Some(d.clone());
                 }
-                params.push(resolve(pname, rp).map_err(|e| format!("{}: {e}", p.name))?);
+                params.push(resolve(pname, rp).map_err(|e| CatalogueError::InPrimitive {
+                    primitive: p.name.clone(),
+                    source: Box::new(e),
+                })?);
             }
             if let Some(extra) = p.defaults.keys().find(|k| !p.params.contains(k)) {
-                return Err(format!("{}: default for {extra}, which it does not take", p.name));
+                return Err(CatalogueError::DefaultNotTaken { primitive: p.name.clone(), param: extra.clone() });
             }
             out.push(Primitive {
                 name: p.name,
@@ -450,10 +662,34 @@ mod tests {
         let base = "trigger = []\nglobal = []\nactuator = []\n\
                     [param.x]\ntype = \"number\"\nmin = 0\nmax = 1\ndefault = 2\ndescription = \"\"\n\
                     [[behavior]]\nname = \"B\"\ndescription = \"\"\nparams = [\"x\"]\n";
-        let err = load(base).unwrap_err();
-        assert!(err.contains("B: x: default 2"), "{err}");
+        let err = load(base).unwrap_err().to_string();
+        assert_eq!(err, "B: x: default 2: expected a number from 0 to 1, found 2");
         let missing = base.replace("params = [\"x\"]", "params = [\"y\"]");
-        assert!(load(&missing).unwrap_err().contains("no param y"));
+        assert_eq!(load(&missing).unwrap_err().to_string(), "B: no param y");
+    }
+
+    #[test]
+    fn values_are_checked_by_type() {
+        let c = catalogue();
+        let spec =
+            |prim: &str, p: &str| c.behavior(prim).or(c.trigger(prim)).unwrap().param(p).unwrap().clone();
+        let objects = spec("MoveAway", "Objects");
+        assert!(check_value(&objects, &Value::Text("Mines | Friendly_Robots".into())).is_ok());
+        assert!(check_value(&objects, &Value::Text("Mines, Robots".into())).is_err());
+        let choice = spec("Alert", "sends_email");
+        assert_eq!(
+            check_value(&choice, &Value::Text("NO_Emial".into())).unwrap_err().to_string(),
+            "expected one of NO_Email, Email, found \"NO_Emial\"; did you mean \"NO_Email\"?"
+        );
+        let constraints = spec("CNP_InjectTask", "task_constraints");
+        assert!(
+            check_value(&constraints, &Value::Text("ENVIRONMENT:0:SURFACE,TARGET_LOCATION_X:2:*".into()))
+                .is_ok()
+        );
+        assert!(check_value(&constraints, &Value::Text("ENVIRONMENT=SURFACE".into())).is_err());
+        let delay = spec("Wait", "Delay");
+        assert!(check_value(&delay, &Value::Int(15)).is_ok());
+        assert!(check_value(&delay, &Value::Float(f64::NAN)).is_err());
     }
 
     #[test]

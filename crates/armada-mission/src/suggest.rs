@@ -41,7 +41,12 @@ pub fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) ->
 
 /// `; did you mean "X"?` or nothing.
 pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> String {
-    match closest(name, candidates) {
+    suggestion(closest(name, candidates))
+}
+
+/// `; did you mean "X"?` for a likely word already found, or nothing for none.
+pub fn suggestion(likely: Option<&str>) -> String {
+    match likely {
         Some(c) => format!("; did you mean \"{c}\"?"),
         None => String::new(),
     }

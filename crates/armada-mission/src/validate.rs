@@ -1,10 +1,9 @@
 //! Validation: checks a mission against the catalogue and the rules of FSAs, and returns every
 //! problem at once, each naming the robot, state, transition or parameter at fault.
 
-use crate::catalogue::{Catalogue, ParamSpec, ParamType, Primitive, PrimitiveKind, catalogue};
+use crate::catalogue::{Catalogue, ParamSpec, Primitive, PrimitiveKind, catalogue, check_value};
 use crate::fsa::{Fsa, FsaOwner, Mission, Params};
 use crate::suggest::did_you_mean;
-use crate::value::{Value, fmt_number};
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
 use std::fmt;
@@ -182,113 +181,6 @@ impl Report {
     }
 }
 
-/// Describes a found value for a message: `text "high"`, `12`, `a list [1, 2, 3]`.
-fn found(v: &Value) -> String {
-    match v {
-        Value::Text(s) => format!("text {s:?}"),
-        Value::List(_) => format!("a list {v}"),
-        Value::Bool(b) => format!("{b}"),
-        other => other.to_string(),
-    }
-}
-
-fn is_identifier(s: &str) -> bool {
-    let mut chars = s.chars();
-    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
-        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
-}
-
-fn points_ok(v: &Value) -> bool {
-    matches!(v, Value::List(items) if items.iter().all(|p| p.as_point().is_some()))
-}
-
-/// Checks one value against its parameter's type: `Err` says what was expected and found.
-pub fn check_value(spec: &ParamSpec, value: &Value) -> Result<(), String> {
-    let expected = || spec.ty.expectation(spec.unit.as_deref());
-    let mismatch = || Err(format!("expected {}, found {}", expected(), found(value)));
-    if !value.is_finite() {
-        return Err(format!("expected {}, found a number that is not finite", expected()));
-    }
-    match &spec.ty {
-        ParamType::Number { min, max } => match value.as_f64() {
-            Some(x) if x >= *min && x <= *max => Ok(()),
-            Some(x) => Err(format!("expected {}, found {}", expected(), fmt_number(x))),
-            None => mismatch(),
-        },
-        ParamType::Integer { min, max } => match value {
-            Value::Int(i) if i >= min && i <= max => Ok(()),
-            Value::Float(f) if f.fract() == 0.0 && *f >= *min as f64 && *f <= *max as f64 => Ok(()),
-            _ => mismatch(),
-        },
-        ParamType::Bool => match value {
-            Value::Bool(_) => Ok(()),
-            _ => mismatch(),
-        },
-        ParamType::Text => match value {
-            Value::Text(_) => Ok(()),
-            _ => mismatch(),
-        },
-        ParamType::Choice { options } => match value {
-            Value::Text(s) if options.iter().any(|o| o == s) => Ok(()),
-            Value::Text(s) => Err(format!(
-                "expected {}, found {s:?}{}",
-                expected(),
-                did_you_mean(s, options.iter().map(String::as_str))
-            )),
-            _ => mismatch(),
-        },
-        ParamType::Objects => {
-            let ok = match value {
-                Value::Text(s) => s.split('|').all(|c| is_identifier(c.trim())),
-                Value::List(items) => {
-                    !items.is_empty() && items.iter().all(|i| matches!(i, Value::Text(s) if is_identifier(s)))
-                }
-                _ => false,
-            };
-            if ok { Ok(()) } else { mismatch() }
-        }
-        ParamType::Point => {
-            if value.as_point().is_some() {
-                Ok(())
-            } else {
-                mismatch()
-            }
-        }
-        ParamType::Points => {
-            if points_ok(value) {
-                Ok(())
-            } else {
-                mismatch()
-            }
-        }
-        ParamType::Polygons => match value {
-            Value::List(polys)
-                if polys.iter().all(|p| points_ok(p) && matches!(p, Value::List(pts) if pts.len() >= 3)) =>
-            {
-                Ok(())
-            }
-            _ => mismatch(),
-        },
-        ParamType::Constraints => match value {
-            Value::Text(s) if s.is_empty() => Ok(()),
-            Value::Text(s) => {
-                for item in s.split(',') {
-                    let parts: Vec<&str> = item.split(':').collect();
-                    let ok = parts.len() == 3
-                        && is_identifier(parts[0])
-                        && matches!(parts[1], "0" | "1" | "2" | "3" | "4" | "5")
-                        && !parts[2].is_empty();
-                    if !ok {
-                        return Err(format!("expected {}, found the item {item:?}", expected()));
-                    }
-                }
-                Ok(())
-            }
-            _ => mismatch(),
-        },
-    }
-}
-
 /// Checks a parameter map against a primitive's parameters.
 fn check_params(report: &mut Report, place: &Place, prim: &Primitive, params: &Params) {
     for (name, value) in params {
@@ -296,7 +188,7 @@ fn check_params(report: &mut Report, place: &Place, prim: &Primitive, params: &P
         match prim.param(name) {
             Some(spec) => {
                 if let Err(e) = check_value(spec, value) {
-                    report.error(&at, e);
+                    report.error(&at, e.to_string());
                 }
             }
             None => {
@@ -348,7 +240,7 @@ fn check_settings(
         match specs.iter().find(|s| &s.name == name) {
             Some(spec) => {
                 if let Err(e) = check_value(spec, value) {
-                    report.error(&at, e);
+                    report.error(&at, e.to_string());
                 }
             }
             None => report.error(
@@ -578,6 +470,7 @@ pub fn validate_mission_with(cat: &Catalogue, mission: &Mission) -> Vec<Diagnost
 mod tests {
     use super::*;
     use crate::fsa::{Editor, RobotMission, State, Transition};
+    use crate::value::Value;
 
     fn state(id: &str, behavior: &str, params: &[(&str, Value)]) -> State {
         State {
@@ -720,29 +613,5 @@ mod tests {
             msgs[2],
             "error: robot \"r1\", parameter \"max_vel\": expected a number from 0 to 1000 m/s, found text \"fast\""
         );
-    }
-
-    #[test]
-    fn values_are_checked_by_type() {
-        let c = catalogue();
-        let spec =
-            |prim: &str, p: &str| c.behavior(prim).or(c.trigger(prim)).unwrap().param(p).unwrap().clone();
-        let objects = spec("MoveAway", "Objects");
-        assert!(check_value(&objects, &Value::Text("Mines | Friendly_Robots".into())).is_ok());
-        assert!(check_value(&objects, &Value::Text("Mines, Robots".into())).is_err());
-        let choice = spec("Alert", "sends_email");
-        assert_eq!(
-            check_value(&choice, &Value::Text("NO_Emial".into())).unwrap_err(),
-            "expected one of NO_Email, Email, found \"NO_Emial\"; did you mean \"NO_Email\"?"
-        );
-        let constraints = spec("CNP_InjectTask", "task_constraints");
-        assert!(
-            check_value(&constraints, &Value::Text("ENVIRONMENT:0:SURFACE,TARGET_LOCATION_X:2:*".into()))
-                .is_ok()
-        );
-        assert!(check_value(&constraints, &Value::Text("ENVIRONMENT=SURFACE".into())).is_err());
-        let delay = spec("Wait", "Delay");
-        assert!(check_value(&delay, &Value::Int(15)).is_ok());
-        assert!(check_value(&delay, &Value::Float(f64::NAN)).is_err());
     }
 }

@@ -175,7 +175,7 @@ pub fn mission_globals(request: &Request) -> Params {
         };
         // Only the globals a mission knows; the rest stay in the request.
         if let Some(spec) = armada_mission::catalogue().global(&f.name) {
-            if armada_mission::validate::check_value(spec, &v).is_ok() {
+            if armada_mission::catalogue::check_value(spec, &v).is_ok() {
                 g.insert(f.name.clone(), v);
             }
         }
