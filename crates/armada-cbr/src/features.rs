@@ -5,8 +5,7 @@
 //! MissionLab's mission_expertrc), plus `Task` (the task type, the first node of MissionLab's
 //! decision tree) and `MISSION` (the runtime mission type, mission_expertrc's `MISSION`).
 
-use armada_mission::request::OptionType;
-use armada_mission::vocabulary::{FeatureScope, FeatureSpec, vocabulary};
+use armada_mission::vocabulary::{FeatureScope, FeatureSpec, OptionType, vocabulary};
 
 /// The task type feature (`InterceptTask` ...), the root of MissionLab's decision tree.
 pub const TASK: &str = "Task";

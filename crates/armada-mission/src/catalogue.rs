@@ -586,7 +586,10 @@ pub fn load(text: &str) -> Result<Catalogue, CatalogueError> {
                 })?);
             }
             if let Some(extra) = p.defaults.keys().find(|k| !p.params.contains(k)) {
-                return Err(CatalogueError::DefaultNotTaken { primitive: p.name.clone(), param: extra.clone() });
+                return Err(CatalogueError::DefaultNotTaken {
+                    primitive: p.name.clone(),
+                    param: extra.clone(),
+                });
             }
             out.push(Primitive {
                 name: p.name,

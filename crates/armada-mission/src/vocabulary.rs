@@ -1,9 +1,76 @@
-//! The request vocabulary: the global, task and robot features an operator sets, the task types
-//! that can be placed on the map and the runtime mission types (data: `data/vocabulary.toml`).
+//! The request vocabulary: the global, task and robot features an operator sets with their
+//! option types ([`OptionType`], which the request model's values are of), the task types that
+//! can be placed on the map and the runtime mission types (data: `data/vocabulary.toml`).
 
-use crate::request::OptionType;
 use serde::{Deserialize, Serialize};
 use std::sync::OnceLock;
+
+/// A feature's option type: how its value is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OptionType {
+    /// Pick one of the options (0).
+    Toggle,
+    /// A slider from 0.1 to 1 (1).
+    Slider1,
+    /// A slider from 1 to 10 (2).
+    Slider10,
+    /// A slider from 1 to 100 (3).
+    Slider100,
+    /// Zones drawn on the map (4).
+    Polygons,
+    /// Strings (5).
+    Strings,
+}
+
+impl OptionType {
+    /// The number a `.feature.data` file writes.
+    pub fn code(self) -> u32 {
+        match self {
+            OptionType::Toggle => 0,
+            OptionType::Slider1 => 1,
+            OptionType::Slider10 => 2,
+            OptionType::Slider100 => 3,
+            OptionType::Polygons => 4,
+            OptionType::Strings => 5,
+        }
+    }
+
+    /// The option type of a `.feature.data` number.
+    pub fn from_code(code: u32) -> Option<OptionType> {
+        Some(match code {
+            0 => OptionType::Toggle,
+            1 => OptionType::Slider1,
+            2 => OptionType::Slider10,
+            3 => OptionType::Slider100,
+            4 => OptionType::Polygons,
+            5 => OptionType::Strings,
+            _ => return None,
+        })
+    }
+
+    /// A slider's range.
+    pub fn slider_range(self) -> Option<(f64, f64)> {
+        match self {
+            OptionType::Slider1 => Some((0.1, 1.0)),
+            OptionType::Slider10 => Some((1.0, 10.0)),
+            OptionType::Slider100 => Some((1.0, 100.0)),
+            _ => None,
+        }
+    }
+
+    /// The name as armada's TOML and JSON write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            OptionType::Toggle => "toggle",
+            OptionType::Slider1 => "slider1",
+            OptionType::Slider10 => "slider10",
+            OptionType::Slider100 => "slider100",
+            OptionType::Polygons => "polygons",
+            OptionType::Strings => "strings",
+        }
+    }
+}
 
 /// Which list a feature belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

@@ -12,9 +12,10 @@
 //! them (more digits where a value needs them), so parsing what it writes gives back the same
 //! request.
 
-use super::{CnpMode, Feature, FeatureValue, OptionType, Request, RobotConstraints, SliderScale, Task};
+use super::{CnpMode, Feature, FeatureValue, Request, RobotConstraints, SliderScale, Task};
 use crate::error::ParseError;
 use crate::value::Point;
+use crate::vocabulary::OptionType;
 use std::fmt::Write as _;
 
 /// A token of a line: a bare word or a quoted string, and where it starts.

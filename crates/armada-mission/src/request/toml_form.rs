@@ -25,13 +25,11 @@
 //! `slider1`, `slider10`, `slider100`, `polygons`, `strings`). Conversion to and from
 //! `.feature.data` keeps everything, in order.
 
-use super::{
-    CnpMode, Feature, FeatureValue, OptionType, REQUEST_VERSION, Request, RobotConstraints, SliderScale, Task,
-};
+use super::{CnpMode, Feature, FeatureValue, REQUEST_VERSION, Request, RobotConstraints, SliderScale, Task};
 use crate::error::ParseError;
 use crate::suggest::did_you_mean;
 use crate::value::Point;
-use crate::vocabulary::{FeatureScope, FeatureSpec, vocabulary};
+use crate::vocabulary::{FeatureScope, FeatureSpec, OptionType, vocabulary};
 use serde::Deserialize;
 use serde::de::{Deserializer, MapAccess, Visitor};
 use std::fmt;
