@@ -123,10 +123,13 @@ enum Kind {
     Team,
     Mission,
     Plan,
+    /// A `kind` armada does not read, as written.
     Other(String),
 }
 
-fn kind_of(kind: Option<&str>, has: &dyn Fn(&str) -> bool, robot_has_fsa: bool) -> Result<Kind, String> {
+/// Tells a TOML table's or JSON object's kind from its `kind` value, whether it has a key, and
+/// whether any of its `robot` entries holds an `fsa` (a mission's robots do, a team's do not).
+fn kind_of(kind: Option<&str>, has: &dyn Fn(&str) -> bool, robot_has_fsa: bool) -> Result<Kind, ParseError> {
     match kind {
         Some("request") => Ok(Kind::Request),
         Some("mission") => Ok(Kind::Mission),
@@ -136,9 +139,47 @@ fn kind_of(kind: Option<&str>, has: &dyn Fn(&str) -> bool, robot_has_fsa: bool) 
         None if has("robot") && robot_has_fsa => Ok(Kind::Mission),
         None if has("robot") => Ok(Kind::Team),
         None if ["task", "globals", "cnp", "overlay", "tasks"].iter().any(|k| has(k)) => Ok(Kind::Request),
-        None => Err("expected an armada document: a team (`[[robot]]` tables with id, vehicle and position), \
-                     a request (`[[task]]` tables, `[globals]`) or a mission (kind = \"mission\"), found none of these"
-            .to_string()),
+        None => Err(ParseError::new(
+            1,
+            1,
+            "expected an armada document: a team (`[[robot]]` tables with id, vehicle and position), \
+             a request (`[[task]]` tables, `[globals]`) or a mission (kind = \"mission\"), found none of these",
+        )),
+    }
+}
+
+/// One format's reader of each kind of document.
+struct Readers {
+    request: fn(&str) -> Result<Request, ParseError>,
+    team: fn(&str) -> Result<Team, ParseError>,
+    mission: fn(&str) -> Result<Mission, ParseError>,
+    plan: fn(&str) -> Result<Plan, ParseError>,
+}
+
+const TOML_READERS: Readers = Readers {
+    request: request::toml_form::parse,
+    team: Team::from_toml,
+    mission: Mission::from_toml,
+    plan: Plan::from_toml,
+};
+
+const JSON_READERS: Readers = Readers {
+    request: Request::from_json,
+    team: Team::from_json,
+    mission: Mission::from_json,
+    plan: Plan::from_json,
+};
+
+impl Kind {
+    /// Reads `text` as a document of this kind with the format's readers.
+    fn read(self, text: &str, readers: &Readers) -> Result<Document, ParseError> {
+        match self {
+            Kind::Request => Ok(Document::Request((readers.request)(text)?)),
+            Kind::Team => Ok(Document::Team((readers.team)(text)?)),
+            Kind::Mission => Ok(Document::Mission((readers.mission)(text)?)),
+            Kind::Plan => Ok(Document::Plan(Box::new((readers.plan)(text)?))),
+            Kind::Other(k) => Err(unknown_kind(text, &k)),
+        }
     }
 }
 
@@ -155,15 +196,7 @@ pub fn parse(format: Format, name: &str, text: &str) -> Result<Document, ParseEr
                 _ => false,
             };
             let kind = table.get("kind").and_then(|k| k.as_str());
-            match kind_of(kind, &|k| table.contains_key(k), robot_has_fsa)
-                .map_err(|m| ParseError::new(1, 1, m))?
-            {
-                Kind::Request => Ok(Document::Request(request::toml_form::parse(text)?)),
-                Kind::Team => Ok(Document::Team(Team::from_toml(text)?)),
-                Kind::Mission => Ok(Document::Mission(Mission::from_toml(text)?)),
-                Kind::Plan => Ok(Document::Plan(Box::new(Plan::from_toml(text)?))),
-                Kind::Other(k) => Err(unknown_kind(text, &k)),
-            }
+            kind_of(kind, &|k| table.contains_key(k), robot_has_fsa)?.read(text, &TOML_READERS)
         }
         Format::Json => {
             let v: serde_json::Value = serde_json::from_str(text).map_err(|e| ParseError::from_json(&e))?;
@@ -175,15 +208,7 @@ pub fn parse(format: Format, name: &str, text: &str) -> Result<Document, ParseEr
                 _ => false,
             };
             let kind = obj.get("kind").and_then(|k| k.as_str());
-            match kind_of(kind, &|k| obj.contains_key(k), robot_has_fsa)
-                .map_err(|m| ParseError::new(1, 1, m))?
-            {
-                Kind::Request => Ok(Document::Request(Request::from_json(text)?)),
-                Kind::Team => Ok(Document::Team(Team::from_json(text)?)),
-                Kind::Mission => Ok(Document::Mission(Mission::from_json(text)?)),
-                Kind::Plan => Ok(Document::Plan(Box::new(Plan::from_json(text)?))),
-                Kind::Other(k) => Err(unknown_kind(text, &k)),
-            }
+            kind_of(kind, &|k| obj.contains_key(k), robot_has_fsa)?.read(text, &JSON_READERS)
         }
     }
 }
@@ -205,142 +230,147 @@ fn plural(n: usize, one: &str, many: &str) -> String {
 pub fn summary(doc: &Document, format: Format) -> String {
     let mut out = String::new();
     match doc {
-        Document::Request(r) => {
-            let _ = writeln!(out, "a mission request ({})", format.describe());
-            if let Some(o) = &r.overlay {
-                let _ = writeln!(out, "  overlay: {o}");
-            }
-            if let Some(m) = r.cnp {
-                let _ = writeln!(out, "  allocation: {} ({})", m.describe(), m.feature_data_name());
-            }
-            if !r.globals.is_empty() {
-                let _ = writeln!(out, "  globals:");
-                for g in &r.globals {
-                    let _ = writeln!(out, "    {} = {}", g.name, g.value);
-                }
-            }
-            let _ = writeln!(out, "  {}:", plural(r.tasks.len(), "task", "tasks"));
-            for t in &r.tasks {
-                let at = match t.location {
-                    Some([x, y]) => format!(" at ({}, {})", fmt_number(x), fmt_number(y)),
-                    None => String::new(),
-                };
-                let _ = writeln!(out, "    task {} {}{at}", t.id, t.name);
-                let list = |fs: &[request::Feature]| {
-                    fs.iter().map(|f| format!("{} = {}", f.name, f.value)).collect::<Vec<_>>().join(", ")
-                };
-                if !t.via.is_empty() {
-                    let via: Vec<String> = t
-                        .via
-                        .iter()
-                        .map(|[x, y]| format!("({}, {})", fmt_number(*x), fmt_number(*y)))
-                        .collect();
-                    let _ = writeln!(out, "      via: {}", via.join(", "));
-                }
-                if !t.features.is_empty() {
-                    let _ = writeln!(out, "      features: {}", list(&t.features));
-                }
-                match &t.constraints {
-                    Some(cs) if !cs.is_empty() => {
-                        let _ = writeln!(out, "      constraints: {}", list(cs));
-                    }
-                    Some(_) => {
-                        let _ = writeln!(out, "      constraints: none");
-                    }
-                    None => {}
-                }
-            }
-            for rc in &r.robot_constraints {
-                let list: Vec<String> =
-                    rc.constraints.iter().map(|f| format!("{} = {}", f.name, f.value)).collect();
-                let _ = writeln!(out, "  robot {} \"{}\": {}", rc.id, rc.name, list.join(", "));
-            }
-        }
-        Document::Team(t) => {
-            let _ = writeln!(
-                out,
-                "a team of {} ({})",
-                plural(t.robots.len(), "robot", "robots"),
-                format.describe()
-            );
-            let width = t.robots.iter().map(|r| r.id.chars().count()).max().unwrap_or(0);
-            for r in &t.robots {
-                let mut line = format!(
-                    "  {:width$}  {} at ({}, {}), speed {}, fuel {}%",
-                    r.id,
-                    r.vehicle,
-                    fmt_number(r.position[0]),
-                    fmt_number(r.position[1]),
-                    fmt_number(r.speed()),
-                    fmt_number((r.fuel * 100.0 * 10.0).round() / 10.0),
-                );
-                if r.stealthy {
-                    line.push_str(", stealthy");
-                }
-                if !r.sensors.is_empty() {
-                    let s: Vec<&str> = r.sensors.iter().map(|s| s.name()).collect();
-                    let _ = write!(line, ", sensors {}", s.join(" "));
-                }
-                if !r.payloads.is_empty() {
-                    let _ = write!(line, ", payloads {}", r.payloads.join(" "));
-                }
-                let _ = writeln!(out, "{line}");
-            }
-        }
-        Document::Plan(p) => {
-            let status = match p.status {
-                PlanStatus::Ok => "every task has a robot",
-                PlanStatus::Failed => "some tasks have no robot",
-            };
-            let _ = writeln!(
-                out,
-                "a plan \"{}\" ({}, {} design): {status}; {}, {}",
-                p.name,
-                format.describe(),
-                p.design.describe(),
-                plural(p.assignments.len(), "assignment", "assignments"),
-                plural(p.robots.len(), "robot FSA", "robot FSAs")
-            );
-            for a in &p.assignments {
-                let _ = writeln!(
-                    out,
-                    "  task {} {} -> {} (bid {:.3}, case {})",
-                    a.task_id, a.task, a.robot, a.bid, a.case_id
-                );
-            }
-            for f in &p.failures {
-                let _ = writeln!(out, "  task {} {}: no robot: {}", f.task_id, f.task, f.reason);
-            }
-        }
-        Document::Mission(m) => {
-            let arch = m.architecture.as_ref().map(|a| format!(", architecture {a}")).unwrap_or_default();
-            let _ = writeln!(
-                out,
-                "a mission \"{}\" ({}{arch}): {}, {}",
-                m.name,
-                format.describe(),
-                plural(m.robots.len(), "robot", "robots"),
-                plural(m.sub_fsas.len(), "sub-FSA", "sub-FSAs")
-            );
-            for (k, v) in &m.globals {
-                let _ = writeln!(out, "  global {k} = {v}");
-            }
-            for (owner, fsa) in m.fsas() {
-                let who = match owner {
-                    crate::fsa::FsaOwner::Robot(id) => format!("robot {id}"),
-                    crate::fsa::FsaOwner::SubFsa(name) => format!("sub-FSA {name}"),
-                };
-                let _ = writeln!(
-                    out,
-                    "  {who}: {}, {}, starts in {}",
-                    plural(fsa.states.len(), "state", "states"),
-                    plural(fsa.transitions.len(), "transition", "transitions"),
-                    fsa.start
-                );
-            }
-        }
+        Document::Request(r) => summarise_request(&mut out, r, format),
+        Document::Team(t) => summarise_team(&mut out, t, format),
+        Document::Plan(p) => summarise_plan(&mut out, p, format),
+        Document::Mission(m) => summarise_mission(&mut out, m, format),
     }
     out
+}
+
+/// A request's overlay, allocation mode, globals, tasks (with their via points, features and
+/// constraints) and robot constraints, a line each.
+fn summarise_request(out: &mut String, r: &Request, format: Format) {
+    let _ = writeln!(out, "a mission request ({})", format.describe());
+    if let Some(o) = &r.overlay {
+        let _ = writeln!(out, "  overlay: {o}");
+    }
+    if let Some(m) = r.cnp {
+        let _ = writeln!(out, "  allocation: {} ({})", m.describe(), m.feature_data_name());
+    }
+    if !r.globals.is_empty() {
+        let _ = writeln!(out, "  globals:");
+        for g in &r.globals {
+            let _ = writeln!(out, "    {} = {}", g.name, g.value);
+        }
+    }
+    let _ = writeln!(out, "  {}:", plural(r.tasks.len(), "task", "tasks"));
+    for t in &r.tasks {
+        let at = match t.location {
+            Some([x, y]) => format!(" at ({}, {})", fmt_number(x), fmt_number(y)),
+            None => String::new(),
+        };
+        let _ = writeln!(out, "    task {} {}{at}", t.id, t.name);
+        if !t.via.is_empty() {
+            let via: Vec<String> =
+                t.via.iter().map(|[x, y]| format!("({}, {})", fmt_number(*x), fmt_number(*y))).collect();
+            let _ = writeln!(out, "      via: {}", via.join(", "));
+        }
+        if !t.features.is_empty() {
+            let _ = writeln!(out, "      features: {}", features_line(&t.features));
+        }
+        match &t.constraints {
+            Some(cs) if !cs.is_empty() => {
+                let _ = writeln!(out, "      constraints: {}", features_line(cs));
+            }
+            Some(_) => {
+                let _ = writeln!(out, "      constraints: none");
+            }
+            None => {}
+        }
+    }
+    for rc in &r.robot_constraints {
+        let _ = writeln!(out, "  robot {} \"{}\": {}", rc.id, rc.name, features_line(&rc.constraints));
+    }
+}
+
+/// Features as `NAME = VALUE, ...`.
+fn features_line(features: &[request::Feature]) -> String {
+    features.iter().map(|f| format!("{} = {}", f.name, f.value)).collect::<Vec<_>>().join(", ")
+}
+
+/// A team's size, then a line per robot, ids padded to one width.
+fn summarise_team(out: &mut String, t: &Team, format: Format) {
+    let _ = writeln!(out, "a team of {} ({})", plural(t.robots.len(), "robot", "robots"), format.describe());
+    let width = t.robots.iter().map(|r| r.id.chars().count()).max().unwrap_or(0);
+    for r in &t.robots {
+        let mut line = format!(
+            "  {:width$}  {} at ({}, {}), speed {}, fuel {}%",
+            r.id,
+            r.vehicle,
+            fmt_number(r.position[0]),
+            fmt_number(r.position[1]),
+            fmt_number(r.speed()),
+            fmt_number((r.fuel * 100.0 * 10.0).round() / 10.0),
+        );
+        if r.stealthy {
+            line.push_str(", stealthy");
+        }
+        if !r.sensors.is_empty() {
+            let s: Vec<&str> = r.sensors.iter().map(|s| s.name()).collect();
+            let _ = write!(line, ", sensors {}", s.join(" "));
+        }
+        if !r.payloads.is_empty() {
+            let _ = write!(line, ", payloads {}", r.payloads.join(" "));
+        }
+        let _ = writeln!(out, "{line}");
+    }
+}
+
+/// A plan's status and counts, then its assignments and failures, a line each.
+fn summarise_plan(out: &mut String, p: &Plan, format: Format) {
+    let status = match p.status {
+        PlanStatus::Ok => "every task has a robot",
+        PlanStatus::Failed => "some tasks have no robot",
+    };
+    let _ = writeln!(
+        out,
+        "a plan \"{}\" ({}, {} design): {status}; {}, {}",
+        p.name,
+        format.describe(),
+        p.design.describe(),
+        plural(p.assignments.len(), "assignment", "assignments"),
+        plural(p.robots.len(), "robot FSA", "robot FSAs")
+    );
+    for a in &p.assignments {
+        let _ = writeln!(
+            out,
+            "  task {} {} -> {} (bid {:.3}, case {})",
+            a.task_id, a.task, a.robot, a.bid, a.case_id
+        );
+    }
+    for f in &p.failures {
+        let _ = writeln!(out, "  task {} {}: no robot: {}", f.task_id, f.task, f.reason);
+    }
+}
+
+/// A mission's counts, its globals, then a line per FSA.
+fn summarise_mission(out: &mut String, m: &Mission, format: Format) {
+    let arch = m.architecture.as_ref().map(|a| format!(", architecture {a}")).unwrap_or_default();
+    let _ = writeln!(
+        out,
+        "a mission \"{}\" ({}{arch}): {}, {}",
+        m.name,
+        format.describe(),
+        plural(m.robots.len(), "robot", "robots"),
+        plural(m.sub_fsas.len(), "sub-FSA", "sub-FSAs")
+    );
+    for (k, v) in &m.globals {
+        let _ = writeln!(out, "  global {k} = {v}");
+    }
+    for (owner, fsa) in m.fsas() {
+        let who = match owner {
+            crate::fsa::FsaOwner::Robot(id) => format!("robot {id}"),
+            crate::fsa::FsaOwner::SubFsa(name) => format!("sub-FSA {name}"),
+        };
+        let _ = writeln!(
+            out,
+            "  {who}: {}, {}, starts in {}",
+            plural(fsa.states.len(), "state", "states"),
+            plural(fsa.transitions.len(), "transition", "transitions"),
+            fsa.start
+        );
+    }
 }
 
 #[cfg(test)]
