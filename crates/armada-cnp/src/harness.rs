@@ -17,10 +17,10 @@
 //! duplicate, advance time, crash, restart, complete, renege, cancel, challenge): the fuzz
 //! target and a property test use it.
 
-use crate::bid::{Bidder, RobotProfile};
+use crate::bid::{Bidder, RobotProfile, TableBidder};
 use crate::id::{AgentId, TaskId};
 use crate::initiator::{Initiator, InitiatorConfig, InitiatorEvent, Outcome};
-use crate::message::Message;
+use crate::message::{ConversationId, Message, Report};
 use crate::participant::{Participant, ParticipantConfig, ParticipantEvent};
 use crate::task::{Requirements, TaskSpec};
 use crate::time::{Duration, Instant};
@@ -29,11 +29,28 @@ use rand_chacha::rand_core::{RngCore, SeedableRng};
 use std::cmp::Reverse;
 use std::collections::{BTreeMap, BTreeSet, BinaryHeap};
 
+/// A range of durations the harness draws from, uniformly, both ends included (`least` equal
+/// to `most` gives that duration every time; `most` below `least` gives `least`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DurationRange {
+    /// The shortest duration drawn.
+    pub least: Duration,
+    /// The longest duration drawn.
+    pub most: Duration,
+}
+
+impl DurationRange {
+    /// From `least` to `most`.
+    pub fn new(least: Duration, most: Duration) -> DurationRange {
+        DurationRange { least, most }
+    }
+}
+
 /// How one direction of a link between two agents behaves.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LinkConfig {
-    /// The least and greatest delay of a message (drawn uniformly between).
-    pub latency: (Duration, Duration),
+    /// The delay of a message; each copy of each message draws its own, so messages reorder.
+    pub latency: DurationRange,
     /// The probability that a message is lost.
     pub loss: f64,
     /// The probability that a message arrives twice (the copy with its own delay).
@@ -43,15 +60,15 @@ pub struct LinkConfig {
 impl Default for LinkConfig {
     /// 10 to 50 ms, no loss, no duplicates.
     fn default() -> Self {
-        LinkConfig { latency: (Duration(10), Duration(50)), loss: 0.0, duplicate: 0.0 }
+        LinkConfig { latency: DurationRange::new(Duration(10), Duration(50)), loss: 0.0, duplicate: 0.0 }
     }
 }
 
 /// How contractors behave when the harness drives them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WorkModel {
-    /// The least and greatest time a task takes.
-    pub duration: (Duration, Duration),
+    /// The time a task takes, drawn for each award.
+    pub duration: DurationRange,
     /// The probability that a contractor reneges partway instead of completing.
     pub renege: f64,
     /// What a reneging contractor says a robot needs to continue.
@@ -61,7 +78,11 @@ pub struct WorkModel {
 impl Default for WorkModel {
     /// 1 to 5 s of work, no reneging.
     fn default() -> Self {
-        WorkModel { duration: (Duration(1000), Duration(5000)), renege: 0.0, needs: Requirements::default() }
+        WorkModel {
+            duration: DurationRange::new(Duration(1000), Duration(5000)),
+            renege: 0.0,
+            needs: Requirements::default(),
+        }
     }
 }
 
@@ -80,14 +101,14 @@ pub enum Action {
         /// The robot.
         agent: AgentId,
         /// The conversation.
-        conversation: crate::message::ConversationId,
+        conversation: ConversationId,
     },
     /// The contractor reneges.
     Renege {
         /// The robot.
         agent: AgentId,
         /// The conversation.
-        conversation: crate::message::ConversationId,
+        conversation: ConversationId,
         /// What a robot needs to continue.
         needs: Requirements,
     },
@@ -96,7 +117,7 @@ pub enum Action {
         /// The robot.
         agent: AgentId,
         /// The conversation.
-        conversation: crate::message::ConversationId,
+        conversation: ConversationId,
     },
     /// The initiator of a task cancels it.
     CancelTask(TaskId),
@@ -169,10 +190,32 @@ struct Robot<B: Bidder> {
     config: ParticipantConfig,
 }
 
-#[derive(Debug, Clone, Copy)]
+/// Every link between two sides is cut from `from` until (not including) `until`.
+#[derive(Debug, Clone)]
 struct Partition {
+    side_a: BTreeSet<AgentId>,
+    side_b: BTreeSet<AgentId>,
     from: Instant,
     until: Instant,
+}
+
+impl Partition {
+    /// Whether it cuts the link from `from` to `to` at `now` (a partition cuts both ways).
+    fn cuts(&self, now: Instant, from: AgentId, to: AgentId) -> bool {
+        let (a, b) = (&self.side_a, &self.side_b);
+        now >= self.from
+            && now < self.until
+            && ((a.contains(&from) && b.contains(&to)) || (b.contains(&from) && a.contains(&to)))
+    }
+}
+
+/// How many messages the harness has sent, counting one per receiver, and lost.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct MessageCounts {
+    /// Messages sent, one per receiver (a CFP to three robots counts three).
+    pub sent: u64,
+    /// Of those, the ones lost: to the link's loss, a partition or a crashed receiver.
+    pub lost: u64,
 }
 
 /// The multi-party harness.
@@ -182,7 +225,7 @@ pub struct Sim<B: Bidder + Clone = RobotProfile> {
     leader: AgentId,
     default_link: LinkConfig,
     links: BTreeMap<(AgentId, AgentId), LinkConfig>,
-    partitions: Vec<(BTreeSet<AgentId>, BTreeSet<AgentId>, Partition)>,
+    partitions: Vec<Partition>,
     queue: BinaryHeap<Reverse<(Instant, u64)>>,
     actions: BTreeMap<u64, Action>,
     seq: u64,
@@ -198,7 +241,7 @@ pub struct Sim<B: Bidder + Clone = RobotProfile> {
     pub violations: Vec<String>,
     ended: BTreeMap<TaskId, Outcome>,
     /// Messages sent, and lost, in all.
-    pub counts: (u64, u64),
+    pub counts: MessageCounts,
     /// Whether the leader challenges every running contract with a robot that has just
     /// completed a task (as the runtime leader does).
     pub challenge_when_free: bool,
@@ -224,7 +267,7 @@ impl<B: Bidder + Clone> Sim<B> {
             delivered: Vec::new(),
             violations: Vec::new(),
             ended: BTreeMap::new(),
-            counts: (0, 0),
+            counts: MessageCounts::default(),
             challenge_when_free: false,
         }
     }
@@ -258,11 +301,12 @@ impl<B: Bidder + Clone> Sim<B> {
 
     /// Cuts every link between `a` and `b` (both ways) from `from` until `until`.
     pub fn partition(&mut self, a: &[AgentId], b: &[AgentId], from: Instant, until: Instant) {
-        self.partitions.push((
-            a.iter().copied().collect(),
-            b.iter().copied().collect(),
-            Partition { from, until },
-        ));
+        self.partitions.push(Partition {
+            side_a: a.iter().copied().collect(),
+            side_b: b.iter().copied().collect(),
+            from,
+            until,
+        });
     }
 
     /// Does `action` at `at`.
@@ -436,15 +480,15 @@ impl<B: Bidder + Clone> Sim<B> {
             }
             let Some(e) = m.poll_event() else { return };
             if let (ParticipantEvent::Awarded { conversation, .. }, Some(w)) = (&e, self.work) {
-                let (lo, hi) = w.duration;
-                let took = Duration(self.draw(lo.0, hi.0));
-                let action = if self.unit() < w.renege {
+                let took = self.draw_in(w.duration);
+                // A reneging contractor gives up partway through the time it would have taken.
+                if self.unit() < w.renege {
                     let part = Duration(self.draw(0, took.0));
-                    (part, Action::Renege { agent, conversation: *conversation, needs: w.needs })
+                    let action = Action::Renege { agent, conversation: *conversation, needs: w.needs };
+                    self.schedule(self.now + part, action);
                 } else {
-                    (took, Action::Complete { agent, conversation: *conversation })
-                };
-                self.schedule(self.now + action.0, action.1);
+                    self.schedule(self.now + took, Action::Complete { agent, conversation: *conversation });
+                }
             }
             self.trace.push(Trace::Participant { at: self.now, agent, event: e });
         }
@@ -455,11 +499,7 @@ impl<B: Bidder + Clone> Sim<B> {
     }
 
     fn cut(&self, from: AgentId, to: AgentId) -> bool {
-        self.partitions.iter().any(|(a, b, p)| {
-            self.now >= p.from
-                && self.now < p.until
-                && ((a.contains(&from) && b.contains(&to)) || (b.contains(&from) && a.contains(&to)))
-        })
+        self.partitions.iter().any(|p| p.cuts(self.now, from, to))
     }
 
     fn unit(&mut self) -> f64 {
@@ -470,20 +510,24 @@ impl<B: Bidder + Clone> Sim<B> {
         if hi <= lo { lo } else { lo + self.rng.next_u64() % (hi - lo + 1) }
     }
 
+    fn draw_in(&mut self, range: DurationRange) -> Duration {
+        Duration(self.draw(range.least.0, range.most.0))
+    }
+
     fn send(&mut self, from: AgentId, msg: Message) {
         let mut lost = Vec::new();
         for &to in msg.receivers.as_slice() {
-            self.counts.0 += 1;
+            self.counts.sent += 1;
             let link = self.link(from, to);
             if self.cut(from, to) || self.unit() < link.loss {
-                self.counts.1 += 1;
+                self.counts.lost += 1;
                 lost.push(to);
                 continue;
             }
             let copies = if self.unit() < link.duplicate { 2 } else { 1 };
             for _ in 0..copies {
-                let delay = self.draw(link.latency.0.0, link.latency.1.0);
-                self.schedule(self.now + Duration(delay), Action::Deliver { to, msg: msg.clone() });
+                let delay = self.draw_in(link.latency);
+                self.schedule(self.now + delay, Action::Deliver { to, msg: msg.clone() });
             }
         }
         self.trace.push(Trace::Sent { at: self.now, msg, lost });
@@ -509,7 +553,7 @@ impl<B: Bidder + Clone> Sim<B> {
             }
             Action::Complete { agent, conversation } => {
                 if let Some(m) = self.robots.get_mut(agent.0 as usize).and_then(|r| r.machine.as_mut()) {
-                    let _ = m.complete(now, conversation, crate::message::Report::Done);
+                    let _ = m.complete(now, conversation, Report::Done);
                     self.flush_robot(agent);
                 }
             }
@@ -598,178 +642,232 @@ impl<B: Bidder + Clone> Sim<B> {
 /// that no task has two contractors, no robot holds two tasks and no ended task changes its
 /// outcome, and at the end, once every message is delivered and time has run on, that every
 /// task has ended. Returns the first violation.
-pub fn run_ops(ops: &[u8]) -> Result<(), String> {
-    use crate::bid::TableBidder;
-    use crate::message::Report;
-    const LEADER: AgentId = AgentId(100);
+pub fn run_ops(ops: &[u8]) -> Result<(), OpsViolation> {
     // The first two bytes, if any, pick the timings, the rounds and the bids.
     let (setup, variant, ops) = match ops {
         [a, b, rest @ ..] => (*a, *b, rest),
         _ => (0, 0, ops),
     };
-    let config = InitiatorConfig {
-        bid_window: Duration(2000),
-        progress_timeout: Some(Duration([6000, 2000, 3000, 9000][(setup & 3) as usize])),
-        max_rounds: 1 + u32::from(variant & 3),
-        hold_award: false,
-    };
-    let pconfig = ParticipantConfig {
-        capacity: 1,
-        award_grace: Duration([1000, 0, 300, 4000][((setup >> 2) & 3) as usize]),
-        progress_interval: Duration([2000, 700, 1500, 5000][((setup >> 4) & 3) as usize]),
-        incarnation: 0,
-        // Every other setup, contractors yield to a challenger that bids a fifth more.
-        yield_margin: (setup & 0x40 != 0).then_some(120),
-    };
-    let table = match (variant >> 2) & 3 {
-        0 => [vec![0.9, 0.4], vec![0.9, 0.0], vec![0.5, 0.7]],
-        1 => [vec![0.5, 0.5], vec![0.5, 0.5], vec![0.5, 0.5]],
-        2 => [vec![0.0, 0.0], vec![0.0, 0.2], vec![0.3, 0.0]],
-        _ => [vec![1.0, 1.0], vec![0.1, 0.9], vec![0.9, 0.1]],
-    };
-    let mut robots: Vec<Option<Participant<TableBidder>>> = table
-        .iter()
-        .enumerate()
-        .map(|(k, b)| Some(Participant::new(AgentId(k as u32), TableBidder { bids: b.clone() }, pconfig)))
-        .collect();
-    let mut lives = [0u32; 3];
-    let agents: Vec<AgentId> = (0..3).map(AgentId).collect();
-    let mut inits: Vec<Initiator> = (0..2)
-        .map(|t| Initiator::new(LEADER, TaskSpec::new(TaskId(t), "t"), agents.iter().copied(), config))
-        .collect();
-    let mut now = Instant::ZERO;
-    let mut flight: Vec<(AgentId, Message)> = Vec::new();
-    let mut all_sent: Vec<(AgentId, Message)> = Vec::new();
-    let mut ended: Vec<Option<Outcome>> = vec![None, None];
-    let mut awards: Vec<(AgentId, crate::message::ConversationId)> = Vec::new();
+    let mut run = OpsRun::new(setup, variant);
+    run.start();
+    for pair in ops.chunks(2) {
+        run.apply(pair[0], pair.get(1).copied().unwrap_or(0));
+        run.drain();
+        run.check()?;
+    }
+    run.run_out()?;
+    if let Some(task) = run.inits.iter().position(|i| !i.is_ended()) {
+        return Err(OpsViolation::NeverEnded { task });
+    }
+    run.replay_late()
+}
 
-    fn drain(
-        inits: &mut [Initiator],
-        robots: &mut [Option<Participant<TableBidder>>],
-        flight: &mut Vec<(AgentId, Message)>,
-        all_sent: &mut Vec<(AgentId, Message)>,
-        awards: &mut Vec<(AgentId, crate::message::ConversationId)>,
-    ) {
-        for i in inits.iter_mut() {
+/// The first invariant a [`run_ops`] scenario broke. Tasks are numbered from 0 in the
+/// scenario's order.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum OpsViolation {
+    /// More than one robot held a contract for a task at once.
+    #[error("{at}: {task} has {holders} contractors")]
+    SharedTask {
+        /// When it was seen.
+        at: Instant,
+        /// The task.
+        task: TaskId,
+        /// How many robots held it.
+        holders: usize,
+    },
+    /// A robot of capacity one held two contracts at once.
+    #[error("{at}: {agent} holds two tasks")]
+    TwoTasks {
+        /// When it was seen.
+        at: Instant,
+        /// The robot.
+        agent: AgentId,
+    },
+    /// An ended task's outcome became another.
+    #[error("task {task} changed its outcome")]
+    OutcomeChanged {
+        /// The task's index.
+        task: usize,
+    },
+    /// An ended task's initiator no longer gave an outcome.
+    #[error("task {task} lost its outcome")]
+    OutcomeLost {
+        /// The task's index.
+        task: usize,
+    },
+    /// A task had not ended once every message was delivered and time had run on.
+    #[error("task {task} never ended")]
+    NeverEnded {
+        /// The task's index.
+        task: usize,
+    },
+}
+
+/// The leader's id in [`run_ops`]'s scenario (the robots are agents 0 to 2).
+const OPS_LEADER: AgentId = AgentId(100);
+
+/// [`run_ops`]'s scenario as it runs: the machines, the messages in flight, and what the
+/// checks remember.
+struct OpsRun {
+    now: Instant,
+    inits: Vec<Initiator>,
+    /// Each robot's participant; none while it is crashed.
+    robots: Vec<Option<Participant<TableBidder>>>,
+    /// Each robot's bids, one per task, for its restarts.
+    table: [Vec<f64>; 3],
+    /// How many times each robot has restarted (its incarnation).
+    lives: [u32; 3],
+    pconfig: ParticipantConfig,
+    agents: Vec<AgentId>,
+    /// Messages sent and not yet delivered or dropped, each with its receiver.
+    flight: Vec<(AgentId, Message)>,
+    /// Every message ever sent, with its receiver, for the late replay.
+    all_sent: Vec<(AgentId, Message)>,
+    /// Each task's outcome once it ended.
+    ended: Vec<Option<Outcome>>,
+    /// Every award a robot took, in order.
+    awards: Vec<(AgentId, ConversationId)>,
+}
+
+impl OpsRun {
+    /// The scenario `setup` and `variant` pick: the timings, the rounds and the bid table.
+    fn new(setup: u8, variant: u8) -> OpsRun {
+        let config = InitiatorConfig {
+            bid_window: Duration(2000),
+            progress_timeout: Some(Duration([6000, 2000, 3000, 9000][(setup & 3) as usize])),
+            max_rounds: 1 + u32::from(variant & 3),
+            hold_award: false,
+        };
+        let pconfig = ParticipantConfig {
+            capacity: 1,
+            award_grace: Duration([1000, 0, 300, 4000][((setup >> 2) & 3) as usize]),
+            progress_interval: Duration([2000, 700, 1500, 5000][((setup >> 4) & 3) as usize]),
+            incarnation: 0,
+            // Every other setup, contractors yield to a challenger that bids a fifth more.
+            yield_margin: (setup & 0x40 != 0).then_some(120),
+        };
+        let table = match (variant >> 2) & 3 {
+            0 => [vec![0.9, 0.4], vec![0.9, 0.0], vec![0.5, 0.7]],
+            1 => [vec![0.5, 0.5], vec![0.5, 0.5], vec![0.5, 0.5]],
+            2 => [vec![0.0, 0.0], vec![0.0, 0.2], vec![0.3, 0.0]],
+            _ => [vec![1.0, 1.0], vec![0.1, 0.9], vec![0.9, 0.1]],
+        };
+        let robots = table
+            .iter()
+            .enumerate()
+            .map(|(k, b)| Some(Participant::new(AgentId(k as u32), TableBidder { bids: b.clone() }, pconfig)))
+            .collect();
+        let agents: Vec<AgentId> = (0..3).map(AgentId).collect();
+        let inits = (0..2)
+            .map(|t| {
+                Initiator::new(OPS_LEADER, TaskSpec::new(TaskId(t), "t"), agents.iter().copied(), config)
+            })
+            .collect();
+        OpsRun {
+            now: Instant::ZERO,
+            inits,
+            robots,
+            table,
+            lives: [0; 3],
+            pconfig,
+            agents,
+            flight: Vec::new(),
+            all_sent: Vec::new(),
+            ended: vec![None, None],
+            awards: Vec::new(),
+        }
+    }
+
+    /// Every initiator sends its first CFP.
+    fn start(&mut self) {
+        for i in &mut self.inits {
+            i.start(self.now);
+        }
+        self.drain();
+    }
+
+    /// What every machine sent, each with its receiver, recording the awards robots took
+    /// (initiators' events are read and dropped).
+    fn collect(&mut self) -> Vec<(AgentId, Message)> {
+        let mut sent = Vec::new();
+        for i in self.inits.iter_mut() {
             while let Some(m) = i.poll_transmit() {
-                for &to in m.receivers.as_slice() {
-                    flight.push((to, m.clone()));
-                    all_sent.push((to, m.clone()));
-                }
+                sent.extend(m.receivers.as_slice().iter().map(|&to| (to, m.clone())));
             }
             while i.poll_event().is_some() {}
         }
-        for p in robots.iter_mut().flatten() {
+        for p in self.robots.iter_mut().flatten() {
             while let Some(m) = p.poll_transmit() {
-                for &to in m.receivers.as_slice() {
-                    flight.push((to, m.clone()));
-                    all_sent.push((to, m.clone()));
-                }
+                sent.extend(m.receivers.as_slice().iter().map(|&to| (to, m.clone())));
             }
             while let Some(e) = p.poll_event() {
                 if let ParticipantEvent::Awarded { conversation, .. } = e {
-                    awards.push((p.id(), conversation));
+                    self.awards.push((p.id(), conversation));
                 }
             }
         }
+        sent
     }
 
-    let deliver = |inits: &mut [Initiator],
-                   robots: &mut [Option<Participant<TableBidder>>],
-                   now: Instant,
-                   to: AgentId,
-                   m: &Message| {
-        if to == LEADER {
-            if let Some(i) = inits.get_mut(m.conversation.task.0 as usize) {
-                i.handle_message(now, m);
-            }
-        } else if let Some(Some(p)) = robots.get_mut(to.0 as usize) {
-            p.handle_message(now, m);
-        }
-    };
-
-    let check = |inits: &[Initiator],
-                 robots: &[Option<Participant<TableBidder>>],
-                 ended: &mut Vec<Option<Outcome>>,
-                 now: Instant|
-     -> Result<(), String> {
-        for t in 0..2u32 {
-            let holders = robots
-                .iter()
-                .flatten()
-                .filter(|p| p.contracts(now).any(|(c, _)| c.task == TaskId(t)))
-                .count();
-            if holders > 1 {
-                return Err(format!("{now}: task {t} has {holders} contractors"));
-            }
-        }
-        for p in robots.iter().flatten() {
-            if p.contracts(now).count() > 1 {
-                return Err(format!("{now}: {} holds two tasks", p.id()));
-            }
-        }
-        for (k, i) in inits.iter().enumerate() {
-            match (&ended[k], i.outcome()) {
-                (Some(a), Some(b)) if a != b => return Err(format!("task {k} changed its outcome")),
-                (Some(_), None) => return Err(format!("task {k} lost its outcome")),
-                (None, Some(b)) => ended[k] = Some(b.clone()),
-                _ => {}
-            }
-        }
-        Ok(())
-    };
-
-    for i in &mut inits {
-        i.start(now);
+    /// Puts what the machines sent in flight (and in the record of all sent).
+    fn drain(&mut self) {
+        let sent = self.collect();
+        self.all_sent.extend(sent.iter().cloned());
+        self.flight.extend(sent);
     }
-    drain(&mut inits, &mut robots, &mut flight, &mut all_sent, &mut awards);
-    for pair in ops.chunks(2) {
-        let (op, arg) = (pair[0], pair.get(1).copied().unwrap_or(0));
+
+    /// Hands a message to its receiver, unless that is a crashed robot or a task that is not.
+    fn deliver(&mut self, to: AgentId, m: &Message) {
+        if to == OPS_LEADER {
+            if let Some(i) = self.inits.get_mut(m.conversation.task.0 as usize) {
+                i.handle_message(self.now, m);
+            }
+        } else if let Some(Some(p)) = self.robots.get_mut(to.0 as usize) {
+            p.handle_message(self.now, m);
+        }
+    }
+
+    /// Fires every machine's timer that is due.
+    fn fire_due_timers(&mut self) {
+        let now = self.now;
+        for i in &mut self.inits {
+            if i.poll_timeout().is_some_and(|t| t <= now) {
+                i.handle_timeout(now);
+            }
+        }
+        for p in self.robots.iter_mut().flatten() {
+            if p.poll_timeout().is_some_and(|t| t <= now) {
+                p.handle_timeout(now);
+            }
+        }
+    }
+
+    /// Does one operation: `op % 10` picks it, `arg` picks what it acts on.
+    fn apply(&mut self, op: u8, arg: u8) {
         let pick = |len: usize| (arg as usize) % len.max(1);
+        let now = self.now;
         match op % 10 {
-            0..=2 if !flight.is_empty() => {
-                let (to, m) = flight.remove(pick(flight.len()));
-                deliver(&mut inits, &mut robots, now, to, &m);
+            0..=2 if !self.flight.is_empty() => {
+                let (to, m) = self.flight.remove(pick(self.flight.len()));
+                self.deliver(to, &m);
             }
-            3 if !flight.is_empty() => {
-                flight.remove(pick(flight.len()));
+            3 if !self.flight.is_empty() => {
+                self.flight.remove(pick(self.flight.len()));
             }
-            4 if !flight.is_empty() => {
-                let k = pick(flight.len());
-                let copy = flight[k].clone();
-                flight.push(copy);
+            4 if !self.flight.is_empty() => {
+                let k = pick(self.flight.len());
+                let copy = self.flight[k].clone();
+                self.flight.push(copy);
             }
             5 => {
-                now = now + Duration(u64::from(arg) * 50);
-                for i in &mut inits {
-                    if i.poll_timeout().is_some_and(|t| t <= now) {
-                        i.handle_timeout(now);
-                    }
-                }
-                for p in robots.iter_mut().flatten() {
-                    if p.poll_timeout().is_some_and(|t| t <= now) {
-                        p.handle_timeout(now);
-                    }
-                }
+                self.now = now + Duration(u64::from(arg) * 50);
+                self.fire_due_timers();
             }
-            6 => {
-                let k = pick(3);
-                robots[k] = match robots[k].take() {
-                    Some(_) => None,
-                    None => {
-                        lives[k] += 1;
-                        let config = ParticipantConfig { incarnation: lives[k], ..pconfig };
-                        Some(Participant::new(
-                            AgentId(k as u32),
-                            TableBidder { bids: table[k].clone() },
-                            config,
-                        ))
-                    }
-                };
-            }
-            7 | 8 if !awards.is_empty() => {
-                let (agent, conv) = awards[pick(awards.len())];
-                if let Some(Some(p)) = robots.get_mut(agent.0 as usize) {
+            6 => self.crash_or_restart(pick(3)),
+            7 | 8 if !self.awards.is_empty() => {
+                let (agent, conv) = self.awards[pick(self.awards.len())];
+                if let Some(Some(p)) = self.robots.get_mut(agent.0 as usize) {
                     let _ = if op % 10 == 7 {
                         p.complete(now, conv, Report::Done)
                     } else {
@@ -779,73 +877,111 @@ pub fn run_ops(ops: &[u8]) -> Result<(), String> {
             }
             9 => {
                 if arg % 4 == 0 {
-                    let _ = inits[pick(2)].cancel(now);
+                    let _ = self.inits[pick(2)].cancel(now);
                 } else if arg % 8 == 5 {
                     // (A code that the inputs kept as regressions do not use: they replay as
                     // they did before challenges existed.)
-                    let _ = inits[(arg as usize / 8) % 2].challenge(now, agents.iter().copied());
-                } else if !awards.is_empty() {
-                    let (agent, conv) = awards[pick(awards.len())];
-                    if let Some(Some(p)) = robots.get_mut(agent.0 as usize) {
+                    let _ = self.inits[(arg as usize / 8) % 2].challenge(now, self.agents.iter().copied());
+                } else if !self.awards.is_empty() {
+                    let (agent, conv) = self.awards[pick(self.awards.len())];
+                    if let Some(Some(p)) = self.robots.get_mut(agent.0 as usize) {
                         let _ = p.cancel(now, conv);
                     }
                 }
             }
             _ => {}
         }
-        drain(&mut inits, &mut robots, &mut flight, &mut all_sent, &mut awards);
-        check(&inits, &robots, &mut ended, now)?;
     }
-    // Let it run out: deliver everything in order, let time pass, complete what is held.
-    for _ in 0..200 {
-        while !flight.is_empty() {
-            let (to, m) = flight.remove(0);
-            deliver(&mut inits, &mut robots, now, to, &m);
-            drain(&mut inits, &mut robots, &mut flight, &mut all_sent, &mut awards);
-            check(&inits, &robots, &mut ended, now)?;
-        }
-        if inits.iter().all(Initiator::is_ended) {
-            break;
-        }
-        for (agent, conv) in awards.clone() {
-            if let Some(Some(p)) = robots.get_mut(agent.0 as usize) {
-                let _ = p.complete(now, conv, Report::Done);
+
+    /// Crashes robot `k` if it runs; restarts it, in a new life, if it is crashed.
+    fn crash_or_restart(&mut self, k: usize) {
+        self.robots[k] = match self.robots[k].take() {
+            Some(_) => None,
+            None => {
+                self.lives[k] += 1;
+                let config = ParticipantConfig { incarnation: self.lives[k], ..self.pconfig };
+                Some(Participant::new(AgentId(k as u32), TableBidder { bids: self.table[k].clone() }, config))
+            }
+        };
+    }
+
+    /// No task has two contractors, no robot two tasks, no ended task a new outcome.
+    fn check(&mut self) -> Result<(), OpsViolation> {
+        let now = self.now;
+        for t in 0..2u32 {
+            let task = TaskId(t);
+            let holders = self
+                .robots
+                .iter()
+                .flatten()
+                .filter(|p| p.contracts(now).any(|(c, _)| c.task == task))
+                .count();
+            if holders > 1 {
+                return Err(OpsViolation::SharedTask { at: now, task, holders });
             }
         }
-        drain(&mut inits, &mut robots, &mut flight, &mut all_sent, &mut awards);
-        if !flight.is_empty() {
-            continue;
-        }
-        let next = inits
-            .iter()
-            .filter_map(Initiator::poll_timeout)
-            .chain(robots.iter().flatten().filter_map(|p| p.poll_timeout()))
-            .min();
-        let Some(t) = next else { break };
-        now = now.max(t);
-        for i in &mut inits {
-            if i.poll_timeout().is_some_and(|x| x <= now) {
-                i.handle_timeout(now);
+        for p in self.robots.iter().flatten() {
+            if p.contracts(now).count() > 1 {
+                return Err(OpsViolation::TwoTasks { at: now, agent: p.id() });
             }
         }
-        for p in robots.iter_mut().flatten() {
-            if p.poll_timeout().is_some_and(|x| x <= now) {
-                p.handle_timeout(now);
+        for (task, i) in self.inits.iter().enumerate() {
+            match (&self.ended[task], i.outcome()) {
+                (Some(a), Some(b)) if a != b => return Err(OpsViolation::OutcomeChanged { task }),
+                (Some(_), None) => return Err(OpsViolation::OutcomeLost { task }),
+                (None, Some(b)) => self.ended[task] = Some(b.clone()),
+                _ => {}
             }
         }
-        drain(&mut inits, &mut robots, &mut flight, &mut all_sent, &mut awards);
-        check(&inits, &robots, &mut ended, now)?;
+        Ok(())
     }
-    if let Some(k) = inits.iter().position(|i| !i.is_ended()) {
-        return Err(format!("task {k} never ended"));
+
+    /// Lets the scenario run out: delivers everything in order, completes what is held and
+    /// lets time pass, until every task has ended or nothing is left to happen.
+    fn run_out(&mut self) -> Result<(), OpsViolation> {
+        for _ in 0..200 {
+            while !self.flight.is_empty() {
+                let (to, m) = self.flight.remove(0);
+                self.deliver(to, &m);
+                self.drain();
+                self.check()?;
+            }
+            if self.inits.iter().all(Initiator::is_ended) {
+                break;
+            }
+            for (agent, conv) in self.awards.clone() {
+                if let Some(Some(p)) = self.robots.get_mut(agent.0 as usize) {
+                    let _ = p.complete(self.now, conv, Report::Done);
+                }
+            }
+            self.drain();
+            if !self.flight.is_empty() {
+                continue;
+            }
+            let next = self
+                .inits
+                .iter()
+                .filter_map(Initiator::poll_timeout)
+                .chain(self.robots.iter().flatten().filter_map(|p| p.poll_timeout()))
+                .min();
+            let Some(t) = next else { break };
+            self.now = self.now.max(t);
+            self.fire_due_timers();
+            self.drain();
+            self.check()?;
+        }
+        Ok(())
     }
-    // Everything ever sent, once more, late: no outcome may change.
-    now = now + Duration(100_000);
-    for (to, m) in all_sent.clone() {
-        deliver(&mut inits, &mut robots, now, to, &m);
-        let mut sink = Vec::new();
-        drain(&mut inits, &mut robots, &mut sink, &mut Vec::new(), &mut awards);
-        check(&inits, &robots, &mut ended, now)?;
+
+    /// Delivers everything ever sent once more, late (what the machines answer is dropped):
+    /// no outcome may change.
+    fn replay_late(&mut self) -> Result<(), OpsViolation> {
+        self.now = self.now + Duration(100_000);
+        for (to, m) in self.all_sent.clone() {
+            self.deliver(to, &m);
+            self.collect();
+            self.check()?;
+        }
+        Ok(())
     }
-    Ok(())
 }

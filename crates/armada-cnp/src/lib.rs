@@ -36,8 +36,8 @@ pub mod task;
 pub mod time;
 
 pub use allocate::{
-    Allocation, Allocator, Assignment, BidMatrix, CsvError, TeamAllocation, TeamAssignment, TeamFailure,
-    Unassigned, UnassignedReason, allocate_matrix, allocate_request,
+    Allocation, Allocator, Assignment, BidMatrix, CsvError, CsvProblem, TeamAllocation, TeamAssignment,
+    TeamFailure, Unassigned, UnassignedReason, UnknownAllocator, allocate_matrix, allocate_request,
 };
 pub use bid::{Bid, BidTerms, BidWeights, Bidder, RobotProfile, TableBidder, Terms};
 pub use codec::DecodeError;

@@ -8,7 +8,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
 
-use armada_cnp::harness::{Action, LinkConfig, Sim, WorkModel, run_ops};
+use armada_cnp::harness::{Action, DurationRange, LinkConfig, Sim, WorkModel, run_ops};
 use armada_cnp::initiator::Answer;
 use armada_cnp::{
     AgentId, Duration, Failure, InitiatorConfig, Instant, Outcome, ParticipantConfig, Requirements,
@@ -67,12 +67,15 @@ fn scenario() -> impl Strategy<Value = Scenario> {
 }
 
 fn run(s: &Scenario) -> Sim<TableBidder> {
-    let link =
-        LinkConfig { latency: (Duration(0), Duration(s.max_latency)), loss: s.loss, duplicate: s.duplicate };
+    let link = LinkConfig {
+        latency: DurationRange::new(Duration(0), Duration(s.max_latency)),
+        loss: s.loss,
+        duplicate: s.duplicate,
+    };
     let mut sim: Sim<TableBidder> = Sim::new(s.seed, LEADER, link);
     sim.challenge_when_free = s.challenge;
     sim.work = Some(WorkModel {
-        duration: (Duration(500), Duration(8000)),
+        duration: DurationRange::new(Duration(500), Duration(8000)),
         renege: s.renege,
         needs: Requirements { min_speed: Some(1.0), ..Default::default() },
     });
@@ -146,7 +149,7 @@ proptest! {
     #[test]
     fn random_operation_sequences_keep_every_invariant(ops in proptest::collection::vec(any::<u8>(), 0..400)) {
         if let Err(e) = run_ops(&ops) {
-            return Err(TestCaseError::fail(e));
+            return Err(TestCaseError::fail(e.to_string()));
         }
     }
 }
@@ -168,7 +171,7 @@ fn the_same_seed_gives_the_same_run() {
     a.run(Instant(3_600_000));
     b.run(Instant(3_600_000));
     assert_eq!(a.trace, b.trace);
-    assert!(a.counts.1 > 0, "the run lost messages");
+    assert!(a.counts.lost > 0, "the run lost messages");
 }
 
 #[test]

@@ -3,7 +3,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
 
-use armada_cnp::harness::{Action, LinkConfig, Sim, Trace, WorkModel};
+use armada_cnp::harness::{Action, DurationRange, LinkConfig, Sim, Trace, WorkModel};
 use armada_cnp::initiator::{Answer, RoundEnd};
 use armada_cnp::{
     AgentId, Bid, Body, Constraint, ConversationId, Duration, Environment, Failure, FailureContent,
@@ -100,7 +100,7 @@ fn the_cfp_carries_reply_by_and_a_proposal_after_it_is_rejected_as_late() {
     sim.set_link(
         AgentId(2),
         LEADER,
-        LinkConfig { latency: (Duration(3000), Duration(3000)), ..Default::default() },
+        LinkConfig { latency: DurationRange::new(Duration(3000), Duration(3000)), ..Default::default() },
     );
     sim.add_task(TaskSpec::new(T, "InspectTask"), config(), Instant(100));
     sim.run(Instant(20_000));
@@ -371,7 +371,10 @@ fn a_contractor_silent_past_its_progress_deadline_is_presumed_lost_and_its_task_
     let winner = run_until_awarded(&mut sim);
     let now = sim.now();
     sim.partition(&[winner], &[LEADER], now + Duration(100), Instant(1_000_000));
-    sim.work = Some(WorkModel { duration: (Duration(60_000), Duration(60_000)), ..Default::default() });
+    sim.work = Some(WorkModel {
+        duration: DurationRange::new(Duration(60_000), Duration(60_000)),
+        ..Default::default()
+    });
     assert!(sim.run(Instant(400_000)));
     let lost_at = initiator_events(&sim)
         .into_iter()
@@ -494,7 +497,10 @@ fn iterated_contract_net_sends_a_revised_cfp_to_a_subset_of_the_bidders() {
 #[test]
 fn a_crashed_contractor_that_restarts_has_forgotten_its_task_which_is_reauctioned() {
     let mut sim = table_sim(19, &[0.9, 0.5]);
-    sim.work = Some(WorkModel { duration: (Duration(30_000), Duration(30_000)), ..Default::default() });
+    sim.work = Some(WorkModel {
+        duration: DurationRange::new(Duration(30_000), Duration(30_000)),
+        ..Default::default()
+    });
     sim.add_task(TaskSpec::new(T, "TrackTask"), config(), Instant(0));
     assert_eq!(run_until_awarded(&mut sim), AgentId(0));
     sim.schedule(Instant(3000), Action::Crash(AgentId(0)));
@@ -513,7 +519,8 @@ fn a_crashed_contractor_that_restarts_has_forgotten_its_task_which_is_reauctione
 fn duplicated_and_reordered_messages_award_once() {
     for seed in 0..20 {
         // Every message arrives twice, each copy after 0 to 800 ms: order is anyone's guess.
-        let link = LinkConfig { latency: (Duration(0), Duration(800)), loss: 0.0, duplicate: 1.0 };
+        let link =
+            LinkConfig { latency: DurationRange::new(Duration(0), Duration(800)), loss: 0.0, duplicate: 1.0 };
         let mut sim: Sim<TableBidder> = Sim::new(100 + seed, LEADER, link);
         for b in [0.9, 0.8, 0.7] {
             let mut table = vec![0.0; 8];
@@ -559,7 +566,7 @@ fn an_award_that_reaches_the_bidder_after_its_proposal_lapsed_is_answered_with_f
     sim.set_link(
         LEADER,
         AgentId(0),
-        LinkConfig { latency: (Duration(5000), Duration(5000)), ..Default::default() },
+        LinkConfig { latency: DurationRange::new(Duration(5000), Duration(5000)), ..Default::default() },
     );
     assert!(sim.run(Instant(600_000)));
     let failure = sent(&sim, AgentId(0)).into_iter().find_map(|(_, m)| match m.body {

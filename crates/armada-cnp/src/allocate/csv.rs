@@ -1,24 +1,61 @@
 //! Reading a bid matrix from CSV: one row per task in auction order, one column per robot,
 //! each cell a bid from 0 (refuse) to 1.
 
-use super::BidMatrix;
-use std::fmt;
+use super::{BidMatrix, MatrixError};
 
-/// A bid matrix's CSV could not be read: the line and column, and what was wrong.
+/// A bid matrix's CSV could not be read: the line and column, and what was wrong there.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{line}:{column}: {problem}")]
 pub struct CsvError {
     /// The line, from 1.
     pub line: usize,
     /// The column, from 1, in characters.
     pub column: usize,
-    /// What was expected and what was found.
-    pub message: String,
+    /// What was expected there and what was found.
+    pub problem: CsvProblem,
 }
 
-impl fmt::Display for CsvError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}: {}", self.line, self.column, self.message)
-    }
+/// What was wrong at a [`CsvError`]'s place.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum CsvProblem {
+    /// The file holds no row.
+    #[error("expected rows of bids, found an empty file")]
+    EmptyFile,
+    /// A blank line comes between rows.
+    #[error("expected a row of bids, found an empty line")]
+    EmptyLine,
+    /// A row has more cells than the first.
+    #[error("expected {expected} bids as on line 1, found more")]
+    MoreBids {
+        /// The first row's width.
+        expected: usize,
+    },
+    /// A row has fewer cells than the first.
+    #[error("expected {expected} bids as on line 1, found {found}")]
+    FewerBids {
+        /// The first row's width.
+        expected: usize,
+        /// This row's width.
+        found: usize,
+    },
+    /// A cell holds nothing.
+    #[error("expected a bid from 0 to 1, found an empty cell")]
+    EmptyCell,
+    /// A cell holds a number outside 0 to 1, as written.
+    #[error("expected a bid from 0 to 1, found {found}")]
+    OutOfRange {
+        /// The cell's text.
+        found: String,
+    },
+    /// A cell holds something not written as a number (`nan` and `inf` among them), as written.
+    #[error("expected a bid from 0 to 1, found `{found}`")]
+    NotANumber {
+        /// The cell's text.
+        found: String,
+    },
+    /// The rows read do not make a bid matrix.
+    #[error(transparent)]
+    Matrix(#[from] MatrixError),
 }
 
 /// Parses the CSV text of a bid matrix. Cells are separated by commas, with any spaces or
@@ -28,22 +65,14 @@ pub fn parse(text: &str) -> Result<BidMatrix, CsvError> {
     let lines: Vec<&str> = text.split('\n').map(|l| l.strip_suffix('\r').unwrap_or(l)).collect();
     let last_row = lines.iter().rposition(|l| !l.trim().is_empty());
     let Some(last_row) = last_row else {
-        return Err(CsvError {
-            line: 1,
-            column: 1,
-            message: "expected rows of bids, found an empty file".into(),
-        });
+        return Err(CsvError { line: 1, column: 1, problem: CsvProblem::EmptyFile });
     };
     let mut width: Option<usize> = None;
     let mut bids: Vec<f64> = Vec::new();
     for (n, line) in lines[..=last_row].iter().enumerate() {
         let line_no = n + 1;
         if line.trim().is_empty() {
-            return Err(CsvError {
-                line: line_no,
-                column: 1,
-                message: "expected a row of bids, found an empty line".into(),
-            });
+            return Err(CsvError { line: line_no, column: 1, problem: CsvProblem::EmptyLine });
         }
         let mut count = 0;
         let mut col_chars = 0; // characters before the current cell
@@ -57,11 +86,11 @@ pub fn parse(text: &str) -> Result<BidMatrix, CsvError> {
                     return Err(CsvError {
                         line: line_no,
                         column,
-                        message: format!("expected {w} bids as on line 1, found more"),
+                        problem: CsvProblem::MoreBids { expected: w },
                     });
                 }
             }
-            let bid = parse_bid(value).map_err(|message| CsvError { line: line_no, column, message })?;
+            let bid = parse_bid(value).map_err(|problem| CsvError { line: line_no, column, problem })?;
             bids.push(bid);
             col_chars += cell.chars().count() + 1;
         }
@@ -71,7 +100,7 @@ pub fn parse(text: &str) -> Result<BidMatrix, CsvError> {
                 return Err(CsvError {
                     line: line_no,
                     column: line.chars().count() + 1,
-                    message: format!("expected {w} bids as on line 1, found {count}"),
+                    problem: CsvProblem::FewerBids { expected: w, found: count },
                 });
             }
             Some(_) => {}
@@ -79,18 +108,18 @@ pub fn parse(text: &str) -> Result<BidMatrix, CsvError> {
     }
     let robots = width.unwrap_or(0);
     let tasks = last_row + 1;
-    BidMatrix::new(tasks, robots, bids).map_err(|e| CsvError { line: 1, column: 1, message: e.to_string() })
+    BidMatrix::new(tasks, robots, bids).map_err(|e| CsvError { line: 1, column: 1, problem: e.into() })
 }
 
-fn parse_bid(value: &str) -> Result<f64, String> {
+fn parse_bid(value: &str) -> Result<f64, CsvProblem> {
     if value.is_empty() {
-        return Err("expected a bid from 0 to 1, found an empty cell".into());
+        return Err(CsvProblem::EmptyCell);
     }
     let numeric = value.chars().all(|c| c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E'));
     match value.parse::<f64>() {
         Ok(b) if numeric && (0.0..=1.0).contains(&b) => Ok(if b == 0.0 { 0.0 } else { b }),
-        Ok(_) if numeric => Err(format!("expected a bid from 0 to 1, found {value}")),
-        _ => Err(format!("expected a bid from 0 to 1, found `{value}`")),
+        Ok(_) if numeric => Err(CsvProblem::OutOfRange { found: value.to_string() }),
+        _ => Err(CsvProblem::NotANumber { found: value.to_string() }),
     }
 }
 

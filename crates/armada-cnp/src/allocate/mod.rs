@@ -18,7 +18,7 @@
 
 mod csv;
 
-pub use csv::CsvError;
+pub use csv::{CsvError, CsvProblem};
 
 use crate::bid::{Bid, Bidder, RobotProfile, TableBidder};
 use crate::id::{AgentId, TaskId};
@@ -54,13 +54,21 @@ impl Allocator {
     }
 }
 
+/// A name that is no allocator's.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected an allocator cnp or optimal, found \"{found}\"")]
+pub struct UnknownAllocator {
+    /// The name given, as written.
+    pub found: String,
+}
+
 impl FromStr for Allocator {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Allocator, String> {
+    type Err = UnknownAllocator;
+    fn from_str(s: &str) -> Result<Allocator, UnknownAllocator> {
         match s {
             "cnp" => Ok(Allocator::Cnp),
             "optimal" => Ok(Allocator::Optimal),
-            _ => Err(format!("expected an allocator cnp or optimal, found \"{s}\"")),
+            _ => Err(UnknownAllocator { found: s.to_string() }),
         }
     }
 }
