@@ -270,124 +270,20 @@ pub fn decode(bytes: &[u8]) -> Result<Message, DecodeError> {
         return Err(DecodeError::Empty);
     }
     let mut r = Reader { bytes, at: 0 };
-    let version = r.varint("the version")?;
-    if version != u64::from(VERSION) {
-        return Err(DecodeError::Version { found: version });
-    }
-    let code_at = r.at;
-    let code = r.byte("a performative")?;
-    let perf = *Performative::ALL.get(code as usize).ok_or_else(|| DecodeError::Invalid {
-        at: code_at,
-        expected: "a performative code from 0 to 8",
-        found: code.to_string(),
-    })?;
+    r.version()?;
+    let perf = r.performative()?;
     let sender = AgentId(r.u32("the sender")?);
-    let count_at = r.at;
-    let count = r.count("the number of receivers")?;
-    if count == 0 {
-        return Err(DecodeError::Invalid {
-            at: count_at,
-            expected: "at least one receiver",
-            found: "0".into(),
-        });
-    }
-    let mut receivers = Vec::with_capacity(count);
-    for _ in 0..count {
-        receivers.push(AgentId(r.u32("a receiver")?));
-    }
-    let conversation = ConversationId {
-        initiator: AgentId(r.u32("the conversation's initiator")?),
-        task: TaskId(r.u32("the conversation's task")?),
-        round: r.u32("the conversation's round")?,
-    };
+    let receivers = r.receivers()?;
+    let conversation = r.conversation()?;
     let flags = r.flags("the envelope flags", 0b111)?;
     let reply_with = if flags & 1 != 0 { Some(r.message_id("reply-with")?) } else { None };
     let in_reply_to = if flags & 2 != 0 { Some(r.message_id("in-reply-to")?) } else { None };
     let reply_by = if flags & 4 != 0 { Some(Instant(r.varint("reply-by")?)) } else { None };
-    let body = match perf {
-        Performative::Cfp => Body::Cfp(Arc::new(r.task()?)),
-        Performative::AcceptProposal => Body::AcceptProposal(Arc::new(r.task()?)),
-        Performative::Propose => Body::Propose(r.bid()?),
-        Performative::Refuse => {
-            let at = r.at;
-            let bits = r.varint("the constraints refused")?;
-            let unmet = u32::try_from(bits)
-                .ok()
-                .and_then(ConstraintSet::from_bits)
-                .filter(|s| !s.is_empty())
-                .ok_or_else(|| DecodeError::Invalid {
-                    at,
-                    expected: "a non-empty set of known constraints",
-                    found: format!("bits {bits:#x}"),
-                })?;
-            Body::Refuse(Refusal { unmet })
-        }
-        Performative::RejectProposal => {
-            let at = r.at;
-            let c = r.byte("a rejection reason")?;
-            Body::RejectProposal(*REJECT_REASONS.get(c as usize).ok_or_else(|| DecodeError::Invalid {
-                at,
-                expected: "a rejection reason code from 0 to 4",
-                found: c.to_string(),
-            })?)
-        }
-        Performative::Inform => {
-            let at = r.at;
-            match r.byte("an inform kind")? {
-                0 => Body::Inform(Report::Done),
-                1 => Body::Inform(Report::Result(r.string("the result")?)),
-                2 => Body::Inform(Report::Progress),
-                3 => Body::Inform(Report::Challenge(r.bid()?)),
-                c => {
-                    return Err(DecodeError::Invalid {
-                        at,
-                        expected: "an inform kind 0 (done), 1 (result), 2 (progress) or 3 (challenge)",
-                        found: c.to_string(),
-                    });
-                }
-            }
-        }
-        Performative::Failure => {
-            let at = r.at;
-            match r.byte("a failure kind")? {
-                kind @ (0 | 2) => {
-                    let needs = r.requirements()?;
-                    let reason = r.string("the renege's reason")?;
-                    let target = if kind == 2 {
-                        let location = r.point("the target's location")?;
-                        let velocity = r.point("the target's velocity")?;
-                        Some(Sighting { location, velocity })
-                    } else {
-                        None
-                    };
-                    Body::Failure(Box::new(FailureContent::Renege { needs, reason, target }))
-                }
-                1 => Body::Failure(Box::new(FailureContent::Lapsed)),
-                3 => Body::Failure(Box::new(FailureContent::Yielded { reason: r.string("the reason")? })),
-                c => {
-                    return Err(DecodeError::Invalid {
-                        at,
-                        expected: "a failure kind 0 (renege), 1 (lapsed), 2 (renege with the target) or 3 (yielded)",
-                        found: c.to_string(),
-                    });
-                }
-            }
-        }
-        Performative::Cancel => Body::Cancel,
-        Performative::NotUnderstood => Body::NotUnderstood(r.string("the reason")?),
-    };
+    let body = r.body(perf)?;
     if r.at < bytes.len() {
         return Err(DecodeError::Trailing { at: r.at, count: bytes.len() - r.at });
     }
-    let msg = Message {
-        sender,
-        receivers: Receivers::of(receivers),
-        conversation,
-        reply_with,
-        in_reply_to,
-        reply_by,
-        body,
-    };
+    let msg = Message { sender, receivers, conversation, reply_with, in_reply_to, reply_by, body };
     if !msg.is_sound() {
         // Every part is checked as it is read; this is the last line of defence.
         return Err(DecodeError::Invalid {
@@ -405,6 +301,131 @@ struct Reader<'a> {
 }
 
 impl Reader<'_> {
+    /// The version, which must be this armada's.
+    fn version(&mut self) -> Result<(), DecodeError> {
+        let version = self.varint("the version")?;
+        if version != u64::from(VERSION) {
+            return Err(DecodeError::Version { found: version });
+        }
+        Ok(())
+    }
+
+    fn performative(&mut self) -> Result<Performative, DecodeError> {
+        let at = self.at;
+        let code = self.byte("a performative")?;
+        Performative::ALL.get(code as usize).copied().ok_or_else(|| DecodeError::Invalid {
+            at,
+            expected: "a performative code from 0 to 8",
+            found: code.to_string(),
+        })
+    }
+
+    /// The receivers, counted; at least one.
+    fn receivers(&mut self) -> Result<Receivers, DecodeError> {
+        let count_at = self.at;
+        let count = self.count("the number of receivers")?;
+        if count == 0 {
+            return Err(DecodeError::Invalid {
+                at: count_at,
+                expected: "at least one receiver",
+                found: "0".into(),
+            });
+        }
+        let mut receivers = Vec::with_capacity(count);
+        for _ in 0..count {
+            receivers.push(AgentId(self.u32("a receiver")?));
+        }
+        Ok(Receivers::of(receivers))
+    }
+
+    fn conversation(&mut self) -> Result<ConversationId, DecodeError> {
+        Ok(ConversationId {
+            initiator: AgentId(self.u32("the conversation's initiator")?),
+            task: TaskId(self.u32("the conversation's task")?),
+            round: self.u32("the conversation's round")?,
+        })
+    }
+
+    /// The content the performative carries.
+    fn body(&mut self, perf: Performative) -> Result<Body, DecodeError> {
+        Ok(match perf {
+            Performative::Cfp => Body::Cfp(Arc::new(self.task()?)),
+            Performative::AcceptProposal => Body::AcceptProposal(Arc::new(self.task()?)),
+            Performative::Propose => Body::Propose(self.bid()?),
+            Performative::Refuse => Body::Refuse(self.refusal()?),
+            Performative::RejectProposal => Body::RejectProposal(self.reject_reason()?),
+            Performative::Inform => Body::Inform(self.report()?),
+            Performative::Failure => Body::Failure(Box::new(self.failure()?)),
+            Performative::Cancel => Body::Cancel,
+            Performative::NotUnderstood => Body::NotUnderstood(self.string("the reason")?),
+        })
+    }
+
+    fn refusal(&mut self) -> Result<Refusal, DecodeError> {
+        let at = self.at;
+        let bits = self.varint("the constraints refused")?;
+        let unmet = u32::try_from(bits)
+            .ok()
+            .and_then(ConstraintSet::from_bits)
+            .filter(|s| !s.is_empty())
+            .ok_or_else(|| DecodeError::Invalid {
+                at,
+                expected: "a non-empty set of known constraints",
+                found: format!("bits {bits:#x}"),
+            })?;
+        Ok(Refusal { unmet })
+    }
+
+    fn reject_reason(&mut self) -> Result<RejectReason, DecodeError> {
+        let at = self.at;
+        let c = self.byte("a rejection reason")?;
+        REJECT_REASONS.get(c as usize).copied().ok_or_else(|| DecodeError::Invalid {
+            at,
+            expected: "a rejection reason code from 0 to 4",
+            found: c.to_string(),
+        })
+    }
+
+    fn report(&mut self) -> Result<Report, DecodeError> {
+        let at = self.at;
+        match self.byte("an inform kind")? {
+            0 => Ok(Report::Done),
+            1 => Ok(Report::Result(self.string("the result")?)),
+            2 => Ok(Report::Progress),
+            3 => Ok(Report::Challenge(self.bid()?)),
+            c => Err(DecodeError::Invalid {
+                at,
+                expected: "an inform kind 0 (done), 1 (result), 2 (progress) or 3 (challenge)",
+                found: c.to_string(),
+            }),
+        }
+    }
+
+    fn failure(&mut self) -> Result<FailureContent, DecodeError> {
+        let at = self.at;
+        match self.byte("a failure kind")? {
+            kind @ (0 | 2) => {
+                let needs = self.requirements()?;
+                let reason = self.string("the renege's reason")?;
+                let target = if kind == 2 {
+                    let location = self.point("the target's location")?;
+                    let velocity = self.point("the target's velocity")?;
+                    Some(Sighting { location, velocity })
+                } else {
+                    None
+                };
+                Ok(FailureContent::Renege { needs, reason, target })
+            }
+            1 => Ok(FailureContent::Lapsed),
+            3 => Ok(FailureContent::Yielded { reason: self.string("the reason")? }),
+            c => Err(DecodeError::Invalid {
+                at,
+                expected: "a failure kind 0 (renege), 1 (lapsed), 2 (renege with the target) or 3 (yielded)",
+                found: c.to_string(),
+            }),
+        }
+    }
+
     fn left(&self) -> usize {
         self.bytes.len() - self.at
     }

@@ -5,6 +5,9 @@
 //! allocators build on it (maximisation, refusals and rectangular matrices are theirs).
 //! Plain `f64` arithmetic, no allocation beyond a few vectors of length `n`.
 
+/// No row or column: a slot of the partial assignment not yet filled.
+const NONE: usize = usize::MAX;
+
 /// The least-cost assignment of a square matrix: `row_to_col[i]` is row `i`'s column.
 ///
 /// `costs` is row-major, `n * n` finite numbers (not checked here; the allocators give only
@@ -14,12 +17,33 @@ pub fn solve(n: usize, costs: &[f64]) -> Vec<usize> {
     if n == 0 {
         return Vec::new();
     }
-    const NONE: usize = usize::MAX;
-    let mut v = vec![0.0f64; n];
-    let mut x = vec![NONE; n]; // row -> column
-    let mut y = vec![NONE; n]; // column -> row
+    let mut s = State { v: vec![0.0f64; n], x: vec![NONE; n], y: vec![NONE; n] };
+    let matches = column_reduction(n, costs, &mut s);
+    let mut free = reduction_transfer(n, costs, &matches, &mut s);
+    // The step budget bounds the float edge case where prices creep down by tiny amounts.
+    let mut budget = 16 * n + 64;
+    for _ in 0..2 {
+        free = augmenting_row_reduction(n, costs, free, &mut budget, &mut s);
+    }
+    augmentation(n, costs, &free, &mut s);
+    s.x
+}
 
-    // Column reduction, reading the matrix row by row: each column's least cost and its row.
+/// What the phases hand on: the column prices and the partial assignment both ways.
+struct State {
+    /// Each column's price (the dual variable).
+    v: Vec<f64>,
+    /// Row -> column, or [`NONE`].
+    x: Vec<usize>,
+    /// Column -> row, or [`NONE`].
+    y: Vec<usize>,
+}
+
+/// Column reduction, reading the matrix row by row: each column is priced at its least cost
+/// and given to that row if the row has no cheaper column yet. Returns how many columns had
+/// each row as their least.
+fn column_reduction(n: usize, costs: &[f64], s: &mut State) -> Vec<u32> {
+    let State { v, x, y } = s;
     let mut col_min = costs[..n].to_vec();
     let mut col_arg = vec![0usize; n];
     for i in 1..n {
@@ -46,8 +70,13 @@ pub fn solve(n: usize, costs: &[f64]) -> Vec<usize> {
             y[j1] = NONE;
         }
     }
+    matches
+}
 
-    // Reduction transfer.
+/// Reduction transfer: a row that was the least of exactly one column lowers that column's
+/// price by its margin over the row's next best. Returns the rows left free, in order.
+fn reduction_transfer(n: usize, costs: &[f64], matches: &[u32], s: &mut State) -> Vec<usize> {
+    let State { v, x, .. } = s;
     let mut free: Vec<usize> = Vec::with_capacity(n);
     for i in 0..n {
         if matches[i] == 0 {
@@ -69,71 +98,82 @@ pub fn solve(n: usize, costs: &[f64]) -> Vec<usize> {
             }
         }
     }
+    free
+}
 
-    // Augmenting row reduction, twice. Each step keeps every assigned row on a least reduced
-    // cost; the step budget bounds the float edge case where prices creep down by tiny amounts.
-    let mut budget = 16 * n + 64;
-    for _ in 0..2 {
-        let mut k = 0;
-        let prev = std::mem::take(&mut free);
-        let mut queue = prev;
-        let mut next_free = Vec::with_capacity(queue.len());
-        while k < queue.len() {
-            let i = queue[k];
-            k += 1;
-            if budget == 0 {
-                next_free.push(i);
-                continue;
-            }
-            budget -= 1;
-            let row = &costs[i * n..(i + 1) * n];
-            let mut umin = row[0] - v[0];
-            let mut j1 = 0;
-            let mut usubmin = f64::INFINITY;
-            let mut j2 = NONE;
-            for j in 1..n {
-                let h = row[j] - v[j];
-                if h < usubmin {
-                    if h >= umin {
-                        usubmin = h;
-                        j2 = j;
-                    } else {
-                        usubmin = umin;
-                        umin = h;
-                        j2 = j1;
-                        j1 = j;
-                    }
-                }
-            }
-            let mut i0 = y[j1];
-            let decrease = usubmin - umin;
-            if decrease > 0.0 && decrease.is_finite() {
-                v[j1] -= decrease;
-            } else if i0 != NONE && j2 != NONE {
-                j1 = j2;
-                i0 = y[j2];
-            }
-            x[i] = j1;
-            y[j1] = i;
-            if i0 != NONE {
-                x[i0] = NONE;
-                if decrease > 0.0 && decrease.is_finite() {
-                    // Try the displaced row again at once.
-                    k -= 1;
-                    queue[k] = i0;
+/// One pass of augmenting row reduction over the free rows: each takes its least reduced
+/// cost column, displacing that column's row, which tries again at once when the price fell.
+/// Each step keeps every assigned row on a least reduced cost; a step spends one of `budget`,
+/// and rows met with none left stay free. Returns the rows still free, in order.
+fn augmenting_row_reduction(
+    n: usize,
+    costs: &[f64],
+    mut queue: Vec<usize>,
+    budget: &mut usize,
+    s: &mut State,
+) -> Vec<usize> {
+    let State { v, x, y } = s;
+    let mut k = 0;
+    let mut next_free = Vec::with_capacity(queue.len());
+    while k < queue.len() {
+        let i = queue[k];
+        k += 1;
+        if *budget == 0 {
+            next_free.push(i);
+            continue;
+        }
+        *budget -= 1;
+        let row = &costs[i * n..(i + 1) * n];
+        let mut umin = row[0] - v[0];
+        let mut j1 = 0;
+        let mut usubmin = f64::INFINITY;
+        let mut j2 = NONE;
+        for j in 1..n {
+            let h = row[j] - v[j];
+            if h < usubmin {
+                if h >= umin {
+                    usubmin = h;
+                    j2 = j;
                 } else {
-                    next_free.push(i0);
+                    usubmin = umin;
+                    umin = h;
+                    j2 = j1;
+                    j1 = j;
                 }
             }
         }
-        free = next_free;
+        let mut i0 = y[j1];
+        let decrease = usubmin - umin;
+        if decrease > 0.0 && decrease.is_finite() {
+            v[j1] -= decrease;
+        } else if i0 != NONE && j2 != NONE {
+            j1 = j2;
+            i0 = y[j2];
+        }
+        x[i] = j1;
+        y[j1] = i;
+        if i0 != NONE {
+            x[i0] = NONE;
+            if decrease > 0.0 && decrease.is_finite() {
+                // Try the displaced row again at once.
+                k -= 1;
+                queue[k] = i0;
+            } else {
+                next_free.push(i0);
+            }
+        }
     }
+    next_free
+}
 
-    // Augmentation: a shortest augmenting path (Dijkstra on reduced costs) for each free row.
+/// Augmentation: for each free row, a shortest augmenting path (Dijkstra on reduced costs),
+/// then the prices of the settled columns updated and the path flipped.
+fn augmentation(n: usize, costs: &[f64], free: &[usize], s: &mut State) {
+    let State { v, x, y } = s;
     let mut d = vec![0.0f64; n];
     let mut pred = vec![0usize; n];
     let mut collist: Vec<usize> = (0..n).collect();
-    for &free_row in &free {
+    for &free_row in free {
         let row = &costs[free_row * n..(free_row + 1) * n];
         for j in 0..n {
             d[j] = row[j] - v[j];
@@ -216,7 +256,6 @@ pub fn solve(n: usize, costs: &[f64]) -> Vec<usize> {
             j = next;
         }
     }
-    x
 }
 
 #[cfg(test)]
