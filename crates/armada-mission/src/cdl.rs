@@ -28,7 +28,7 @@ use crate::catalogue::{Catalogue, ParamType, PrimitiveKind, catalogue};
 use crate::error::ParseError;
 use crate::fsa::{Editor, Fsa, Mission, Params, RobotMission, State, Transition};
 use crate::value::Value;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 #[derive(Debug, Clone, PartialEq)]
 enum TokKind {
@@ -48,11 +48,45 @@ enum TokKind {
     Punct(char),
 }
 
+/// Where something starts in the file: line and column, both from 1, the column in characters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Pos {
+    line: usize,
+    col: usize,
+}
+
+impl Pos {
+    /// An error here.
+    fn error(self, message: impl Into<String>) -> ParseError {
+        ParseError::new(self.line, self.col, message)
+    }
+}
+
 #[derive(Debug, Clone)]
 struct Tok {
     kind: TokKind,
-    line: usize,
-    col: usize,
+    at: Pos,
+}
+
+/// A word or `$name` as written (without its `$`), with where it starts.
+#[derive(Debug, Clone)]
+struct Name {
+    text: String,
+    at: Pos,
+}
+
+/// `%name = {value}`: a parameter of a state or rule, its value still the raw text in braces.
+struct RawParam {
+    name: String,
+    value: String,
+    at: Pos,
+}
+
+/// `name<x,y> = value`: an argument of a blueprint or binding.
+struct Arg {
+    name: String,
+    value: ArgValue,
+    at: Pos,
 }
 
 fn describe(k: &TokKind) -> String {
@@ -67,125 +101,104 @@ fn describe(k: &TokKind) -> String {
     }
 }
 
+fn is_word(c: char) -> bool {
+    c.is_alphanumeric() || matches!(c, '_' | '-' | '.')
+}
+
+/// The lexer's place in the file's characters.
+struct Lexer {
+    chars: Vec<char>,
+    i: usize,
+    at: Pos,
+}
+
 fn lex(text: &str) -> Result<Vec<Tok>, ParseError> {
-    let chars: Vec<char> = text.chars().collect();
+    let mut lx = Lexer { chars: text.chars().collect(), i: 0, at: Pos { line: 1, col: 1 } };
     let mut toks = Vec::new();
-    let (mut i, mut line, mut col) = (0usize, 1usize, 1usize);
-    let advance = |i: &mut usize, line: &mut usize, col: &mut usize, c: char| {
-        *i += 1;
-        if c == '\n' {
-            *line += 1;
-            *col = 1;
-        } else {
-            *col += 1;
-        }
-    };
-    let is_word = |c: char| c.is_alphanumeric() || matches!(c, '_' | '-' | '.');
-    while i < chars.len() {
-        let c = chars[i];
-        let (tl, tc) = (line, col);
+    while let Some(c) = lx.peek() {
+        let start = lx.at;
         if c.is_whitespace() {
-            advance(&mut i, &mut line, &mut col, c);
-            continue;
+            lx.bump();
+        } else if c == '/' && lx.peek_second() == Some('*') {
+            lx.comment(start)?;
+        } else {
+            let kind = lx.token(c, start)?;
+            toks.push(Tok { kind, at: start });
         }
-        if c == '/' && chars.get(i + 1) == Some(&'*') {
-            advance(&mut i, &mut line, &mut col, '/');
-            advance(&mut i, &mut line, &mut col, '*');
-            loop {
-                if i >= chars.len() {
-                    return Err(ParseError::new(
-                        tl,
-                        tc,
-                        "expected `*/` to close this comment, found end of file",
-                    ));
+    }
+    Ok(toks)
+}
+
+impl Lexer {
+    fn peek(&self) -> Option<char> {
+        self.chars.get(self.i).copied()
+    }
+
+    fn peek_second(&self) -> Option<char> {
+        self.chars.get(self.i + 1).copied()
+    }
+
+    /// Steps past the current character, counting lines and columns.
+    fn bump(&mut self) {
+        if self.chars.get(self.i) == Some(&'\n') {
+            self.at.line += 1;
+            self.at.col = 1;
+        } else {
+            self.at.col += 1;
+        }
+        self.i += 1;
+    }
+
+    /// The word characters from here on.
+    fn word_chars(&mut self, s: &mut String) {
+        while let Some(ch) = self.peek().filter(|ch| is_word(*ch)) {
+            s.push(ch);
+            self.bump();
+        }
+    }
+
+    /// `/* ... */`, which began at `start`.
+    fn comment(&mut self, start: Pos) -> Result<(), ParseError> {
+        self.bump();
+        self.bump();
+        loop {
+            match self.peek() {
+                None => return Err(start.error("expected `*/` to close this comment, found end of file")),
+                Some('*') if self.peek_second() == Some('/') => {
+                    self.bump();
+                    self.bump();
+                    return Ok(());
                 }
-                if chars[i] == '*' && chars.get(i + 1) == Some(&'/') {
-                    advance(&mut i, &mut line, &mut col, '*');
-                    advance(&mut i, &mut line, &mut col, '/');
-                    break;
-                }
-                let ch = chars[i];
-                advance(&mut i, &mut line, &mut col, ch);
+                Some(_) => self.bump(),
             }
-            continue;
         }
-        let kind = match c {
+    }
+
+    /// The token that starts with `c`, here at `start`.
+    fn token(&mut self, c: char, start: Pos) -> Result<TokKind, ParseError> {
+        Ok(match c {
             '(' | ')' | '[' | ']' | '<' | '>' | ',' | '=' | ';' | ':' => {
-                advance(&mut i, &mut line, &mut col, c);
+                self.bump();
                 TokKind::Punct(c)
             }
-            '|' => {
-                advance(&mut i, &mut line, &mut col, c);
-                let mut s = String::new();
-                loop {
-                    match chars.get(i) {
-                        None | Some('\n') => {
-                            return Err(ParseError::new(
-                                tl,
-                                tc,
-                                "expected `|` to close this label on its line, found none",
-                            ));
-                        }
-                        Some('|') => {
-                            advance(&mut i, &mut line, &mut col, '|');
-                            break;
-                        }
-                        Some(&ch) => {
-                            s.push(ch);
-                            advance(&mut i, &mut line, &mut col, ch);
-                        }
-                    }
-                }
-                TokKind::Label(s)
-            }
-            '{' => {
-                advance(&mut i, &mut line, &mut col, c);
-                let mut s = String::new();
-                let mut in_quote = false;
-                loop {
-                    match chars.get(i) {
-                        None => {
-                            return Err(ParseError::new(
-                                tl,
-                                tc,
-                                "expected `}` to close this value, found end of file",
-                            ));
-                        }
-                        Some('}') if !in_quote => {
-                            advance(&mut i, &mut line, &mut col, '}');
-                            break;
-                        }
-                        Some(&ch) => {
-                            if ch == '"' {
-                                in_quote = !in_quote;
-                            }
-                            s.push(ch);
-                            advance(&mut i, &mut line, &mut col, ch);
-                        }
-                    }
-                }
-                TokKind::Braced(s)
-            }
+            '|' => TokKind::Label(self.label(start)?),
+            '{' => TokKind::Braced(self.braced(start)?),
             '$' | '%' => {
-                advance(&mut i, &mut line, &mut col, c);
+                self.bump();
                 let mut s = String::new();
-                while let Some(&ch) = chars.get(i).filter(|ch| is_word(**ch)) {
-                    s.push(ch);
-                    advance(&mut i, &mut line, &mut col, ch);
-                }
+                self.word_chars(&mut s);
                 if s.is_empty() {
-                    return Err(ParseError::new(tl, tc, format!("expected a name after `{c}`, found none")));
+                    return Err(start.error(format!("expected a name after `{c}`, found none")));
                 }
                 if c == '$' { TokKind::Ref(s) } else { TokKind::Param(s) }
             }
-            _ if c.is_ascii_digit() || (c == '-' && chars.get(i + 1).is_some_and(|d| d.is_ascii_digit())) => {
+            _ if c.is_ascii_digit()
+                || (c == '-' && self.peek_second().is_some_and(|d| d.is_ascii_digit())) =>
+            {
                 let mut s = String::new();
                 s.push(c);
-                advance(&mut i, &mut line, &mut col, c);
-                while let Some(&ch) = chars.get(i).filter(|ch| is_word(**ch)) {
-                    s.push(ch);
-                    advance(&mut i, &mut line, &mut col, ch);
-                }
+                self.bump();
+                self.word_chars(&mut s);
                 match s.parse::<i64>() {
                     Ok(n) => TokKind::Number(n),
                     Err(_) => TokKind::Word(s),
@@ -193,31 +206,67 @@ fn lex(text: &str) -> Result<Vec<Tok>, ParseError> {
             }
             _ if is_word(c) => {
                 let mut s = String::new();
-                while let Some(&ch) = chars.get(i).filter(|ch| is_word(**ch)) {
-                    s.push(ch);
-                    advance(&mut i, &mut line, &mut col, ch);
-                }
+                self.word_chars(&mut s);
                 TokKind::Word(s)
             }
             other => {
-                return Err(ParseError::new(
-                    tl,
-                    tc,
-                    format!(
-                        "expected CDL (a name, `$ref`, `%param`, `{{value}}` or punctuation), found `{other}`"
-                    ),
-                ));
+                return Err(start.error(format!(
+                    "expected CDL (a name, `$ref`, `%param`, `{{value}}` or punctuation), found `{other}`"
+                )));
             }
-        };
-        toks.push(Tok { kind, line: tl, col: tc });
+        })
     }
-    Ok(toks)
+
+    /// `|label text|`, on one line; gives the text.
+    fn label(&mut self, start: Pos) -> Result<String, ParseError> {
+        self.bump();
+        let mut s = String::new();
+        loop {
+            match self.peek() {
+                None | Some('\n') => {
+                    return Err(start.error("expected `|` to close this label on its line, found none"));
+                }
+                Some('|') => {
+                    self.bump();
+                    return Ok(s);
+                }
+                Some(ch) => {
+                    s.push(ch);
+                    self.bump();
+                }
+            }
+        }
+    }
+
+    /// `{value}`, where a `}` inside double quotes does not close it; gives the raw inside.
+    fn braced(&mut self, start: Pos) -> Result<String, ParseError> {
+        self.bump();
+        let mut s = String::new();
+        let mut in_quote = false;
+        loop {
+            match self.peek() {
+                None => return Err(start.error("expected `}` to close this value, found end of file")),
+                Some('}') if !in_quote => {
+                    self.bump();
+                    return Ok(s);
+                }
+                Some(ch) => {
+                    if ch == '"' {
+                        in_quote = !in_quote;
+                    }
+                    s.push(ch);
+                    self.bump();
+                }
+            }
+        }
+    }
 }
 
 struct Parser {
     toks: Vec<Tok>,
     pos: usize,
-    end: (usize, usize),
+    /// Where "found end of file" points: just past the last token.
+    end: Pos,
 }
 
 /// An `instBP` of the file.
@@ -225,7 +274,15 @@ enum Blueprint {
     /// `from movement(...)`: a drive bound to an FSA.
     Movement { fsa: Fsa, actuator: Params, line: usize },
     /// `from vehicle(...)`: a robot and the blueprints it runs.
-    Vehicle { robot: String, parts: Vec<(String, usize)>, editor: Editor },
+    Vehicle(Vehicle),
+}
+
+/// `instBP ... $NAME from vehicle( bound_to = ROBOT:DEFAULT_ROBOT( ROBOT:[ $PART, ... ] ) )`.
+struct Vehicle {
+    robot: String,
+    /// The `$blueprints` it runs, as written.
+    parts: Vec<Name>,
+    editor: Editor,
 }
 
 /// An argument of a binding: `name<x,y> = value`, where the value may be empty.
@@ -241,20 +298,19 @@ struct Binding {
     kind: String,
     body: BindingBody,
     editor: Editor,
-    line: usize,
-    col: usize,
+    at: Pos,
 }
 
 enum BindingBody {
     Fsa(RawFsa),
-    Args(Vec<(String, ArgValue, usize, usize)>),
-    Robot(Vec<(String, usize)>),
+    Args(Vec<Arg>),
+    Robot(Vec<Name>),
 }
 
 struct RawState {
     name: String,
     behavior: String,
-    params: Vec<(String, String, usize, usize)>,
+    params: Vec<RawParam>,
     editor: Editor,
 }
 
@@ -262,7 +318,7 @@ struct RawRule {
     from: String,
     to: String,
     trigger: String,
-    params: Vec<(String, String, usize, usize)>,
+    params: Vec<RawParam>,
     editor: Editor,
 }
 
@@ -277,14 +333,13 @@ impl Parser {
         self.toks.get(self.pos).map(|t| &t.kind)
     }
 
-    fn here(&self) -> (usize, usize) {
-        self.toks.get(self.pos).map_or(self.end, |t| (t.line, t.col))
+    fn here(&self) -> Pos {
+        self.toks.get(self.pos).map_or(self.end, |t| t.at)
     }
 
     fn err(&self, expected: &str) -> ParseError {
-        let (line, col) = self.here();
         let found = self.peek().map_or("end of file".to_string(), describe);
-        ParseError::new(line, col, format!("expected {expected}, found {found}"))
+        self.here().error(format!("expected {expected}, found {found}"))
     }
 
     fn next(&mut self) -> Option<Tok> {
@@ -306,13 +361,29 @@ impl Parser {
         self.peek() == Some(&TokKind::Punct(c))
     }
 
-    fn word(&mut self, expected: &str) -> Result<(String, usize, usize), ParseError> {
+    /// One or more of what `item` reads, separated by commas.
+    fn comma_list<T>(
+        &mut self,
+        mut item: impl FnMut(&mut Self) -> Result<T, ParseError>,
+    ) -> Result<Vec<T>, ParseError> {
+        let mut out = Vec::new();
+        loop {
+            out.push(item(self)?);
+            if self.is_punct(',') {
+                self.pos += 1;
+            } else {
+                return Ok(out);
+            }
+        }
+    }
+
+    fn word(&mut self, expected: &str) -> Result<Name, ParseError> {
         match self.peek() {
             Some(TokKind::Word(w)) => {
-                let w = w.clone();
-                let (l, c) = self.here();
+                let text = w.clone();
+                let at = self.here();
                 self.pos += 1;
-                Ok((w, l, c))
+                Ok(Name { text, at })
             }
             _ => Err(self.err(expected)),
         }
@@ -328,13 +399,14 @@ impl Parser {
         }
     }
 
-    fn reference(&mut self, expected: &str) -> Result<(String, usize), ParseError> {
+    /// A `$name`, given without its `$`.
+    fn reference(&mut self, expected: &str) -> Result<Name, ParseError> {
         match self.peek() {
             Some(TokKind::Ref(r)) => {
-                let r = r.clone();
-                let l = self.here().0;
+                let text = r.clone();
+                let at = self.here();
                 self.pos += 1;
-                Ok((r, l))
+                Ok(Name { text, at })
             }
             _ => Err(self.err(expected)),
         }
@@ -398,165 +470,149 @@ impl Parser {
     }
 
     /// `%a = {v}, %b = {w},` before a behaviour or trigger name.
-    fn params(&mut self) -> Result<Vec<(String, String, usize, usize)>, ParseError> {
+    fn params(&mut self) -> Result<Vec<RawParam>, ParseError> {
         let mut out = Vec::new();
         while let Some(TokKind::Param(p)) = self.peek() {
-            let p = p.clone();
-            let (l, c) = self.here();
+            let name = p.clone();
+            let at = self.here();
             self.pos += 1;
             self.punct('=')?;
-            let v = match self.next() {
+            let value = match self.next() {
                 Some(Tok { kind: TokKind::Braced(v), .. }) => v,
                 _ => {
                     self.pos -= 1;
-                    return Err(self.err(&format!("a value in braces for %{p}, such as {{1.0}}")));
+                    return Err(self.err(&format!("a value in braces for %{name}, such as {{1.0}}")));
                 }
             };
             self.punct(',')?;
-            out.push((p, v, l, c));
+            out.push(RawParam { name, value, at });
         }
         Ok(out)
     }
 
+    /// The entries of `NAME:FSA( ... )`, up to and including the `)`.
     fn fsa_body(&mut self, name: String) -> Result<RawFsa, ParseError> {
         let mut fsa = RawFsa { name, states: Vec::new(), rules: Vec::new() };
-        loop {
-            let (kw, _, _) = self.word("an FSA entry (`society[...]` or `rules[...]`)")?;
-            match kw.as_str() {
-                "society" => {
-                    self.punct('[')?;
-                    let name = self.state_name()?;
-                    self.punct(']')?;
-                    let editor = self.editor()?;
-                    self.punct('=')?;
-                    self.punct('[')?;
-                    let params = self.params()?;
-                    let (behavior, _, _) = self.word("a behaviour name")?;
-                    if !self.is_punct(']') {
-                        return Err(self.err(&format!(
-                            "`]` after the behaviour {behavior} (armada reads one behaviour per state)"
-                        )));
-                    }
-                    self.punct(']')?;
-                    // The behaviour block's own position places nothing; see the module doc.
-                    self.pos_opt()?;
-                    fsa.states.push(RawState { name, behavior, params, editor });
-                }
-                "rules" => {
-                    self.punct('[')?;
-                    let from = self.state_name()?;
-                    self.punct(']')?;
-                    // The rule repeats its state's position and label.
-                    self.editor()?;
-                    self.punct('=')?;
-                    self.keyword("if")?;
-                    self.punct('[')?;
-                    let params = self.params()?;
-                    let (trigger, _, _) = self.word("a trigger name")?;
-                    if !self.is_punct(']') {
-                        return Err(self.err(&format!(
-                            "`]` after the trigger {trigger} (armada reads one trigger per rule)"
-                        )));
-                    }
-                    self.punct(']')?;
-                    let editor = self.editor()?;
-                    self.keyword("goto")?;
-                    let to = self.state_name()?;
-                    fsa.rules.push(RawRule { from, to, trigger, params, editor });
-                }
+        self.comma_list(|p| {
+            let kw = p.word("an FSA entry (`society[...]` or `rules[...]`)")?;
+            match kw.text.as_str() {
+                "society" => fsa.states.push(p.society()?),
+                "rules" => fsa.rules.push(p.rule()?),
                 other => {
-                    self.pos -= 1;
-                    return Err(ParseError::new(
-                        self.here().0,
-                        self.here().1,
-                        format!(
-                            "expected an FSA entry (`society[...]` or `rules[...]`), found `{other}`, which armada's CDL import does not read"
-                        ),
-                    ));
+                    p.pos -= 1;
+                    return Err(p.here().error(format!(
+                        "expected an FSA entry (`society[...]` or `rules[...]`), found `{other}`, which armada's CDL import does not read"
+                    )));
                 }
             }
-            if self.is_punct(',') {
-                self.pos += 1;
-            } else {
-                break;
-            }
-        }
+            Ok(())
+        })?;
         self.punct(')')?;
         Ok(fsa)
     }
 
+    /// `[$S]<x,y>|Label| = [ %p = {v}, ..., Behavior ]<x,y>`, after `society`.
+    fn society(&mut self) -> Result<RawState, ParseError> {
+        self.punct('[')?;
+        let name = self.state_name()?;
+        self.punct(']')?;
+        let editor = self.editor()?;
+        self.punct('=')?;
+        self.punct('[')?;
+        let params = self.params()?;
+        let behavior = self.word("a behaviour name")?.text;
+        if !self.is_punct(']') {
+            return Err(self
+                .err(&format!("`]` after the behaviour {behavior} (armada reads one behaviour per state)")));
+        }
+        self.punct(']')?;
+        // The behaviour block's own position places nothing; see the module doc.
+        self.pos_opt()?;
+        Ok(RawState { name, behavior, params, editor })
+    }
+
+    /// `[$S]<x,y>|Label| = if [ %p = {v}, ..., Trigger ]<x,y>|Label| goto $T`, after `rules`.
+    fn rule(&mut self) -> Result<RawRule, ParseError> {
+        self.punct('[')?;
+        let from = self.state_name()?;
+        self.punct(']')?;
+        // The rule repeats its state's position and label.
+        self.editor()?;
+        self.punct('=')?;
+        self.keyword("if")?;
+        self.punct('[')?;
+        let params = self.params()?;
+        let trigger = self.word("a trigger name")?.text;
+        if !self.is_punct(']') {
+            return Err(
+                self.err(&format!("`]` after the trigger {trigger} (armada reads one trigger per rule)"))
+            );
+        }
+        self.punct(']')?;
+        let editor = self.editor()?;
+        self.keyword("goto")?;
+        let to = self.state_name()?;
+        Ok(RawRule { from, to, trigger, params, editor })
+    }
+
     /// `NAME:TYPE( ... )<x,y>|label|`, having read nothing yet.
     fn binding(&mut self) -> Result<Binding, ParseError> {
-        let (name, line, col) = self.word("a binding `NAME:TYPE(...)`")?;
+        let Name { text: name, at } = self.word("a binding `NAME:TYPE(...)`")?;
         self.punct(':')?;
         if self.is_punct('[') {
             return Err(self.err("a binding type after `:`"));
         }
-        let (kind, _, _) = self.word("a binding type (FSA, DRIVE_W_SPIN, DEFAULT_ROBOT)")?;
+        let kind = self.word("a binding type (FSA, DRIVE_W_SPIN, DEFAULT_ROBOT)")?.text;
         self.punct('(')?;
         let body = match kind.as_str() {
             "FSA" => BindingBody::Fsa(self.fsa_body(name.clone())?),
-            "DEFAULT_ROBOT" => {
-                let (inner, _, _) = self.word("the robot's name")?;
-                if inner != name {
-                    return Err(ParseError::new(
-                        line,
-                        col,
-                        format!(
-                            "expected the robot's name `{name}` again inside DEFAULT_ROBOT(...), found `{inner}`"
-                        ),
-                    ));
-                }
-                self.punct(':')?;
-                self.punct('[')?;
-                let mut parts = Vec::new();
-                loop {
-                    parts.push(self.reference("a `$blueprint` the robot runs")?);
-                    if self.is_punct(',') {
-                        self.pos += 1;
-                    } else {
-                        break;
-                    }
-                }
-                self.punct(']')?;
-                self.punct(')')?;
-                BindingBody::Robot(parts)
-            }
+            "DEFAULT_ROBOT" => BindingBody::Robot(self.default_robot(&name, at)?),
             _ => BindingBody::Args(self.args()?),
         };
         let editor = self.editor()?;
-        Ok(Binding { name, kind, body, editor, line, col })
+        Ok(Binding { name, kind, body, editor, at })
+    }
+
+    /// `NAME:[ $PART, ... ] )` inside `NAME:DEFAULT_ROBOT(`, the robot `name` written at `at`.
+    fn default_robot(&mut self, name: &str, at: Pos) -> Result<Vec<Name>, ParseError> {
+        let inner = self.word("the robot's name")?.text;
+        if inner != name {
+            return Err(at.error(format!(
+                "expected the robot's name `{name}` again inside DEFAULT_ROBOT(...), found `{inner}`"
+            )));
+        }
+        self.punct(':')?;
+        self.punct('[')?;
+        let parts = self.comma_list(|p| p.reference("a `$blueprint` the robot runs"))?;
+        self.punct(']')?;
+        self.punct(')')?;
+        Ok(parts)
     }
 
     /// `name<x,y> = value, ...)` of a blueprint or binding, up to and including the `)`.
-    fn args(&mut self) -> Result<Vec<(String, ArgValue, usize, usize)>, ParseError> {
-        let mut out = Vec::new();
+    fn args(&mut self) -> Result<Vec<Arg>, ParseError> {
         if self.is_punct(')') {
             self.pos += 1;
-            return Ok(out);
+            return Ok(Vec::new());
         }
-        loop {
-            let (name, l, c) = self.word("an argument name")?;
-            self.pos_opt()?;
-            self.punct('=')?;
-            let value = match self.peek() {
+        let out = self.comma_list(|p| {
+            let Name { text: name, at } = p.word("an argument name")?;
+            p.pos_opt()?;
+            p.punct('=')?;
+            let value = match p.peek() {
                 Some(TokKind::Punct(',' | ')')) => ArgValue::Empty,
                 Some(TokKind::Braced(v)) => {
                     let v = v.clone();
-                    self.pos += 1;
+                    p.pos += 1;
                     ArgValue::Braced(v)
                 }
-                Some(TokKind::Word(_)) => ArgValue::Binding(self.binding()?),
-                _ => return Err(self.err(&format!("a value for `{name}` (`{{...}}` or a binding)"))),
+                Some(TokKind::Word(_)) => ArgValue::Binding(p.binding()?),
+                _ => return Err(p.err(&format!("a value for `{name}` (`{{...}}` or a binding)"))),
             };
-            out.push((name, value, l, c));
-            if self.is_punct(',') {
-                self.pos += 1;
-            } else {
-                self.punct(')')?;
-                return Ok(out);
-            }
-        }
+            Ok(Arg { name, value, at })
+        })?;
+        self.punct(')')?;
+        Ok(out)
     }
 }
 
@@ -590,22 +646,19 @@ fn cdl_value(raw: &str, ty: Option<&ParamType>) -> Value {
     Value::Text(raw.to_string())
 }
 
+/// A state's or rule's parameters, typed as the catalogue types the primitive's.
 fn params_of(
     cat: &Catalogue,
     kind: PrimitiveKind,
     prim: &str,
-    raw: &[(String, String, usize, usize)],
+    raw: &[RawParam],
 ) -> Result<Params, ParseError> {
     let mut out = Params::new();
     let spec = cat.primitive(kind, prim);
-    for (name, value, line, col) in raw {
+    for RawParam { name, value, at } in raw {
         let ty = spec.and_then(|p| p.param(name)).map(|p| &p.ty);
         if out.insert(name.clone(), cdl_value(value, ty)).is_some() {
-            return Err(ParseError::new(
-                *line,
-                *col,
-                format!("expected each parameter once, found %{name} again"),
-            ));
+            return Err(at.error(format!("expected each parameter once, found %{name} again")));
         }
     }
     Ok(out)
@@ -624,7 +677,7 @@ fn build_fsa(cat: &Catalogue, raw: RawFsa) -> Result<Fsa, ParseError> {
         }
     }
     let mut ids: BTreeMap<String, String> = BTreeMap::new();
-    let mut taken: std::collections::BTreeSet<String> = std::collections::BTreeSet::new();
+    let mut taken: BTreeSet<String> = BTreeSet::new();
     for s in &raw.states {
         let fallback = s.name.trim_start_matches('$').to_string();
         let id = match &s.editor.label {
@@ -680,196 +733,219 @@ pub fn import(name: &str, text: &str) -> Result<Mission, ParseError> {
 pub fn import_with(cat: &Catalogue, name: &str, text: &str) -> Result<Mission, ParseError> {
     let toks = lex(text)?;
     // "found end of file" points just past the last token, not at trailing blank lines.
-    let end = crate::error::line_col(text, text.trim_end().len());
-    let mut p = Parser { toks, pos: 0, end };
-    let mut mission = Mission::new(name);
-    let mut blueprints: BTreeMap<String, Blueprint> = BTreeMap::new();
-    let mut order: Vec<String> = Vec::new();
-    let mut group: Option<Vec<(String, usize)>> = None;
+    let (line, col) = crate::error::line_col(text, text.trim_end().len());
+    let mut p = Parser { toks, pos: 0, end: Pos { line, col } };
+    let mut file =
+        CdlFile { mission: Mission::new(name), blueprints: BTreeMap::new(), order: Vec::new(), group: None };
     while p.peek().is_some() {
-        let (line, col) = p.here();
+        file.statement(cat, &mut p)?;
+    }
+    let used = file.robots()?;
+    file.check_every_movement_is_run(&used)?;
+    Ok(file.mission)
+}
+
+/// What the file's top-level statements gave so far.
+struct CdlFile {
+    /// The mission, with its architecture and sub-FSAs; its robots come last.
+    mission: Mission,
+    /// The `instBP`s, by name (without the `$`).
+    blueprints: BTreeMap<String, Blueprint>,
+    /// The blueprints' names in the file's order.
+    order: Vec<String>,
+    /// The top-level group `[ [ $ROBOT, ... ] ]`, if the file has one.
+    group: Option<Vec<Name>>,
+}
+
+impl CdlFile {
+    /// One top-level statement: `bindArch`, `instBP`, or a bracketed group or FSA.
+    fn statement(&mut self, cat: &Catalogue, p: &mut Parser) -> Result<(), ParseError> {
+        let at = p.here();
         match p.peek().cloned() {
             Some(TokKind::Word(w)) if w == "bindArch" => {
                 p.pos += 1;
-                let (arch, _, _) = p.word("an architecture name such as AuRA.naval")?;
+                let arch = p.word("an architecture name such as AuRA.naval")?.text;
                 p.punct(';')?;
-                if mission.architecture.replace(arch).is_some() {
-                    return Err(ParseError::new(line, col, "expected one `bindArch`, found a second"));
+                if self.mission.architecture.replace(arch).is_some() {
+                    return Err(at.error("expected one `bindArch`, found a second"));
                 }
+                Ok(())
             }
             Some(TokKind::Word(w)) if w == "instBP" => {
                 p.pos += 1;
-                let mut editor = Editor { pos: p.pos_opt()?, label: p.label_opt(), source: None };
-                let (bp_name, _) = p.reference("the blueprint's `$name`")?;
-                p.keyword("from")?;
-                let (from, fl, fc) = p.word("a blueprint type (movement or vehicle)")?;
-                p.punct('(')?;
-                let args = p.args()?;
-                p.punct(';')?;
-                editor.source = Some(format!("${bp_name}"));
-                let bp = match from.as_str() {
-                    "movement" => movement(cat, args, line)?,
-                    "vehicle" => vehicle(args, editor, line)?,
-                    other => {
-                        return Err(ParseError::new(
-                            fl,
-                            fc,
-                            format!(
-                                "expected a blueprint of type movement or vehicle, found `{other}`, which armada's CDL import does not read"
-                            ),
-                        ));
-                    }
-                };
-                if blueprints.insert(bp_name.clone(), bp).is_some() {
-                    return Err(ParseError::new(
-                        line,
-                        col,
-                        format!("expected a new blueprint name, found ${bp_name} again"),
-                    ));
-                }
-                order.push(bp_name);
+                self.blueprint(cat, p, at)
             }
             Some(TokKind::Punct('[')) => {
                 p.pos += 1;
-                match p.peek().cloned() {
-                    Some(TokKind::Punct('[')) => {
-                        p.pos += 1;
-                        let mut refs = Vec::new();
-                        loop {
-                            refs.push(p.reference("a `$robot` of the group")?);
-                            if p.is_punct(',') {
-                                p.pos += 1;
-                            } else {
-                                break;
-                            }
-                        }
-                        p.punct(']')?;
-                        p.editor()?;
-                        if group.replace(refs).is_some() {
-                            return Err(ParseError::new(
-                                line,
-                                col,
-                                "expected one group of robots, found a second",
-                            ));
-                        }
-                    }
-                    Some(TokKind::Word(_)) => {
-                        let b = p.binding()?;
-                        match b.body {
-                            BindingBody::Fsa(raw) => {
-                                let mut fsa = build_fsa(cat, raw)?;
-                                fsa.editor = b.editor.clone();
-                                if mission.sub_fsas.insert(b.name.clone(), fsa).is_some() {
-                                    return Err(ParseError::new(
-                                        b.line,
-                                        b.col,
-                                        format!("expected a new FSA name, found {} again", b.name),
-                                    ));
-                                }
-                            }
-                            _ => {
-                                return Err(ParseError::new(
-                                    b.line,
-                                    b.col,
-                                    format!(
-                                        "expected an FSA or a group of robots at the top level, found a {} binding",
-                                        b.kind
-                                    ),
-                                ));
-                            }
-                        }
-                    }
-                    _ => return Err(p.err("a group of robots `[ $robot, ... ]` or an FSA `NAME:FSA(...)`")),
-                }
+                self.bracketed(cat, p, at)?;
                 p.punct(']')?;
                 p.pos_opt()?;
+                Ok(())
             }
-            _ => return Err(p.err("`bindArch`, `instBP` or a top-level group `[ ... ]`")),
+            _ => Err(p.err("`bindArch`, `instBP` or a top-level group `[ ... ]`")),
         }
     }
-    // Robots: the vehicles, in the group's order where there is a group.
-    let vehicle_names: Vec<(String, usize)> = match &group {
-        Some(g) => g.clone(),
-        None => order
-            .iter()
-            .filter(|n| matches!(blueprints.get(*n), Some(Blueprint::Vehicle { .. })))
-            .map(|n| (n.clone(), 0))
-            .collect(),
-    };
-    let mut used: std::collections::BTreeSet<String> = std::collections::BTreeSet::new();
-    for (vname, vline) in &vehicle_names {
-        let Some(Blueprint::Vehicle { robot, parts, editor }) = blueprints.get(vname) else {
-            return Err(ParseError::new(
-                *vline,
-                1,
-                format!(
-                    "expected the group to list vehicles, found ${vname}, which no `instBP ... from vehicle` defines"
-                ),
-            ));
+
+    /// `<x,y>|label| $NAME from TYPE( ... );` after `instBP`, which is at `at`.
+    fn blueprint(&mut self, cat: &Catalogue, p: &mut Parser, at: Pos) -> Result<(), ParseError> {
+        let mut editor = Editor { pos: p.pos_opt()?, label: p.label_opt(), source: None };
+        let bp_name = p.reference("the blueprint's `$name`")?.text;
+        p.keyword("from")?;
+        let from = p.word("a blueprint type (movement or vehicle)")?;
+        p.punct('(')?;
+        let args = p.args()?;
+        p.punct(';')?;
+        editor.source = Some(format!("${bp_name}"));
+        let bp = match from.text.as_str() {
+            "movement" => movement(cat, args, at.line)?,
+            "vehicle" => vehicle(args, editor, at.line)?,
+            other => {
+                return Err(from.at.error(format!(
+                    "expected a blueprint of type movement or vehicle, found `{other}`, which armada's CDL import does not read"
+                )));
+            }
         };
-        let mut fsa_part = None;
-        for (part, pline) in parts {
-            match blueprints.get(part) {
-                Some(Blueprint::Movement { fsa, actuator, .. }) => {
-                    if fsa_part.is_some() {
-                        return Err(ParseError::new(
-                            *pline,
-                            1,
-                            format!(
-                                "expected one FSA per robot, found a second for {robot} (${part}); armada runs one FSA per robot"
-                            ),
-                        ));
-                    }
-                    fsa_part = Some((fsa.clone(), actuator.clone()));
-                    used.insert(part.clone());
+        if self.blueprints.insert(bp_name.clone(), bp).is_some() {
+            return Err(at.error(format!("expected a new blueprint name, found ${bp_name} again")));
+        }
+        self.order.push(bp_name);
+        Ok(())
+    }
+
+    /// After a top-level `[` (at `at`): the group of robots `[ $ROBOT, ... ]<x,y>|label|` or a
+    /// bare FSA (a sub-FSA), up to the closing `]`.
+    fn bracketed(&mut self, cat: &Catalogue, p: &mut Parser, at: Pos) -> Result<(), ParseError> {
+        match p.peek().cloned() {
+            Some(TokKind::Punct('[')) => {
+                p.pos += 1;
+                let refs = p.comma_list(|p| p.reference("a `$robot` of the group"))?;
+                p.punct(']')?;
+                p.editor()?;
+                if self.group.replace(refs).is_some() {
+                    return Err(at.error("expected one group of robots, found a second"));
                 }
-                _ => {
+                Ok(())
+            }
+            Some(TokKind::Word(_)) => {
+                let b = p.binding()?;
+                let BindingBody::Fsa(raw) = b.body else {
+                    return Err(b.at.error(format!(
+                        "expected an FSA or a group of robots at the top level, found a {} binding",
+                        b.kind
+                    )));
+                };
+                let mut fsa = build_fsa(cat, raw)?;
+                fsa.editor = b.editor;
+                if self.mission.sub_fsas.insert(b.name.clone(), fsa).is_some() {
+                    return Err(b.at.error(format!("expected a new FSA name, found {} again", b.name)));
+                }
+                Ok(())
+            }
+            _ => Err(p.err("a group of robots `[ $robot, ... ]` or an FSA `NAME:FSA(...)`")),
+        }
+    }
+
+    /// Adds the robots: the vehicles, in the group's order where there is a group, each with
+    /// the FSA of the one movement it runs. Gives the movements run.
+    fn robots(&mut self) -> Result<BTreeSet<String>, ParseError> {
+        // Without a group, a vehicle has no line of its own to name: line 0.
+        let vehicle_names: Vec<Name> = match &self.group {
+            Some(g) => g.clone(),
+            None => self
+                .order
+                .iter()
+                .filter(|n| matches!(self.blueprints.get(*n), Some(Blueprint::Vehicle(_))))
+                .map(|n| Name { text: n.clone(), at: Pos { line: 0, col: 1 } })
+                .collect(),
+        };
+        let mut used = BTreeSet::new();
+        for vname in &vehicle_names {
+            let vline = vname.at.line;
+            let Some(Blueprint::Vehicle(Vehicle { robot, parts, editor })) = self.blueprints.get(&vname.text)
+            else {
+                return Err(ParseError::new(
+                    vline,
+                    1,
+                    format!(
+                        "expected the group to list vehicles, found ${}, which no `instBP ... from vehicle` defines",
+                        vname.text
+                    ),
+                ));
+            };
+            let mut movement_run = None;
+            for part in parts {
+                let Some(Blueprint::Movement { fsa, actuator, .. }) = self.blueprints.get(&part.text) else {
                     return Err(ParseError::new(
-                        *pline,
+                        part.at.line,
                         1,
                         format!(
-                            "expected robot {robot} to run a movement blueprint, found ${part}, which no `instBP ... from movement` defines"
+                            "expected robot {robot} to run a movement blueprint, found ${}, which no `instBP ... from movement` defines",
+                            part.text
+                        ),
+                    ));
+                };
+                if movement_run.is_some() {
+                    return Err(ParseError::new(
+                        part.at.line,
+                        1,
+                        format!(
+                            "expected one FSA per robot, found a second for {robot} (${}); armada runs one FSA per robot",
+                            part.text
+                        ),
+                    ));
+                }
+                movement_run = Some(RobotMission {
+                    id: robot.clone(),
+                    actuator: actuator.clone(),
+                    editor: editor.clone(),
+                    fsa: fsa.clone(),
+                });
+                used.insert(part.text.clone());
+            }
+            let Some(robot_mission) = movement_run else {
+                return Err(ParseError::new(
+                    vline,
+                    1,
+                    format!("expected robot {robot} to run an FSA, found none"),
+                ));
+            };
+            if self.mission.robots.iter().any(|r| &r.id == robot) {
+                return Err(ParseError::new(
+                    vline,
+                    1,
+                    format!("expected each robot once, found {robot} again"),
+                ));
+            }
+            self.mission.robots.push(robot_mission);
+        }
+        Ok(used)
+    }
+
+    /// Every movement blueprint is run by a robot: nothing is dropped silently.
+    fn check_every_movement_is_run(&self, used: &BTreeSet<String>) -> Result<(), ParseError> {
+        for name in &self.order {
+            if let Some(Blueprint::Movement { line, .. }) = self.blueprints.get(name) {
+                if !used.contains(name) {
+                    return Err(ParseError::new(
+                        *line,
+                        1,
+                        format!(
+                            "expected movement blueprint ${name} to be run by a robot (`instBP ... from vehicle`), found no robot that runs it"
                         ),
                     ));
                 }
             }
         }
-        let Some((fsa, actuator)) = fsa_part else {
-            return Err(ParseError::new(
-                *vline,
-                1,
-                format!("expected robot {robot} to run an FSA, found none"),
-            ));
-        };
-        if mission.robots.iter().any(|r| &r.id == robot) {
-            return Err(ParseError::new(*vline, 1, format!("expected each robot once, found {robot} again")));
-        }
-        mission.robots.push(RobotMission { id: robot.clone(), actuator, editor: editor.clone(), fsa });
+        Ok(())
     }
-    for name in &order {
-        if let Some(Blueprint::Movement { line, .. }) = blueprints.get(name) {
-            if !used.contains(name) {
-                return Err(ParseError::new(
-                    *line,
-                    1,
-                    format!(
-                        "expected movement blueprint ${name} to be run by a robot (`instBP ... from vehicle`), found no robot that runs it"
-                    ),
-                ));
-            }
-        }
-    }
-    Ok(mission)
 }
 
-fn movement(
-    cat: &Catalogue,
-    args: Vec<(String, ArgValue, usize, usize)>,
-    line: usize,
-) -> Result<Blueprint, ParseError> {
+/// `instBP ... from movement( ..., bound_to = base:DRIVE_W_SPIN( ..., v = FSA1:FSA(...) ) )`
+/// at `line`: the drive's settings (the movement's own must agree) and its FSA.
+fn movement(cat: &Catalogue, args: Vec<Arg>, line: usize) -> Result<Blueprint, ParseError> {
     let mut outer = Params::new();
     let mut drive = None;
-    for (name, value, l, c) in args {
+    for Arg { name, value, at } in args {
         match (name.as_str(), value) {
             (_, ArgValue::Empty) => {} // an unbound input port: nothing to keep
             ("bound_to", ArgValue::Binding(b)) => drive = Some(b),
@@ -878,11 +954,10 @@ fn movement(
                 outer.insert(n.to_string(), cdl_value(&v, ty));
             }
             (n, ArgValue::Binding(b)) => {
-                return Err(ParseError::new(
-                    l,
-                    c,
-                    format!("expected `{n}` of a movement to be a value, found a {} binding", b.kind),
-                ));
+                return Err(at.error(format!(
+                    "expected `{n}` of a movement to be a value, found a {} binding",
+                    b.kind
+                )));
             }
         }
     }
@@ -894,21 +969,17 @@ fn movement(
         ));
     };
     if drive.kind != "DRIVE_W_SPIN" {
-        return Err(ParseError::new(
-            drive.line,
-            drive.col,
-            format!(
-                "expected a DRIVE_W_SPIN drive, found `{}:{}`, which armada's CDL import does not read",
-                drive.name, drive.kind
-            ),
-        ));
+        return Err(drive.at.error(format!(
+            "expected a DRIVE_W_SPIN drive, found `{}:{}`, which armada's CDL import does not read",
+            drive.name, drive.kind
+        )));
     }
     let BindingBody::Args(dargs) = drive.body else {
-        return Err(ParseError::new(drive.line, drive.col, "expected the drive's arguments"));
+        return Err(drive.at.error("expected the drive's arguments"));
     };
     let mut actuator = Params::new();
     let mut fsa = None;
-    for (name, value, l, c) in dargs {
+    for Arg { name, value, at } in dargs {
         match value {
             ArgValue::Empty => {}
             ArgValue::Binding(b) => match b.body {
@@ -918,17 +989,13 @@ fn movement(
                     fsa = Some(f);
                 }
                 BindingBody::Fsa(_) => {
-                    return Err(ParseError::new(l, c, "expected one FSA per drive, found a second"));
+                    return Err(at.error("expected one FSA per drive, found a second"));
                 }
                 _ => {
-                    return Err(ParseError::new(
-                        b.line,
-                        b.col,
-                        format!(
-                            "expected an FSA bound to the drive's `{name}`, found a {} binding, which armada's CDL import does not read",
-                            b.kind
-                        ),
-                    ));
+                    return Err(b.at.error(format!(
+                        "expected an FSA bound to the drive's `{name}`, found a {} binding, which armada's CDL import does not read",
+                        b.kind
+                    )));
                 }
             },
             ArgValue::Braced(v) => {
@@ -954,54 +1021,44 @@ fn movement(
         }
     }
     let Some(fsa) = fsa else {
-        return Err(ParseError::new(drive.line, drive.col, "expected an FSA bound to the drive, found none"));
+        return Err(drive.at.error("expected an FSA bound to the drive, found none"));
     };
     Ok(Blueprint::Movement { fsa, actuator, line })
 }
 
-fn vehicle(
-    args: Vec<(String, ArgValue, usize, usize)>,
-    editor: Editor,
-    line: usize,
-) -> Result<Blueprint, ParseError> {
+/// `instBP ... from vehicle( bound_to = NAME:DEFAULT_ROBOT(...) )` at `line`, the
+/// blueprint's own `editor` giving the robot's `source`.
+fn vehicle(args: Vec<Arg>, editor: Editor, line: usize) -> Result<Blueprint, ParseError> {
     let mut robot = None;
-    for (name, value, l, c) in args {
+    for Arg { name, value, at } in args {
         match (name.as_str(), value) {
             ("bound_to", ArgValue::Binding(b)) if b.kind == "DEFAULT_ROBOT" => {
                 if let BindingBody::Robot(parts) = b.body {
                     let mut ed = b.editor.clone();
                     ed.source = editor.source.clone();
-                    robot = Some((b.name, parts, ed));
+                    robot = Some(Vehicle { robot: b.name, parts, editor: ed });
                 }
             }
             ("bound_to", ArgValue::Binding(b)) => {
-                return Err(ParseError::new(
-                    b.line,
-                    b.col,
-                    format!(
-                        "expected a DEFAULT_ROBOT, found `{}:{}`, which armada's CDL import does not read",
-                        b.name, b.kind
-                    ),
-                ));
+                return Err(b.at.error(format!(
+                    "expected a DEFAULT_ROBOT, found `{}:{}`, which armada's CDL import does not read",
+                    b.name, b.kind
+                )));
             }
             (_, ArgValue::Empty) => {}
             (n, _) => {
-                return Err(ParseError::new(
-                    l,
-                    c,
-                    format!("expected only `bound_to` in a vehicle, found `{n}`"),
-                ));
+                return Err(at.error(format!("expected only `bound_to` in a vehicle, found `{n}`")));
             }
         }
     }
-    let Some((robot, parts, editor)) = robot else {
+    let Some(vehicle) = robot else {
         return Err(ParseError::new(
             line,
             1,
             "expected the vehicle to be `bound_to` a DEFAULT_ROBOT, found none",
         ));
     };
-    Ok(Blueprint::Vehicle { robot, parts, editor })
+    Ok(Blueprint::Vehicle(vehicle))
 }
 
 #[cfg(test)]
