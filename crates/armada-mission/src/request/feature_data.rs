@@ -123,6 +123,12 @@ fn lex(text: &str) -> Result<Vec<Line>, ParseError> {
 const LINE_KINDS: &str = "overlay, cnp, global-feature, task, coordinate, geo-coordinate, \
                           via-point, feature, task-constraints, robot-constraints";
 
+/// A value read from a token, with the token (for errors that point at it).
+struct Read<'a, T> {
+    value: T,
+    tok: &'a Tok,
+}
+
 /// Reads the tokens of one line in order.
 struct Args<'a> {
     line: &'a Line,
@@ -177,20 +183,20 @@ impl<'a> Args<'a> {
         self.take(what)
     }
 
-    fn number(&mut self, what: &str) -> Result<(f64, &'a Tok), ParseError> {
-        let t = self.word(what)?;
-        match t.text.parse::<f64>() {
-            Ok(x) if x.is_finite() => Ok((x, t)),
-            _ => Err(self.err_at(Some(t), format!("expected {what} (a number), found `{}`", t.text))),
+    fn number(&mut self, what: &str) -> Result<Read<'a, f64>, ParseError> {
+        let tok = self.word(what)?;
+        match tok.text.parse::<f64>() {
+            Ok(value) if value.is_finite() => Ok(Read { value, tok }),
+            _ => Err(self.err_at(Some(tok), format!("expected {what} (a number), found `{}`", tok.text))),
         }
     }
 
-    fn whole(&mut self, what: &str) -> Result<(u32, &'a Tok), ParseError> {
-        let t = self.word(what)?;
-        match t.text.parse::<u32>() {
-            Ok(x) => Ok((x, t)),
+    fn whole(&mut self, what: &str) -> Result<Read<'a, u32>, ParseError> {
+        let tok = self.word(what)?;
+        match tok.text.parse::<u32>() {
+            Ok(value) => Ok(Read { value, tok }),
             Err(_) => {
-                Err(self.err_at(Some(t), format!("expected {what} (a whole number), found `{}`", t.text)))
+                Err(self.err_at(Some(tok), format!("expected {what} (a whole number), found `{}`", tok.text)))
             }
         }
     }
@@ -209,15 +215,30 @@ impl<'a> Args<'a> {
 /// Parses a request from `.feature.data` text.
 pub fn parse(text: &str) -> Result<Request, ParseError> {
     let lines = lex(text)?;
-    let mut req = Request::default();
-    let mut overlay_seen = false;
-    // Index into req.tasks of the task the following lines belong to.
-    let mut current: Option<usize> = None;
-    let mut i = 0;
-    while i < lines.len() {
-        let line = &lines[i];
+    let mut reader =
+        Reader { lines: &lines, i: 0, req: Request::default(), overlay_seen: false, current: None };
+    while let Some(line) = reader.lines.get(reader.i) {
+        reader.i += 1;
+        reader.record(line)?;
+    }
+    Ok(reader.req)
+}
+
+/// The request as it is read, line by line.
+struct Reader<'a> {
+    lines: &'a [Line],
+    /// The next line to read.
+    i: usize,
+    req: Request,
+    overlay_seen: bool,
+    /// Index into req.tasks of the task the following lines belong to.
+    current: Option<usize>,
+}
+
+impl<'a> Reader<'a> {
+    /// One record: its first line (already counted as read), and the lines it says follow.
+    fn record(&mut self, line: &'a Line) -> Result<(), ParseError> {
         let head = &line.toks[0];
-        i += 1;
         if head.quoted {
             return Err(ParseError::new(
                 head.line,
@@ -227,108 +248,26 @@ pub fn parse(text: &str) -> Result<Request, ParseError> {
         }
         let mut args = Args::new(line);
         match head.text.as_str() {
-            "overlay" => {
-                let t = args.text("the overlay's name")?;
-                args.end()?;
-                if overlay_seen {
-                    return Err(ParseError::new(
-                        head.line,
-                        head.col,
-                        "expected one `overlay` line, found a second",
-                    ));
-                }
-                overlay_seen = true;
-                req.overlay = Some(t.text.clone());
-            }
-            "cnp" => {
-                let t = args.word("the CNP mode")?;
-                args.end()?;
-                if req.cnp.is_some() {
-                    return Err(ParseError::new(
-                        head.line,
-                        head.col,
-                        "expected one `cnp` line, found a second",
-                    ));
-                }
-                req.cnp = Some(CnpMode::from_feature_data_name(&t.text).ok_or_else(|| {
-                    ParseError::new(
-                        t.line,
-                        t.col,
-                        format!(
-                            "expected a CNP mode (CNP_MODE_DISABLED, CNP_MODE_PREMISSION, CNP_MODE_RUNTIME, \
-                             CNP_MODE_PREMISSION_AND_RUNTIME), found `{}`",
-                            t.text
-                        ),
-                    )
-                })?);
-            }
+            "overlay" => self.overlay(head, &mut args),
+            "cnp" => self.cnp(head, &mut args),
             "global-feature" => {
-                let f = feature(&mut args, &lines, &mut i)?;
-                if req.globals.iter().any(|g| g.id == f.id) {
+                let f = self.feature(&mut args)?;
+                if self.req.globals.iter().any(|g| g.id == f.id) {
                     return Err(ParseError::new(
                         head.line,
                         head.col,
                         format!("expected a new global feature id, found id {} again", f.id),
                     ));
                 }
-                req.globals.push(f);
+                self.req.globals.push(f);
+                Ok(())
             }
-            "task" => {
-                let (id, id_tok) = args.whole("the task id")?;
-                let name = args.quoted("the task's name")?;
-                args.end()?;
-                if req.tasks.iter().any(|t| t.id == id) {
-                    return Err(ParseError::new(
-                        id_tok.line,
-                        id_tok.col,
-                        format!("expected a new task id, found task id {id} again"),
-                    ));
-                }
-                req.tasks.push(Task {
-                    id,
-                    name: name.text.clone(),
-                    location: None,
-                    geo: None,
-                    via: Vec::new(),
-                    features: Vec::new(),
-                    constraints: None,
-                });
-                current = Some(req.tasks.len() - 1);
-            }
-            kind @ ("coordinate" | "geo-coordinate" | "via-point") => {
-                let task = in_task(&mut req, current, head)?;
-                let what =
-                    if kind == "geo-coordinate" { ["the latitude", "the longitude"] } else { ["x", "y"] };
-                let (a, at) = args.number(what[0])?;
-                let (b, _) = args.number(what[1])?;
-                args.end()?;
-                let p: Point = [a, b];
-                match kind {
-                    "coordinate" => {
-                        if task.location.replace(p).is_some() {
-                            return Err(ParseError::new(
-                                at.line,
-                                head.col,
-                                "expected one `coordinate` per task, found a second",
-                            ));
-                        }
-                    }
-                    "geo-coordinate" => {
-                        if task.geo.replace(p).is_some() {
-                            return Err(ParseError::new(
-                                at.line,
-                                head.col,
-                                "expected one `geo-coordinate` per task, found a second",
-                            ));
-                        }
-                    }
-                    _ => task.via.push(p),
-                }
-            }
+            "task" => self.task(&mut args),
+            kind @ ("coordinate" | "geo-coordinate" | "via-point") => self.point(kind, head, &mut args),
             "feature" => {
-                in_task(&mut req, current, head)?;
-                let f = feature(&mut args, &lines, &mut i)?;
-                let task = in_task(&mut req, current, head)?;
+                self.current_task(head)?;
+                let f = self.feature(&mut args)?;
+                let task = self.current_task(head)?;
                 if task.features.iter().any(|g| g.id == f.id) {
                     return Err(ParseError::new(
                         head.line,
@@ -337,199 +276,316 @@ pub fn parse(text: &str) -> Result<Request, ParseError> {
                     ));
                 }
                 task.features.push(f);
+                Ok(())
             }
-            "task-constraints" => {
-                let (id, id_tok) = args.whole("the task id")?;
-                let (count, _) = args.whole("the number of constraints")?;
-                let name = args.quoted("the task's name")?;
-                args.end()?;
-                let Some(ti) = req.tasks.iter().position(|t| t.id == id) else {
+            "task-constraints" => self.task_constraints(head, &mut args, line),
+            "robot-constraints" => self.robot_constraints(&mut args, line),
+            "option" => Err(ParseError::new(
+                head.line,
+                head.col,
+                "expected a feature line before this `option` line (a feature line says how many options follow), found none",
+            )),
+            kind @ ("task-constraint" | "robot-constraint") => Err(ParseError::new(
+                head.line,
+                head.col,
+                format!(
+                    "expected a `{kind}s` line before this `{kind}` line (it says how many follow), found none"
+                ),
+            )),
+            other => Err(ParseError::new(
+                head.line,
+                head.col,
+                format!("expected a line kind ({LINE_KINDS}), found `{other}`"),
+            )),
+        }
+    }
+
+    /// `overlay NAME`, once.
+    fn overlay(&mut self, head: &Tok, args: &mut Args<'_>) -> Result<(), ParseError> {
+        let t = args.text("the overlay's name")?;
+        args.end()?;
+        if self.overlay_seen {
+            return Err(ParseError::new(head.line, head.col, "expected one `overlay` line, found a second"));
+        }
+        self.overlay_seen = true;
+        self.req.overlay = Some(t.text.clone());
+        Ok(())
+    }
+
+    /// `cnp MODE`, once.
+    fn cnp(&mut self, head: &Tok, args: &mut Args<'_>) -> Result<(), ParseError> {
+        let t = args.word("the CNP mode")?;
+        args.end()?;
+        if self.req.cnp.is_some() {
+            return Err(ParseError::new(head.line, head.col, "expected one `cnp` line, found a second"));
+        }
+        self.req.cnp = Some(CnpMode::from_feature_data_name(&t.text).ok_or_else(|| {
+            ParseError::new(
+                t.line,
+                t.col,
+                format!(
+                    "expected a CNP mode (CNP_MODE_DISABLED, CNP_MODE_PREMISSION, CNP_MODE_RUNTIME, \
+                     CNP_MODE_PREMISSION_AND_RUNTIME), found `{}`",
+                    t.text
+                ),
+            )
+        })?);
+        Ok(())
+    }
+
+    /// `task ID "NAME"`: a new task, which the lines after it describe.
+    fn task(&mut self, args: &mut Args<'_>) -> Result<(), ParseError> {
+        let id = args.whole("the task id")?;
+        let name = args.quoted("the task's name")?;
+        args.end()?;
+        if self.req.tasks.iter().any(|t| t.id == id.value) {
+            return Err(ParseError::new(
+                id.tok.line,
+                id.tok.col,
+                format!("expected a new task id, found task id {} again", id.value),
+            ));
+        }
+        self.req.tasks.push(Task {
+            id: id.value,
+            name: name.text.clone(),
+            location: None,
+            geo: None,
+            via: Vec::new(),
+            features: Vec::new(),
+            constraints: None,
+        });
+        self.current = Some(self.req.tasks.len() - 1);
+        Ok(())
+    }
+
+    /// `coordinate X Y`, `geo-coordinate LAT LON` (each once per task) or `via-point X Y`.
+    fn point(&mut self, kind: &str, head: &Tok, args: &mut Args<'_>) -> Result<(), ParseError> {
+        let task = self.current_task(head)?;
+        let what = if kind == "geo-coordinate" { ["the latitude", "the longitude"] } else { ["x", "y"] };
+        let a = args.number(what[0])?;
+        let b = args.number(what[1])?;
+        args.end()?;
+        let p: Point = [a.value, b.value];
+        match kind {
+            "coordinate" => {
+                if task.location.replace(p).is_some() {
                     return Err(ParseError::new(
-                        id_tok.line,
-                        id_tok.col,
-                        format!(
-                            "expected the id of a task given above, found task id {id}, which no `task` line before it has"
-                        ),
-                    ));
-                };
-                if req.tasks[ti].name != name.text {
-                    return Err(ParseError::new(
-                        name.line,
-                        name.col,
-                        format!(
-                            "expected task {id}'s name \"{}\", found \"{}\"",
-                            req.tasks[ti].name, name.text
-                        ),
-                    ));
-                }
-                if req.tasks[ti].constraints.is_some() {
-                    return Err(ParseError::new(
-                        head.line,
+                        a.tok.line,
                         head.col,
-                        format!("expected one `task-constraints` block for task {id}, found a second"),
+                        "expected one `coordinate` per task, found a second",
                     ));
                 }
-                let cs = block(&lines, &mut i, count, "task-constraint", line)?;
-                req.tasks[ti].constraints = Some(cs);
-                current = Some(ti);
             }
-            "robot-constraints" => {
-                let (id, id_tok) = args.whole("the robot id")?;
-                let (count, _) = args.whole("the number of constraints")?;
-                let name = args.quoted("the robot's name")?;
-                args.end()?;
-                if req.robot_constraints.iter().any(|r| r.id == id) {
+            "geo-coordinate" => {
+                if task.geo.replace(p).is_some() {
                     return Err(ParseError::new(
-                        id_tok.line,
-                        id_tok.col,
-                        format!("expected one `robot-constraints` block for robot {id}, found a second"),
+                        a.tok.line,
+                        head.col,
+                        "expected one `geo-coordinate` per task, found a second",
                     ));
                 }
-                let cs = block(&lines, &mut i, count, "robot-constraint", line)?;
-                req.robot_constraints.push(RobotConstraints { id, name: name.text.clone(), constraints: cs });
-                current = None;
             }
-            "option" => {
+            _ => task.via.push(p),
+        }
+        Ok(())
+    }
+
+    /// `task-constraints ID COUNT "NAME"` and its block, once per task given above.
+    fn task_constraints(&mut self, head: &Tok, args: &mut Args<'_>, line: &Line) -> Result<(), ParseError> {
+        let id = args.whole("the task id")?;
+        let count = args.whole("the number of constraints")?;
+        let name = args.quoted("the task's name")?;
+        args.end()?;
+        let id_value = id.value;
+        let Some(ti) = self.req.tasks.iter().position(|t| t.id == id_value) else {
+            return Err(ParseError::new(
+                id.tok.line,
+                id.tok.col,
+                format!(
+                    "expected the id of a task given above, found task id {id_value}, which no `task` line before it has"
+                ),
+            ));
+        };
+        if self.req.tasks[ti].name != name.text {
+            return Err(ParseError::new(
+                name.line,
+                name.col,
+                format!(
+                    "expected task {id_value}'s name \"{}\", found \"{}\"",
+                    self.req.tasks[ti].name, name.text
+                ),
+            ));
+        }
+        if self.req.tasks[ti].constraints.is_some() {
+            return Err(ParseError::new(
+                head.line,
+                head.col,
+                format!("expected one `task-constraints` block for task {id_value}, found a second"),
+            ));
+        }
+        let cs = self.block(count.value, "task-constraint", line)?;
+        self.req.tasks[ti].constraints = Some(cs);
+        self.current = Some(ti);
+        Ok(())
+    }
+
+    /// `robot-constraints ID COUNT "NAME"` and its block, once per robot.
+    fn robot_constraints(&mut self, args: &mut Args<'_>, line: &Line) -> Result<(), ParseError> {
+        let id = args.whole("the robot id")?;
+        let count = args.whole("the number of constraints")?;
+        let name = args.quoted("the robot's name")?;
+        args.end()?;
+        if self.req.robot_constraints.iter().any(|r| r.id == id.value) {
+            return Err(ParseError::new(
+                id.tok.line,
+                id.tok.col,
+                format!("expected one `robot-constraints` block for robot {}, found a second", id.value),
+            ));
+        }
+        let cs = self.block(count.value, "robot-constraint", line)?;
+        self.req.robot_constraints.push(RobotConstraints {
+            id: id.value,
+            name: name.text.clone(),
+            constraints: cs,
+        });
+        self.current = None;
+        Ok(())
+    }
+
+    /// The task the lines since the last `task` (or `task-constraints`) line belong to.
+    fn current_task(&mut self, head: &Tok) -> Result<&mut Task, ParseError> {
+        match self.current {
+            Some(i) => Ok(&mut self.req.tasks[i]),
+            None => Err(ParseError::new(
+                head.line,
+                head.col,
+                format!("expected a `task` line before this `{}` line, found none", head.text),
+            )),
+        }
+    }
+
+    /// Reads `count` constraint records of a `task-constraints` or `robot-constraints` block.
+    fn block(&mut self, count: u32, kind: &str, opener: &Line) -> Result<Vec<Feature>, ParseError> {
+        let mut out: Vec<Feature> = Vec::new();
+        for n in 0..count {
+            let Some(line) = self.lines.get(self.i) else {
+                return Err(ParseError::new(
+                    opener.end_line,
+                    opener.end_col,
+                    format!(
+                        "expected {count} `{kind}` lines in this block, found {n} before the end of file"
+                    ),
+                ));
+            };
+            let head = &line.toks[0];
+            if head.quoted || head.text != kind {
                 return Err(ParseError::new(
                     head.line,
                     head.col,
-                    "expected a feature line before this `option` line (a feature line says how many options follow), found none",
+                    format!("expected `{kind}` ({} of {count} in the block), found `{}`", n + 1, head.text),
                 ));
             }
-            kind @ ("task-constraint" | "robot-constraint") => {
+            self.i += 1;
+            let mut args = Args::new(line);
+            let f = self.feature(&mut args)?;
+            if out.iter().any(|g| g.id == f.id) {
+                return Err(ParseError::new(
+                    head.line,
+                    head.col,
+                    format!("expected a new constraint id, found id {} again", f.id),
+                ));
+            }
+            out.push(f);
+        }
+        Ok(out)
+    }
+
+    /// Reads the rest of a feature line (`ID SELECTED NOPTIONS OPTIONTYPE "NAME"`) and its
+    /// options, and makes the value its option type says.
+    fn feature(&mut self, args: &mut Args<'_>) -> Result<Feature, ParseError> {
+        let id = args.whole("the feature id")?.value;
+        let selected = args.number("the selected option or value")?;
+        let noptions = args.whole("the number of options")?;
+        let code = args.whole("the option type")?;
+        let name = args.quoted("the feature's name")?;
+        args.end()?;
+        let option_type = OptionType::from_code(code.value).ok_or_else(|| {
+            ParseError::new(
+                code.tok.line,
+                code.tok.col,
+                format!(
+                    "expected an option type (0 toggle, 1 slider 0.1-1, 2 slider 1-10, 3 slider 1-100, 4 polygons, 5 strings), found {}",
+                    code.value
+                ),
+            )
+        })?;
+        if noptions.value == 0 {
+            return Err(ParseError::new(
+                noptions.tok.line,
+                noptions.tok.col,
+                "expected at least one option, found 0",
+            ));
+        }
+        let options = self.options(noptions.value, &name.text, args.line)?;
+        let value = feature_value(option_type, &selected, options)?;
+        Ok(Feature { id, name: name.text.clone(), value })
+    }
+
+    /// The `count` lines `option K "LABEL"` after the feature line `opener` of feature `name`:
+    /// each label's token.
+    fn options(&mut self, count: u32, name: &str, opener: &Line) -> Result<Vec<&'a Tok>, ParseError> {
+        let mut options = Vec::new();
+        for k in 0..count {
+            let Some(line) = self.lines.get(self.i) else {
+                return Err(ParseError::new(
+                    opener.end_line,
+                    opener.end_col,
+                    format!(
+                        "expected {count} `option` lines after feature \"{name}\", found {k} before the end of file"
+                    ),
+                ));
+            };
+            let head = &line.toks[0];
+            if head.quoted || head.text != "option" {
                 return Err(ParseError::new(
                     head.line,
                     head.col,
                     format!(
-                        "expected a `{kind}s` line before this `{kind}` line (it says how many follow), found none"
+                        "expected `option {k} \"...\"` ({} of {count} for feature \"{name}\"), found `{}`",
+                        k + 1,
+                        head.text
                     ),
                 ));
             }
-            other => {
+            self.i += 1;
+            let mut oargs = Args::new(line);
+            let index = oargs.whole("the option's index")?;
+            if index.value != k {
                 return Err(ParseError::new(
-                    head.line,
-                    head.col,
-                    format!("expected a line kind ({LINE_KINDS}), found `{other}`"),
+                    index.tok.line,
+                    index.tok.col,
+                    format!("expected option {k}, found option {}", index.value),
                 ));
             }
+            let label = oargs.quoted("the option's label")?;
+            oargs.end()?;
+            options.push(label);
         }
-    }
-    Ok(req)
-}
-
-fn in_task<'r>(req: &'r mut Request, current: Option<usize>, head: &Tok) -> Result<&'r mut Task, ParseError> {
-    match current {
-        Some(i) => Ok(&mut req.tasks[i]),
-        None => Err(ParseError::new(
-            head.line,
-            head.col,
-            format!("expected a `task` line before this `{}` line, found none", head.text),
-        )),
+        Ok(options)
     }
 }
 
-/// Reads `count` constraint records of a `task-constraints` or `robot-constraints` block.
-fn block(
-    lines: &[Line],
-    i: &mut usize,
-    count: u32,
-    kind: &str,
-    opener: &Line,
-) -> Result<Vec<Feature>, ParseError> {
-    let mut out: Vec<Feature> = Vec::new();
-    for n in 0..count {
-        let Some(line) = lines.get(*i) else {
-            return Err(ParseError::new(
-                opener.end_line,
-                opener.end_col,
-                format!("expected {count} `{kind}` lines in this block, found {n} before the end of file"),
-            ));
-        };
-        let head = &line.toks[0];
-        if head.quoted || head.text != kind {
-            return Err(ParseError::new(
-                head.line,
-                head.col,
-                format!("expected `{kind}` ({} of {count} in the block), found `{}`", n + 1, head.text),
-            ));
-        }
-        *i += 1;
-        let mut args = Args::new(line);
-        let f = feature(&mut args, lines, i)?;
-        if out.iter().any(|g| g.id == f.id) {
-            return Err(ParseError::new(
-                head.line,
-                head.col,
-                format!("expected a new constraint id, found id {} again", f.id),
-            ));
-        }
-        out.push(f);
-    }
-    Ok(out)
-}
-
-/// Reads the rest of a feature line (`ID SELECTED NOPTIONS OPTIONTYPE "NAME"`) and its options.
-fn feature(args: &mut Args<'_>, lines: &[Line], i: &mut usize) -> Result<Feature, ParseError> {
-    let (id, _) = args.whole("the feature id")?;
-    let (selected, sel_tok) = args.number("the selected option or value")?;
-    let (noptions, nopt_tok) = args.whole("the number of options")?;
-    let (code, code_tok) = args.whole("the option type")?;
-    let name = args.quoted("the feature's name")?;
-    args.end()?;
-    let option_type = OptionType::from_code(code).ok_or_else(|| {
-        ParseError::new(
-            code_tok.line,
-            code_tok.col,
-            format!(
-                "expected an option type (0 toggle, 1 slider 0.1-1, 2 slider 1-10, 3 slider 1-100, 4 polygons, 5 strings), found {code}"
-            ),
-        )
-    })?;
-    if noptions == 0 {
-        return Err(ParseError::new(nopt_tok.line, nopt_tok.col, "expected at least one option, found 0"));
-    }
-    let mut options: Vec<(String, &Tok)> = Vec::new();
-    for k in 0..noptions {
-        let Some(line) = lines.get(*i) else {
-            return Err(ParseError::new(
-                args.line.end_line,
-                args.line.end_col,
-                format!(
-                    "expected {noptions} `option` lines after feature \"{}\", found {k} before the end of file",
-                    name.text
-                ),
-            ));
-        };
-        let head = &line.toks[0];
-        if head.quoted || head.text != "option" {
-            return Err(ParseError::new(
-                head.line,
-                head.col,
-                format!(
-                    "expected `option {k} \"...\"` ({} of {noptions} for feature \"{}\"), found `{}`",
-                    k + 1,
-                    name.text,
-                    head.text
-                ),
-            ));
-        }
-        *i += 1;
-        let mut oargs = Args::new(line);
-        let (index, itok) = oargs.whole("the option's index")?;
-        if index != k {
-            return Err(ParseError::new(
-                itok.line,
-                itok.col,
-                format!("expected option {k}, found option {index}"),
-            ));
-        }
-        let label = oargs.quoted("the option's label")?;
-        oargs.end()?;
-        options.push((label.text.clone(), label));
-    }
+/// A feature's value of its option type, from its selection (or slider value) and its option
+/// labels' tokens; a lone `"N/A"` option means none.
+fn feature_value(
+    option_type: OptionType,
+    selected: &Read<'_, f64>,
+    options: Vec<&Tok>,
+) -> Result<FeatureValue, ParseError> {
+    let sel_tok = selected.tok;
     let index = |what: &str| -> Result<usize, ParseError> {
-        if selected.fract() == 0.0 && selected >= 0.0 {
-            Ok(selected as usize)
+        if selected.value.fract() == 0.0 && selected.value >= 0.0 {
+            Ok(selected.value as usize)
         } else {
             Err(ParseError::new(
                 sel_tok.line,
@@ -542,8 +598,9 @@ fn feature(args: &mut Args<'_>, lines: &[Line], i: &mut usize) -> Result<Feature
             ))
         }
     };
-    let none = options.len() == 1 && options[0].0 == "N/A";
-    let value = match option_type {
+    let none = options.len() == 1 && options[0].text == "N/A";
+    let labels = |options: Vec<&Tok>| options.into_iter().map(|t| t.text.clone()).collect();
+    Ok(match option_type {
         OptionType::Toggle => {
             let sel = index("an option index")?;
             if sel >= options.len() {
@@ -558,15 +615,15 @@ fn feature(args: &mut Args<'_>, lines: &[Line], i: &mut usize) -> Result<Feature
                     ),
                 ));
             }
-            FeatureValue::Toggle { options: options.into_iter().map(|(l, _)| l).collect(), selected: sel }
+            FeatureValue::Toggle { options: labels(options), selected: sel }
         }
         OptionType::Slider1 | OptionType::Slider10 | OptionType::Slider100 => {
             if !none {
-                let (label, tok) = &options[options.len().min(2) - 1];
+                let tok = options[options.len().min(2) - 1];
                 let found = if options.len() > 1 {
                     format!("{} options", options.len())
                 } else {
-                    format!("\"{label}\"")
+                    format!("\"{}\"", tok.text)
                 };
                 return Err(ParseError::new(
                     tok.line,
@@ -576,25 +633,24 @@ fn feature(args: &mut Args<'_>, lines: &[Line], i: &mut usize) -> Result<Feature
             }
             // Scale exists: the match arm holds only slider types.
             let scale = SliderScale::of(option_type).unwrap_or(SliderScale::Slider10);
-            FeatureValue::Slider { scale, value: selected }
+            FeatureValue::Slider { scale, value: selected.value }
         }
         OptionType::Polygons => {
             let sel = index("a zone index")?;
             let mut polygons = Vec::new();
             if !none {
-                for (label, tok) in &options {
-                    polygons.push(polygon(label, tok)?);
+                for tok in &options {
+                    polygons.push(polygon(&tok.text, tok)?);
                 }
             }
             FeatureValue::Polygons { polygons, selected: sel }
         }
         OptionType::Strings => {
             let sel = index("a string index")?;
-            let values = if none { Vec::new() } else { options.into_iter().map(|(l, _)| l).collect() };
+            let values = if none { Vec::new() } else { labels(options) };
             FeatureValue::Strings { values, selected: sel }
         }
-    };
-    Ok(Feature { id, name: name.text.clone(), value })
+    })
 }
 
 /// A zone's corners from an option label: `x1 y1 x2 y2 x3 y3 ...`.
