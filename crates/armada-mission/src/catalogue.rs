@@ -491,7 +491,7 @@ pub enum CatalogueError {
         /// The default written.
         default: Value,
         /// How it misses the type.
-        source: ValueError,
+        source: Box<ValueError>,
     },
 }
 
@@ -544,6 +544,7 @@ fn resolve(name: &str, raw: RawParam) -> Result<ParamSpec, CatalogueError> {
     };
     if let Some(d) = &spec.default {
         if let Err(source) = check_value(&spec, d) {
+            let source = Box::new(source);
             return Err(CatalogueError::BadDefault { param: name.to_string(), default: d.clone(), source });
         }
     }

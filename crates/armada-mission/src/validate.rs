@@ -2,7 +2,7 @@
 //! problem at once, each naming the robot, state, transition or parameter at fault.
 
 use crate::catalogue::{Catalogue, ParamSpec, Primitive, PrimitiveKind, catalogue, check_value};
-use crate::fsa::{Fsa, FsaOwner, Mission, Params};
+use crate::fsa::{Fsa, FsaOwner, Mission, Params, State};
 use crate::suggest::did_you_mean;
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
@@ -261,6 +261,20 @@ fn check_fsa(report: &mut Report, cat: &Catalogue, mission: &Mission, place: &Pl
         report.error(place, "the FSA has no states");
         return;
     }
+    check_state_ids(report, place, fsa);
+    check_states(report, cat, mission, place, fsa);
+    check_transitions(report, cat, place, fsa);
+    check_reachability(report, place, fsa);
+    check_ways_out(report, cat, place, fsa);
+}
+
+/// The place of one of an FSA's states.
+fn state_place(place: &Place, s: &State) -> Place {
+    place.with(PlacePart::State { id: s.id.clone(), behavior: s.behavior.clone() })
+}
+
+/// State ids are given and unique, and the start state is one of them.
+fn check_state_ids(report: &mut Report, place: &Place, fsa: &Fsa) {
     let mut seen: BTreeSet<&str> = BTreeSet::new();
     for s in &fsa.states {
         if s.id.trim().is_empty() {
@@ -279,8 +293,13 @@ fn check_fsa(report: &mut Report, cat: &Catalogue, mission: &Mission, place: &Pl
             ),
         );
     }
+}
+
+/// Each state's behaviour is known, with sound parameters, and a sub-FSA it runs exists and
+/// is run by an assemblage.
+fn check_states(report: &mut Report, cat: &Catalogue, mission: &Mission, place: &Place, fsa: &Fsa) {
     for s in &fsa.states {
-        let at = place.with(PlacePart::State { id: s.id.clone(), behavior: s.behavior.clone() });
+        let at = state_place(place, s);
         match cat.behavior(&s.behavior) {
             None => report.error(
                 &at,
@@ -317,6 +336,10 @@ fn check_fsa(report: &mut Report, cat: &Catalogue, mission: &Mission, place: &Pl
             }
         }
     }
+}
+
+/// Each transition joins states that exist, on a known trigger with sound parameters.
+fn check_transitions(report: &mut Report, cat: &Catalogue, place: &Place, fsa: &Fsa) {
     for (i, t) in fsa.transitions.iter().enumerate() {
         let at = place.with(PlacePart::Transition {
             number: i + 1,
@@ -353,7 +376,11 @@ fn check_fsa(report: &mut Report, cat: &Catalogue, mission: &Mission, place: &Pl
             Some(prim) => check_params(report, &at, prim, &t.params),
         }
     }
-    // Reachability from the start state, in list order so the report is deterministic.
+}
+
+/// Warns of states the start state cannot reach (in list order, so the report is
+/// deterministic). Without a start state there is nothing to reach from.
+fn check_reachability(report: &mut Report, place: &Place, fsa: &Fsa) {
     if fsa.state(&fsa.start).is_some() {
         let mut reached: BTreeSet<&str> = BTreeSet::new();
         let mut queue = VecDeque::from([fsa.start.as_str()]);
@@ -366,14 +393,18 @@ fn check_fsa(report: &mut Report, cat: &Catalogue, mission: &Mission, place: &Pl
             }
         }
         for s in fsa.states.iter().filter(|s| !reached.contains(s.id.as_str())) {
-            let at = place.with(PlacePart::State { id: s.id.clone(), behavior: s.behavior.clone() });
+            let at = state_place(place, s);
             report.warning(&at, format!("cannot be reached from the start state \"{}\"", fsa.start));
         }
     }
+}
+
+/// A state with no transition out must run a behaviour that ends a mission.
+fn check_ways_out(report: &mut Report, cat: &Catalogue, place: &Place, fsa: &Fsa) {
     for s in &fsa.states {
         let terminal = cat.behavior(&s.behavior).is_none_or(|b| b.terminal);
         if !terminal && fsa.outgoing(&s.id).next().is_none() {
-            let at = place.with(PlacePart::State { id: s.id.clone(), behavior: s.behavior.clone() });
+            let at = state_place(place, s);
             let enders: Vec<&str> =
                 cat.behaviors.iter().filter(|b| b.terminal).map(|b| b.name.as_str()).collect();
             report.error(
@@ -469,7 +500,7 @@ pub fn validate_mission_with(cat: &Catalogue, mission: &Mission) -> Vec<Diagnost
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fsa::{Editor, RobotMission, State, Transition};
+    use crate::fsa::{Editor, RobotMission, Transition};
     use crate::value::Value;
 
     fn state(id: &str, behavior: &str, params: &[(&str, Value)]) -> State {
