@@ -229,6 +229,15 @@ pub enum Outcome {
     Failed(Failure),
 }
 
+/// A robot's live proposal in a round.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AgentBid {
+    /// The robot that proposed.
+    pub agent: AgentId,
+    /// Its bid.
+    pub bid: Bid,
+}
+
 /// What an initiator tells its application.
 #[derive(Debug, Clone, PartialEq)]
 pub enum InitiatorEvent {
@@ -237,8 +246,8 @@ pub enum InitiatorEvent {
     Proposals {
         /// The round.
         round: u32,
-        /// The proposals, best first.
-        proposals: Vec<(AgentId, Bid)>,
+        /// The proposals, best first: the highest bid, ties to the lower id.
+        proposals: Vec<AgentBid>,
     },
     /// The task was awarded.
     Awarded {
@@ -422,6 +431,29 @@ impl Challenge {
                 proposal.reply_by.unwrap_or(round.reply_by) + Duration(1)
             }
         }
+    }
+}
+
+/// Which round an answer completed (the last awaited of it came), if any.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Completed {
+    /// None: answers are still awaited, or the answer counted in no open round.
+    Nothing,
+    /// The task's auction round.
+    Auction,
+    /// A challenge's round, of the running contract.
+    Challenge,
+}
+
+impl Completed {
+    /// The auction round if `last` (the answer was its last awaited).
+    fn auction_if(last: bool) -> Completed {
+        if last { Completed::Auction } else { Completed::Nothing }
+    }
+
+    /// The challenge's round if `last` (the answer was its last awaited).
+    fn challenge_if(last: bool) -> Completed {
+        if last { Completed::Challenge } else { Completed::Nothing }
     }
 }
 
@@ -780,11 +812,11 @@ impl Initiator {
     fn on_propose(&mut self, now: Instant, msg: &Message, bid: Bid) {
         let from = msg.sender;
         let round = msg.conversation.round;
-        let mut complete = None;
+        let mut complete = Completed::Nothing;
         let reason = match &mut self.state {
             State::Bidding(r) if r.round == round => match r.propose(now, msg, bid) {
                 Ok(last) => {
-                    complete = last.then_some(false);
+                    complete = Completed::auction_if(last);
                     None
                 }
                 Err(e) => Some(e),
@@ -794,7 +826,7 @@ impl Initiator {
             State::Awarded { challenge: Some(c), .. } => match c.as_mut() {
                 Challenge::Bidding(r) if r.round == round => match r.propose(now, msg, bid) {
                     Ok(last) => {
-                        complete = last.then_some(true);
+                        complete = Completed::challenge_if(last);
                         None
                     }
                     Err(e) => Some(e),
@@ -822,14 +854,15 @@ impl Initiator {
     }
 
     fn on_answer(&mut self, now: Instant, from: AgentId, round: u32, slot: Slot) {
-        // Which round the answer completed, if any: the auction's (false) or a challenge's.
         let complete = match &mut self.state {
-            State::Bidding(r) if r.round == round => r.answer(now, from, slot).then_some(false),
+            State::Bidding(r) if r.round == round => Completed::auction_if(r.answer(now, from, slot)),
             State::Awarded { challenge: Some(c), .. } => match c.as_mut() {
-                Challenge::Bidding(r) if r.round == round => r.answer(now, from, slot).then_some(true),
-                _ => None,
+                Challenge::Bidding(r) if r.round == round => {
+                    Completed::challenge_if(r.answer(now, from, slot))
+                }
+                _ => Completed::Nothing,
             },
-            _ => None,
+            _ => Completed::Nothing,
         };
         self.close_completed(now, complete);
     }
@@ -837,16 +870,18 @@ impl Initiator {
     fn withdraw_bid(&mut self, now: Instant, from: AgentId, round: u32, slot: Slot) {
         let mut challenger_left = false;
         let complete = match &mut self.state {
-            State::Bidding(r) if r.round == round => r.withdraw(now, from, slot).then_some(false),
+            State::Bidding(r) if r.round == round => Completed::auction_if(r.withdraw(now, from, slot)),
             State::Awarded { challenge: Some(c), .. } => match c.as_mut() {
-                Challenge::Bidding(r) if r.round == round => r.withdraw(now, from, slot).then_some(true),
+                Challenge::Bidding(r) if r.round == round => {
+                    Completed::challenge_if(r.withdraw(now, from, slot))
+                }
                 Challenge::Offered { round: r, challenger, .. } => {
                     challenger_left = r.round == round && *challenger == from;
-                    None
+                    Completed::Nothing
                 }
-                _ => None,
+                _ => Completed::Nothing,
             },
-            _ => None,
+            _ => Completed::Nothing,
         };
         if challenger_left {
             // The challenger withdrew: the contractor keeps the task (its answer, if it yields
@@ -859,12 +894,12 @@ impl Initiator {
         self.close_completed(now, complete);
     }
 
-    /// Closes the round an answer completed: the auction's (false) or a challenge's (true).
-    fn close_completed(&mut self, now: Instant, complete: Option<bool>) {
+    /// Closes the round an answer completed, if it completed one.
+    fn close_completed(&mut self, now: Instant, complete: Completed) {
         match complete {
-            Some(false) => self.close(now),
-            Some(true) => self.close_challenge(now),
-            None => {}
+            Completed::Auction => self.close(now),
+            Completed::Challenge => self.close_challenge(now),
+            Completed::Nothing => {}
         }
     }
 
@@ -1058,8 +1093,9 @@ impl Initiator {
             return;
         }
         if self.config.hold_award {
-            let mut proposals: Vec<(AgentId, Bid)> = r.live().map(|(a, p)| (a, p.bid)).collect();
-            proposals.sort_by(|a, b| b.1.value.total_cmp(&a.1.value).then(a.0.cmp(&b.0)));
+            let mut proposals: Vec<AgentBid> =
+                r.live().map(|(agent, p)| AgentBid { agent, bid: p.bid }).collect();
+            proposals.sort_by(|a, b| b.bid.value.total_cmp(&a.bid.value).then(a.agent.cmp(&b.agent)));
             self.events.push(InitiatorEvent::Proposals { round: r.round, proposals });
             self.state = State::Deciding(r);
             return;

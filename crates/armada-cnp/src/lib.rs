@@ -36,13 +36,14 @@ pub mod task;
 pub mod time;
 
 pub use allocate::{
-    Allocation, Allocator, Assignment, BidMatrix, CsvError, CsvProblem, TeamAllocation, TeamAssignment,
-    TeamFailure, Unassigned, UnassignedReason, UnknownAllocator, allocate_matrix, allocate_request,
+    Allocation, Allocator, Assignment, BidMatrix, ColumnRefusal, CsvError, CsvProblem, RobotRefusal,
+    TeamAllocation, TeamAssignment, TeamFailure, Unassigned, UnassignedReason, UnknownAllocator,
+    allocate_matrix, allocate_request,
 };
 pub use bid::{Bid, BidTerms, BidWeights, Bidder, RobotProfile, TableBidder, Terms};
 pub use codec::DecodeError;
 pub use id::{AgentId, TaskId};
-pub use initiator::{Failure, Initiator, InitiatorConfig, InitiatorEvent, Outcome};
+pub use initiator::{AgentBid, Failure, Initiator, InitiatorConfig, InitiatorEvent, Outcome};
 pub use message::{
     Body, ConversationId, FailureContent, Message, MessageId, Performative, Receivers, RejectReason, Report,
     Sighting,

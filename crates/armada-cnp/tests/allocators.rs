@@ -307,7 +307,7 @@ fn a_task_no_robot_can_take_names_the_unmet_constraints_and_a_fix() {
             "add a stealthy UUV with MAD, SONAR within range of the task".to_string(),
         ]
     );
-    assert_eq!(f.refusals[0].0, "uav1", "refusals in robot id order");
+    assert_eq!(f.refusals[0].robot, "uav1", "refusals in robot id order");
 }
 
 #[test]

@@ -462,7 +462,7 @@ fn iterated_contract_net_sends_a_revised_cfp_to_a_subset_of_the_bidders() {
             break p;
         }
     };
-    let order: Vec<AgentId> = proposals.iter().map(|(a, _)| *a).collect();
+    let order: Vec<AgentId> = proposals.iter().map(|p| p.agent).collect();
     assert_eq!(order, vec![AgentId(0), AgentId(1), AgentId(2)], "best first; the refuser is not a bidder");
     let now = sim.now();
     let stealth = Requirements { stealthy: true, ..Default::default() };

@@ -372,7 +372,7 @@ pub fn assemble(
         let mut closest: Vec<NearMiss> = f
             .refusals
             .iter()
-            .map(|(robot, lacks)| NearMiss { robot: robot.clone(), lacks: lacks.clone() })
+            .map(|r| NearMiss { robot: r.robot.clone(), lacks: r.lacks.clone() })
             .collect();
         closest.sort_by(|a, b| a.lacks.len().cmp(&b.lacks.len()).then_with(|| a.robot.cmp(&b.robot)));
         closest.truncate(3);

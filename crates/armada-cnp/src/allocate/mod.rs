@@ -173,8 +173,8 @@ pub enum UnassignedReason {
     /// No robot bid above 0. Each robot's refusal, by column: the constraints it failed (a
     /// robot that held an earlier task in the sequential auction refuses as busy).
     NoBids {
-        /// (robot column, what it failed).
-        refusals: Vec<(usize, ConstraintSet)>,
+        /// Every robot's refusal, by column.
+        refusals: Vec<ColumnRefusal>,
     },
     /// Robots bid, but giving the task one would allocate fewer tasks in all (optimal only).
     Outnumbered {
@@ -183,11 +183,28 @@ pub enum UnassignedReason {
     },
 }
 
+/// A robot's refusal of a task in a bid matrix: its column and the constraints it failed.
+/// Serialised as the pair `[robot, unmet]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ColumnRefusal {
+    /// The robot's column.
+    pub robot: usize,
+    /// What it failed ([`Constraint::Declined`] alone for a bid of 0 from a matrix, which gives
+    /// no reason; [`Constraint::Busy`] alone for a robot not asked because it held a task).
+    pub unmet: ConstraintSet,
+}
+
+impl Serialize for ColumnRefusal {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        (self.robot, self.unmet).serialize(s)
+    }
+}
+
 impl fmt::Display for UnassignedReason {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             UnassignedReason::NoBids { refusals } => {
-                let busy = refusals.iter().filter(|(_, s)| s.contains(Constraint::Busy)).count();
+                let busy = refusals.iter().filter(|r| r.unmet.contains(Constraint::Busy)).count();
                 if busy > 0 {
                     write!(f, "no robot bids above 0 ({busy} of {} hold earlier tasks)", refusals.len())
                 } else {
@@ -337,13 +354,20 @@ fn cnp_matrix(matrix: &BidMatrix) -> Allocation {
     let bidders: Vec<TableBidder> = (0..matrix.robots())
         .map(|r| TableBidder { bids: (0..matrix.tasks()).map(|t| matrix.get(t, r)).collect() })
         .collect();
+    sequential_allocation(tasks, bidders)
+}
+
+/// The paper's allocation: the sequential auctions' results as an allocation, a failed
+/// task's reason naming every robot.
+fn sequential_allocation<B: Bidder>(tasks: Vec<TaskSpec>, bidders: Vec<B>) -> Allocation {
+    let robots = bidders.len();
     let mut assignments = Vec::new();
     let mut unassigned = Vec::new();
     for (task, result) in run_sequential_auctions(tasks, bidders).into_iter().enumerate() {
         match result {
             AuctionResult::Awarded(robot, bid) => assignments.push(Assignment { task, robot, bid }),
             AuctionResult::Failed(f) => {
-                unassigned.push(Unassigned { task, reason: no_bids_reason(&f, matrix.robots()) })
+                unassigned.push(Unassigned { task, reason: no_bids_reason(&f, robots) })
             }
         }
     }
@@ -352,12 +376,13 @@ fn cnp_matrix(matrix: &BidMatrix) -> Allocation {
 
 /// The reason of a failed sequential auction, with every robot: those not asked held a task.
 fn no_bids_reason(f: &Failure, robots: usize) -> UnassignedReason {
-    let mut refusals: Vec<(usize, ConstraintSet)> =
-        (0..robots).map(|k| (k, ConstraintSet::one(Constraint::Busy))).collect();
+    let mut refusals: Vec<ColumnRefusal> = (0..robots)
+        .map(|robot| ColumnRefusal { robot, unmet: ConstraintSet::one(Constraint::Busy) })
+        .collect();
     if let Failure::NoBids { answers, .. } = f {
         for (a, ans) in answers {
             if let Some(slot) = refusals.get_mut(a.0 as usize) {
-                slot.1 = match ans {
+                slot.unmet = match ans {
                     Answer::Refused(r) => r.unmet,
                     _ => ConstraintSet::one(Constraint::Declined),
                 };
@@ -402,7 +427,9 @@ fn optimal(matrix: &BidMatrix, bids: Option<&[Option<Bid>]>) -> Allocation {
             let bidders: Vec<usize> = (0..m).filter(|r| matrix.get(task, *r) > 0.0).collect();
             let reason = if bidders.is_empty() {
                 UnassignedReason::NoBids {
-                    refusals: (0..m).map(|r| (r, ConstraintSet::one(Constraint::Declined))).collect(),
+                    refusals: (0..m)
+                        .map(|robot| ColumnRefusal { robot, unmet: ConstraintSet::one(Constraint::Declined) })
+                        .collect(),
                 }
             } else {
                 UnassignedReason::Outnumbered { bidders }
@@ -443,11 +470,28 @@ pub struct TeamFailure {
     pub reason: String,
     /// The task constraints that no robot met.
     pub unmet_by_all: Vec<String>,
-    /// Each robot's refusal: its id and what it failed.
-    pub refusals: Vec<(String, Vec<String>)>,
+    /// Each robot's refusal, in robot id order.
+    pub refusals: Vec<RobotRefusal>,
     /// What would fix it: a constraint whose relaxing would let a robot qualify, a robot to
     /// free, or a platform to add.
     pub fixes: Vec<String>,
+}
+
+/// A robot's refusal of a request's task: its id and what it failed, each written for the
+/// operator (`SONAR (sensor missing)`; a robot that holds another task also names what it
+/// would fail once free). Serialised as the pair `[robot, lacks]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotRefusal {
+    /// The robot's id in the team.
+    pub robot: String,
+    /// What it failed, in [`ConstraintSet::iter`] order.
+    pub lacks: Vec<String>,
+}
+
+impl Serialize for RobotRefusal {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        (&self.robot, &self.lacks).serialize(s)
+    }
 }
 
 /// The allocation of a request's tasks over a team.
@@ -498,25 +542,12 @@ pub fn allocate_specs(
     let agent_profiles: Vec<RobotProfile> = order.iter().map(|&i| profiles[i].clone()).collect();
     let now = Instant::ZERO;
     let allocation = match allocator {
-        Allocator::Cnp => {
-            let results = run_sequential_auctions(tasks.to_vec(), agent_profiles.clone());
-            let mut assignments = Vec::new();
-            let mut unassigned = Vec::new();
-            for (task, r) in results.into_iter().enumerate() {
-                match r {
-                    AuctionResult::Awarded(robot, bid) => assignments.push(Assignment { task, robot, bid }),
-                    AuctionResult::Failed(f) => {
-                        unassigned.push(Unassigned { task, reason: no_bids_reason(&f, agent_profiles.len()) })
-                    }
-                }
-            }
-            Allocation::from_parts(assignments, unassigned)
-        }
+        Allocator::Cnp => sequential_allocation(tasks.to_vec(), agent_profiles.clone()),
         Allocator::Optimal => {
             let m = agent_profiles.len();
             let mut values = Vec::with_capacity(tasks.len() * m);
             let mut bids = Vec::with_capacity(tasks.len() * m);
-            let mut refusals: Vec<Vec<(usize, ConstraintSet)>> = vec![Vec::new(); tasks.len()];
+            let mut refusals: Vec<Vec<ColumnRefusal>> = vec![Vec::new(); tasks.len()];
             for (t, task) in tasks.iter().enumerate() {
                 for (k, p) in agent_profiles.iter().enumerate() {
                     match p.evaluate(task, now) {
@@ -527,7 +558,7 @@ pub fn allocate_specs(
                         Err(r) => {
                             values.push(0.0);
                             bids.push(None);
-                            refusals[t].push((k, r.unmet));
+                            refusals[t].push(ColumnRefusal { robot: k, unmet: r.unmet });
                         }
                     }
                 }
@@ -593,17 +624,17 @@ fn explain_failure(
             let mut all: Option<ConstraintSet> = None;
             let mut relax: std::collections::BTreeMap<&str, Vec<String>> = std::collections::BTreeMap::new();
             let mut qualified_but_busy = Vec::new();
-            for (k, set) in refusals {
+            for &ColumnRefusal { robot: k, unmet: set } in refusals {
                 let own = if set.contains(Constraint::Busy) {
-                    match profiles[*k].evaluate(task, now) {
+                    match profiles[k].evaluate(task, now) {
                         Ok(_) => {
-                            qualified_but_busy.push(*k);
+                            qualified_but_busy.push(k);
                             ConstraintSet::EMPTY
                         }
                         Err(r) => r.unmet,
                     }
                 } else {
-                    *set
+                    set
                 };
                 let task_own = ConstraintSet::from_bits(
                     own.iter()
@@ -616,10 +647,10 @@ fn explain_failure(
                 if set.contains(Constraint::Busy) && !own.is_empty() {
                     names.extend(own.iter().map(|c| c.to_string()));
                 }
-                refusals_named.push((name(*k), names));
+                refusals_named.push(RobotRefusal { robot: name(k), lacks: names });
                 if task_own.len() == 1 && !set.contains(Constraint::Busy) {
                     if let Some(c) = task_own.iter().next() {
-                        relax.entry(c.name()).or_default().push(name(*k));
+                        relax.entry(c.name()).or_default().push(name(k));
                     }
                 }
             }
