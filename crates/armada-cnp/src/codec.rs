@@ -725,3 +725,157 @@ pub fn from_json(text: &str) -> Result<Message, DecodeError> {
     }
     Ok(msg)
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
+
+    use super::*;
+
+    /// A message from agent 1 to agent 2, conversation 3/4/round 5, with no envelope options.
+    fn message(body: Body) -> Message {
+        Message {
+            sender: AgentId(1),
+            receivers: Receivers::One(AgentId(2)),
+            conversation: ConversationId { initiator: AgentId(3), task: TaskId(4), round: 5 },
+            reply_with: None,
+            in_reply_to: None,
+            reply_by: None,
+            body,
+        }
+    }
+
+    /// The binary header of [`message`] with `perf`, up to and including the envelope flags.
+    fn header(perf: Performative, flags: u8) -> Vec<u8> {
+        vec![VERSION, perf_code(perf), 1, 1, 2, 3, 4, 5, flags]
+    }
+
+    fn invalid(bytes: &[u8]) -> (usize, &'static str, String) {
+        match decode(bytes) {
+            Err(DecodeError::Invalid { at, expected, found }) => (at, expected, found),
+            other => panic!("expected an invalid value, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn varints_are_written_in_their_shortest_form_and_read_back() {
+        for (v, len) in [(0u64, 1), (127, 1), (128, 2), (16_383, 2), (16_384, 3), (u64::MAX, 10)] {
+            let mut out = Vec::new();
+            Writer { out: &mut out }.varint(v);
+            assert_eq!(out.len(), len, "{v}");
+            let mut r = Reader { bytes: &out, at: 0 };
+            assert_eq!(r.varint("a number"), Ok(v));
+            assert_eq!(r.at, len);
+        }
+    }
+
+    #[test]
+    fn a_varint_not_in_its_shortest_form_is_refused() {
+        let mut r = Reader { bytes: &[0x85, 0x00], at: 0 };
+        assert_eq!(
+            r.varint("the sender"),
+            Err(DecodeError::Invalid {
+                at: 0,
+                expected: "the sender",
+                found: "a number not in its shortest form".into()
+            })
+        );
+    }
+
+    #[test]
+    fn a_varint_over_64_bits_is_refused() {
+        let bytes = [0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0x02];
+        let mut r = Reader { bytes: &bytes, at: 0 };
+        assert!(
+            matches!(r.varint("x"), Err(DecodeError::Invalid { at: 0, found, .. }) if found == "a number over 64 bits")
+        );
+    }
+
+    #[test]
+    fn a_truncated_message_is_refused_naming_the_byte() {
+        let bytes = encode(&message(Body::Cancel));
+        assert_eq!(bytes, header(Performative::Cancel, 0));
+        let err = decode(&bytes[..6]).unwrap_err();
+        assert_eq!(err, DecodeError::UnexpectedEnd { at: 6, expected: "the conversation's task" });
+        assert_eq!(err.to_string(), "byte 6: expected the conversation's task, found the end of the message");
+    }
+
+    #[test]
+    fn another_version_is_refused_before_anything_else_is_read() {
+        assert_eq!(decode(&[VERSION + 1, 0xff]), Err(DecodeError::Version { found: u64::from(VERSION) + 1 }));
+        assert_eq!(decode(&[]), Err(DecodeError::Empty));
+    }
+
+    #[test]
+    fn a_count_past_the_bytes_left_is_refused_before_anything_is_allocated() {
+        let bytes = [VERSION, perf_code(Performative::Cancel), 1, 100, 2];
+        assert_eq!(invalid(&bytes), (3, "the number of receivers", "100, more than the 1 bytes left".into()));
+        let none = [VERSION, perf_code(Performative::Cancel), 1, 0];
+        assert_eq!(invalid(&none), (3, "at least one receiver", "0".into()));
+    }
+
+    #[test]
+    fn unknown_codes_and_flag_bits_are_refused() {
+        assert_eq!(invalid(&[VERSION, 9]), (1, "a performative code from 0 to 8", "9".into()));
+        let flags = header(Performative::Cancel, 0b1000);
+        assert_eq!(invalid(&flags), (8, "the envelope flags", "unknown flag bits 0x08".into()));
+        let mut reason = header(Performative::RejectProposal, 0);
+        reason.push(5);
+        assert_eq!(invalid(&reason), (9, "a rejection reason code from 0 to 4", "5".into()));
+    }
+
+    #[test]
+    fn text_that_is_not_utf8_is_refused_at_its_first_bad_byte() {
+        let mut bytes = header(Performative::NotUnderstood, 0);
+        bytes.extend([3, b'a', 0xff, b'b']);
+        assert_eq!(invalid(&bytes), (11, "the reason", "bytes that are not UTF-8".into()));
+    }
+
+    #[test]
+    fn a_real_that_is_not_finite_is_refused() {
+        let mut bytes = header(Performative::Propose, 0);
+        bytes.extend(f64::NAN.to_le_bytes());
+        let (at, expected, found) = invalid(&bytes);
+        assert_eq!((at, found.as_str()), (9, "NaN (not a finite number)"));
+        assert!(!expected.is_empty());
+    }
+
+    #[test]
+    fn a_refusal_must_name_a_known_constraint() {
+        let mut bytes = header(Performative::Refuse, 0);
+        bytes.push(0);
+        assert_eq!(invalid(&bytes), (9, "a non-empty set of known constraints", "bits 0x0".into()));
+    }
+
+    #[test]
+    fn a_time_window_out_of_order_is_refused() {
+        let mut bytes = header(Performative::Failure, 0);
+        bytes.extend([0, 0b100, 0]); // a renege; its requirements: a window, no sensors
+        bytes.extend(5.0f64.to_le_bytes());
+        bytes.extend(1.0f64.to_le_bytes());
+        assert_eq!(invalid(&bytes), (12, "a time window with 0 <= from <= to", "[5, 1]".into()));
+    }
+
+    #[test]
+    fn a_renege_with_a_sighting_round_trips_as_failure_kind_two() {
+        let target = Sighting { location: [1.0, 2.0], velocity: [-0.5, 0.25] };
+        let needs = Requirements { min_speed: Some(3.0), ..Requirements::default() };
+        let content = FailureContent::Renege { needs, reason: "lost it".into(), target: Some(target) };
+        let m = message(Body::Failure(Box::new(content)));
+        let bytes = encode(&m);
+        assert_eq!(bytes[9], 2, "the failure kind of a renege that says where the target was");
+        assert_eq!(decode(&bytes), Ok(m.clone()));
+        assert_eq!(from_json(&to_json(&m)), Ok(m));
+    }
+
+    #[test]
+    fn envelope_options_follow_in_flag_order() {
+        let mut m = message(Body::Cancel);
+        m.reply_with = MessageId::new(300);
+        m.reply_by = Some(Instant(7));
+        let bytes = encode(&m);
+        assert_eq!(bytes[8], 0b101, "reply-with and reply-by, not in-reply-to");
+        assert_eq!(&bytes[9..], [0xac, 0x02, 7]);
+        assert_eq!(decode(&bytes), Ok(m));
+    }
+}

@@ -594,3 +594,262 @@ impl<B: Bidder> Participant<B> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
+
+    use super::*;
+    use crate::bid::{RobotProfile, TableBidder};
+    use crate::id::TaskId;
+    use crate::task::SensorSet;
+    use armada_mission::{Robot, Sensor, VehicleType};
+
+    const LEADER: AgentId = AgentId(100);
+    const ME: AgentId = AgentId(3);
+
+    fn conversation(task: u32, round: u32) -> ConversationId {
+        ConversationId { initiator: LEADER, task: TaskId(task), round }
+    }
+
+    /// The leader's CFP for `task`, answerable until `reply_by`.
+    fn cfp(task: TaskSpec, round: u32, reply_by: u64) -> Message {
+        Message {
+            sender: LEADER,
+            receivers: Receivers::One(ME),
+            conversation: conversation(task.id.0, round),
+            reply_with: MessageId::new(10 + u64::from(round)),
+            in_reply_to: None,
+            reply_by: Some(Instant(reply_by)),
+            body: Body::Cfp(Arc::new(task)),
+        }
+    }
+
+    /// The leader's award of the proposal `proposal`, held until `reply_by` if given.
+    fn accept(proposal: &Message, reply_by: Option<u64>) -> Message {
+        assert!(matches!(proposal.body, Body::Propose(_)), "not a proposal: {proposal:?}");
+        let task = Arc::new(TaskSpec::new(proposal.conversation.task, "t"));
+        Message {
+            sender: LEADER,
+            receivers: Receivers::One(ME),
+            conversation: proposal.conversation,
+            reply_with: MessageId::new(50),
+            in_reply_to: proposal.reply_with,
+            reply_by: reply_by.map(Instant),
+            body: Body::AcceptProposal(task),
+        }
+    }
+
+    /// A participant bidding `bid` on every task id below 4.
+    fn bidding(bid: f64, config: ParticipantConfig) -> Participant<TableBidder> {
+        Participant::new(ME, TableBidder { bids: vec![bid; 4] }, config)
+    }
+
+    fn sent<B: Bidder>(p: &mut Participant<B>) -> Vec<Message> {
+        std::iter::from_fn(|| p.poll_transmit()).collect()
+    }
+
+    fn events<B: Bidder>(p: &mut Participant<B>) -> Vec<ParticipantEvent> {
+        std::iter::from_fn(|| p.poll_event()).collect()
+    }
+
+    /// Bids on task 0 at time 0 and takes the award: the contract's conversation.
+    fn contracted(p: &mut Participant<TableBidder>, lease: Option<u64>) -> ConversationId {
+        p.handle_message(Instant(0), &cfp(TaskSpec::new(TaskId(0), "t"), 0, 1000));
+        let proposal = sent(p).pop().expect("a proposal");
+        p.handle_message(Instant(500), &accept(&proposal, lease));
+        sent(p);
+        events(p);
+        proposal.conversation
+    }
+
+    #[test]
+    fn a_participant_refuses_a_cfp_it_cannot_meet() {
+        let robot = Robot::new("usv1", VehicleType::Usv, [0.0, 0.0]);
+        let mut p = Participant::new(ME, RobotProfile::of(&robot), ParticipantConfig::default());
+        let mut task = TaskSpec::new(TaskId(2), "EODTask").at([10.0, 0.0]);
+        task.requirements.sensors = SensorSet::of(&[Sensor::Sonar]);
+        p.handle_message(Instant(0), &cfp(task, 0, 1000));
+        let out = sent(&mut p);
+        assert_eq!(out.len(), 1);
+        let Body::Refuse(refusal) = out[0].body else { panic!("expected a refusal: {:?}", out[0]) };
+        assert!(refusal.unmet.contains(Constraint::Sensor(Sensor::Sonar)), "{refusal}");
+        assert_eq!(out[0].in_reply_to, MessageId::new(10), "a refusal quotes the CFP");
+        assert_eq!(p.poll_timeout(), None, "a refusal leaves nothing open");
+    }
+
+    #[test]
+    fn a_proposal_stands_until_the_cfps_reply_by_and_the_award_grace() {
+        let config = ParticipantConfig { award_grace: Duration(300), ..ParticipantConfig::default() };
+        let mut p = bidding(0.75, config);
+        p.handle_message(Instant(0), &cfp(TaskSpec::new(TaskId(1), "t"), 0, 1000));
+        let out = sent(&mut p);
+        let Body::Propose(bid) = out[0].body else { panic!("expected a proposal: {:?}", out[0]) };
+        assert_eq!(bid.value, 0.75);
+        assert_eq!(out[0].reply_by, Some(Instant(1300)));
+        assert_eq!(p.poll_timeout(), Some(Instant(1301)));
+    }
+
+    #[test]
+    fn a_participant_at_capacity_refuses_as_busy_and_an_excluded_one_as_excluded() {
+        let mut p = bidding(0.5, ParticipantConfig::default());
+        p.handle_message(Instant(0), &cfp(TaskSpec::new(TaskId(0), "t"), 0, 1000));
+        p.handle_message(Instant(0), &cfp(TaskSpec::new(TaskId(1), "t"), 0, 1000));
+        let mut excluded = TaskSpec::new(TaskId(2), "t");
+        excluded.exclude(ME);
+        p.handle_message(Instant(0), &cfp(excluded, 0, 1000));
+        let bodies: Vec<Body> = sent(&mut p).into_iter().map(|m| m.body).collect();
+        assert!(matches!(bodies[0], Body::Propose(_)));
+        assert_eq!(bodies[1], Body::Refuse(Refusal::because(Constraint::Busy)));
+        assert_eq!(bodies[2], Body::Refuse(Refusal::because(Constraint::Excluded)));
+    }
+
+    #[test]
+    fn a_cfp_past_its_reply_by_is_not_answered() {
+        let mut p = bidding(0.5, ParticipantConfig::default());
+        p.handle_message(Instant(1001), &cfp(TaskSpec::new(TaskId(0), "t"), 0, 1000));
+        assert!(sent(&mut p).is_empty());
+        assert!(events(&mut p).is_empty());
+    }
+
+    #[test]
+    fn a_duplicated_cfp_gets_the_same_proposal_again() {
+        let mut p = bidding(0.5, ParticipantConfig::default());
+        let call = cfp(TaskSpec::new(TaskId(0), "t"), 0, 1000);
+        p.handle_message(Instant(0), &call);
+        p.handle_message(Instant(10), &call);
+        let out = sent(&mut p);
+        assert_eq!(out.len(), 2);
+        assert_eq!(out[0], out[1], "the proposal is sent again as it was, id and all");
+    }
+
+    #[test]
+    fn an_unanswered_proposal_lapses_and_a_late_award_is_answered_lapsed() {
+        let config = ParticipantConfig { award_grace: Duration(300), ..ParticipantConfig::default() };
+        let mut p = bidding(0.5, config);
+        p.handle_message(Instant(0), &cfp(TaskSpec::new(TaskId(0), "t"), 0, 1000));
+        let proposal = sent(&mut p).pop().unwrap();
+        p.handle_timeout(Instant(1301));
+        assert_eq!(
+            events(&mut p),
+            vec![ParticipantEvent::Lost { conversation: proposal.conversation, reason: LostReason::Lapsed }]
+        );
+        p.handle_message(Instant(1400), &accept(&proposal, None));
+        let out = sent(&mut p);
+        assert_eq!(out[0].body, Body::Failure(Box::new(FailureContent::Lapsed)));
+        assert_eq!(p.contracts(Instant(1400)).count(), 0);
+    }
+
+    #[test]
+    fn an_award_quoting_a_proposal_of_an_earlier_life_is_not_taken() {
+        let mut p = bidding(0.5, ParticipantConfig::default());
+        p.handle_message(Instant(0), &cfp(TaskSpec::new(TaskId(0), "t"), 0, 1000));
+        let proposal = sent(&mut p).pop().unwrap();
+        let mut award = accept(&proposal, None);
+        award.in_reply_to = MessageId::new(u64::MAX);
+        p.handle_message(Instant(500), &award);
+        assert_eq!(sent(&mut p)[0].body, Body::Failure(Box::new(FailureContent::Lapsed)));
+        assert!(matches!(events(&mut p)[..], [ParticipantEvent::Lost { reason: LostReason::Lapsed, .. }]));
+    }
+
+    #[test]
+    fn a_contractor_reports_progress_and_its_contract_expires_without_renewal() {
+        let config = ParticipantConfig { progress_interval: Duration(1000), ..ParticipantConfig::default() };
+        let mut p = bidding(0.5, config);
+        let conv = contracted(&mut p, Some(3000));
+        assert_eq!(p.contracts(Instant(600)).map(|(c, _)| c).collect::<Vec<_>>(), vec![conv]);
+        assert_eq!(p.poll_timeout(), Some(Instant(1500)));
+        p.handle_timeout(Instant(1500));
+        assert_eq!(sent(&mut p)[0].body, Body::Inform(Report::Progress));
+        p.handle_timeout(Instant(3000));
+        assert_eq!(events(&mut p), vec![ParticipantEvent::Expired { conversation: conv }]);
+        assert_eq!(p.contracts(Instant(3000)).count(), 0);
+    }
+
+    #[test]
+    fn a_duplicated_award_after_completion_gets_the_completion_again() {
+        let mut p = bidding(0.5, ParticipantConfig::default());
+        p.handle_message(Instant(0), &cfp(TaskSpec::new(TaskId(0), "t"), 0, 1000));
+        let proposal = sent(&mut p).pop().unwrap();
+        let award = accept(&proposal, None);
+        p.handle_message(Instant(500), &award);
+        p.complete(Instant(900), proposal.conversation, Report::Done).unwrap();
+        let done = sent(&mut p).pop().unwrap();
+        assert_eq!(done.body, Body::Inform(Report::Done));
+        assert_eq!(done.in_reply_to, award.reply_with, "the completion quotes the award");
+        p.handle_message(Instant(950), &award);
+        assert_eq!(sent(&mut p), vec![done], "not \"lapsed\", which would undo a task done");
+    }
+
+    #[test]
+    fn ending_a_contract_not_held_is_refused() {
+        let mut p = bidding(0.5, ParticipantConfig::default());
+        let conv = conversation(0, 0);
+        assert_eq!(p.complete(Instant(0), conv, Report::Done), Err(NotHeld { conversation: conv }));
+        assert_eq!(
+            p.renege(Instant(0), conv, Requirements::default(), "x"),
+            Err(NotHeld { conversation: conv })
+        );
+        assert!(sent(&mut p).is_empty());
+    }
+
+    /// The leader's challenge of `conv`: another robot bids `offer`.
+    fn challenge(conv: ConversationId, offer: f64) -> Message {
+        Message {
+            sender: LEADER,
+            receivers: Receivers::One(ME),
+            conversation: conv,
+            reply_with: MessageId::new(77),
+            in_reply_to: None,
+            reply_by: None,
+            body: Body::Inform(Report::Challenge(Bid::external(offer).unwrap())),
+        }
+    }
+
+    #[test]
+    fn a_contractor_yields_only_to_a_bid_past_its_margin() {
+        let config = ParticipantConfig { yield_margin: Some(150), ..ParticipantConfig::default() };
+        let mut p = bidding(0.4, config);
+        let conv = contracted(&mut p, None);
+        p.handle_message(Instant(600), &challenge(conv, 0.5));
+        let kept = sent(&mut p);
+        assert_eq!(kept[0].body, Body::Inform(Report::Progress), "0.5 is not 150% of 0.4");
+        assert_eq!(kept[0].in_reply_to, MessageId::new(77), "the answer quotes the challenge");
+        assert_eq!(p.contracts(Instant(600)).count(), 1);
+        p.handle_message(Instant(700), &challenge(conv, 0.6));
+        assert!(
+            matches!(&sent(&mut p)[0].body, Body::Failure(f) if matches!(**f, FailureContent::Yielded { .. }))
+        );
+        assert!(
+            matches!(&events(&mut p)[..], [ParticipantEvent::Yielded { conversation, .. }] if *conversation == conv)
+        );
+        assert_eq!(p.contracts(Instant(700)).count(), 0);
+    }
+
+    #[test]
+    fn without_a_margin_a_contractor_never_yields() {
+        let mut p = bidding(0.1, ParticipantConfig::default());
+        let conv = contracted(&mut p, None);
+        p.handle_message(Instant(600), &challenge(conv, 1.0));
+        assert_eq!(sent(&mut p)[0].body, Body::Inform(Report::Progress));
+        assert_eq!(p.contracts(Instant(600)).count(), 1);
+    }
+
+    #[test]
+    fn a_cfp_of_a_later_round_drops_the_contract_of_an_earlier_one() {
+        let mut p = bidding(0.5, ParticipantConfig::default());
+        let conv = contracted(&mut p, None);
+        p.handle_message(Instant(800), &cfp(TaskSpec::new(TaskId(0), "t"), 1, 2000));
+        assert_eq!(events(&mut p), vec![ParticipantEvent::Cancelled { conversation: conv }]);
+        assert!(matches!(sent(&mut p)[..], [Message { body: Body::Propose(_), .. }]), "it bids afresh");
+    }
+
+    #[test]
+    fn message_ids_carry_the_incarnation() {
+        let config = ParticipantConfig { incarnation: 2, ..ParticipantConfig::default() };
+        let mut p = bidding(0.5, config);
+        p.handle_message(Instant(0), &cfp(TaskSpec::new(TaskId(0), "t"), 0, 1000));
+        let id = sent(&mut p)[0].reply_with.unwrap();
+        assert_eq!(id.0.get() >> 32, 2);
+    }
+}
