@@ -377,16 +377,24 @@ impl Parser {
         }
     }
 
-    fn word(&mut self, expected: &str) -> Result<Name, ParseError> {
-        match self.peek() {
-            Some(TokKind::Word(w)) => {
-                let text = w.clone();
-                let at = self.here();
+    /// The name of the next token, if `name_of` gives one for its kind.
+    fn name(&mut self, expected: &str, name_of: fn(&TokKind) -> Option<&String>) -> Result<Name, ParseError> {
+        let at = self.here();
+        match self.peek().and_then(name_of) {
+            Some(text) => {
+                let text = text.clone();
                 self.pos += 1;
                 Ok(Name { text, at })
             }
-            _ => Err(self.err(expected)),
+            None => Err(self.err(expected)),
         }
+    }
+
+    fn word(&mut self, expected: &str) -> Result<Name, ParseError> {
+        self.name(expected, |k| match k {
+            TokKind::Word(w) => Some(w),
+            _ => None,
+        })
     }
 
     fn keyword(&mut self, kw: &str) -> Result<(), ParseError> {
@@ -401,15 +409,10 @@ impl Parser {
 
     /// A `$name`, given without its `$`.
     fn reference(&mut self, expected: &str) -> Result<Name, ParseError> {
-        match self.peek() {
-            Some(TokKind::Ref(r)) => {
-                let text = r.clone();
-                let at = self.here();
-                self.pos += 1;
-                Ok(Name { text, at })
-            }
-            _ => Err(self.err(expected)),
-        }
+        self.name(expected, |k| match k {
+            TokKind::Ref(r) => Some(r),
+            _ => None,
+        })
     }
 
     /// A state name: `$AN_2959` or a word such as `Start`.

@@ -268,6 +268,11 @@ fn check_fsa(report: &mut Report, cat: &Catalogue, mission: &Mission, place: &Pl
     check_ways_out(report, cat, place, fsa);
 }
 
+/// The names of the catalogue's behaviours that are `which`, in catalogue order: `A, B, C`.
+fn behaviour_names(cat: &Catalogue, which: fn(&Primitive) -> bool) -> String {
+    cat.behaviors.iter().filter(|b| which(b)).map(|b| b.name.as_str()).collect::<Vec<_>>().join(", ")
+}
+
 /// The place of one of an FSA's states.
 fn state_place(place: &Place, s: &State) -> Place {
     place.with(PlacePart::State { id: s.id.clone(), behavior: s.behavior.clone() })
@@ -313,13 +318,11 @@ fn check_states(report: &mut Report, cat: &Catalogue, mission: &Mission, place: 
                 check_params(report, &at, prim, &s.params);
                 if let Some(sub) = &s.run {
                     if !prim.assemblage {
-                        let assemblages: Vec<&str> =
-                            cat.behaviors.iter().filter(|b| b.assemblage).map(|b| b.name.as_str()).collect();
                         report.error(
                             &at,
                             format!(
                                 "runs sub-FSA \"{sub}\", but only an assemblage behaviour ({}) can run one",
-                                assemblages.join(", ")
+                                behaviour_names(cat, |b| b.assemblage)
                             ),
                         );
                     }
@@ -405,14 +408,12 @@ fn check_ways_out(report: &mut Report, cat: &Catalogue, place: &Place, fsa: &Fsa
         let terminal = cat.behavior(&s.behavior).is_none_or(|b| b.terminal);
         if !terminal && fsa.outgoing(&s.id).next().is_none() {
             let at = state_place(place, s);
-            let enders: Vec<&str> =
-                cat.behaviors.iter().filter(|b| b.terminal).map(|b| b.name.as_str()).collect();
             report.error(
                 &at,
                 format!(
                     "has no way out, and its behaviour {} does not end a mission (only {} do)",
                     s.behavior,
-                    enders.join(", ")
+                    behaviour_names(cat, |b| b.terminal)
                 ),
             );
         }

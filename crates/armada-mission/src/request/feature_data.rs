@@ -468,24 +468,15 @@ impl<'a> Reader<'a> {
     fn block(&mut self, count: u32, kind: &str, opener: &Line) -> Result<Vec<Feature>, ParseError> {
         let mut out: Vec<Feature> = Vec::new();
         for n in 0..count {
-            let Some(line) = self.lines.get(self.i) else {
-                return Err(ParseError::new(
-                    opener.end_line,
-                    opener.end_col,
-                    format!(
-                        "expected {count} `{kind}` lines in this block, found {n} before the end of file"
-                    ),
-                ));
-            };
+            let line = self.expect_line(
+                kind,
+                opener,
+                || format!("expected {count} `{kind}` lines in this block, found {n} before the end of file"),
+                |head| {
+                    format!("expected `{kind}` ({} of {count} in the block), found `{}`", n + 1, head.text)
+                },
+            )?;
             let head = &line.toks[0];
-            if head.quoted || head.text != kind {
-                return Err(ParseError::new(
-                    head.line,
-                    head.col,
-                    format!("expected `{kind}` ({} of {count} in the block), found `{}`", n + 1, head.text),
-                ));
-            }
-            self.i += 1;
             let mut args = Args::new(line);
             let f = self.feature(&mut args)?;
             if out.iter().any(|g| g.id == f.id) {
@@ -498,6 +489,27 @@ impl<'a> Reader<'a> {
             out.push(f);
         }
         Ok(out)
+    }
+
+    /// The next line, which must be a `kind` line of the record `opener` began: `at_end` says
+    /// what was expected if the file ends first (placed at the end of `opener`), `other` if
+    /// another line comes (placed at its head).
+    fn expect_line(
+        &mut self,
+        kind: &str,
+        opener: &Line,
+        at_end: impl FnOnce() -> String,
+        other: impl FnOnce(&Tok) -> String,
+    ) -> Result<&'a Line, ParseError> {
+        let Some(line) = self.lines.get(self.i) else {
+            return Err(ParseError::new(opener.end_line, opener.end_col, at_end()));
+        };
+        let head = &line.toks[0];
+        if head.quoted || head.text != kind {
+            return Err(ParseError::new(head.line, head.col, other(head)));
+        }
+        self.i += 1;
+        Ok(line)
     }
 
     /// Reads the rest of a feature line (`ID SELECTED NOPTIONS OPTIONTYPE "NAME"`) and its
@@ -536,28 +548,22 @@ impl<'a> Reader<'a> {
     fn options(&mut self, count: u32, name: &str, opener: &Line) -> Result<Vec<&'a Tok>, ParseError> {
         let mut options = Vec::new();
         for k in 0..count {
-            let Some(line) = self.lines.get(self.i) else {
-                return Err(ParseError::new(
-                    opener.end_line,
-                    opener.end_col,
+            let line = self.expect_line(
+                "option",
+                opener,
+                || {
                     format!(
                         "expected {count} `option` lines after feature \"{name}\", found {k} before the end of file"
-                    ),
-                ));
-            };
-            let head = &line.toks[0];
-            if head.quoted || head.text != "option" {
-                return Err(ParseError::new(
-                    head.line,
-                    head.col,
+                    )
+                },
+                |head| {
                     format!(
                         "expected `option {k} \"...\"` ({} of {count} for feature \"{name}\"), found `{}`",
                         k + 1,
                         head.text
-                    ),
-                ));
-            }
-            self.i += 1;
+                    )
+                },
+            )?;
             let mut oargs = Args::new(line);
             let index = oargs.whole("the option's index")?;
             if index.value != k {
