@@ -132,21 +132,23 @@ impl Default for BidWeights {
     }
 }
 
-/// What a robot knows of itself when it bids.
+/// What a robot knows of itself when it bids: a snapshot the runtime updates as the robot
+/// moves and burns fuel. Places are map coordinates, speeds map units per second.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotProfile {
-    /// Its vehicle type.
+    /// Matched against a task's ENVIRONMENT as MissionLab matches them.
     pub vehicle: VehicleType,
-    /// Where it is.
+    /// Where it is now: the distance it would travel is reckoned from here.
     pub position: Point,
     /// Its top speed, in map units per second.
     pub speed: f64,
     /// How far it can still go on its fuel, in map units.
     pub range: f64,
-    /// How far it goes on a full tank.
+    /// How far it goes on a full tank, in map units: the fuel term is the range left on
+    /// arrival over this.
     pub full_range: f64,
-    /// Its sensors.
+    /// The sensors it carries, matched against a task's required ones.
     pub sensors: SensorSet,
     /// Whether it can work unseen.
     pub stealthy: bool,

@@ -39,43 +39,44 @@ pub enum DecodeError {
     /// The input is of another version.
     #[error("this armada reads CNP messages of version {VERSION}, found version {found}")]
     Version {
-        /// The version found.
+        /// The version the first byte (or varint) says; this armada reads only [`VERSION`].
         found: u64,
     },
     /// The input ends early.
     #[error("byte {at}: expected {expected}, found the end of the message")]
     UnexpectedEnd {
-        /// The offset where more was expected.
+        /// The byte offset, from 0, where more was expected (the input's length).
         at: usize,
-        /// What was expected.
+        /// The part of the message that was to come there: `the sender`, `a receiver` ...
         expected: &'static str,
     },
     /// A value is not one the encoder writes.
     #[error("byte {at}: expected {expected}, found {found}")]
     Invalid {
-        /// The offset of the value.
+        /// The byte offset, from 0, where the value starts (0 for a message whose parts are
+        /// each sound but which is not as a whole).
         at: usize,
-        /// What was expected.
+        /// The values the encoder writes there: `a performative code from 0 to 8` ...
         expected: &'static str,
-        /// What was found.
+        /// The value read, described: `9`, `bits 0x0`, `a number not in its shortest form` ...
         found: String,
     },
     /// Bytes follow the message.
     #[error("byte {at}: expected the end of the message, found {count} more bytes")]
     Trailing {
-        /// The offset of the first extra byte.
+        /// The byte offset, from 0, of the first byte past the message.
         at: usize,
-        /// How many there are.
+        /// How many bytes follow it (at least one).
         count: usize,
     },
     /// The JSON form could not be read.
     #[error("{line}:{column}: {message}")]
     Json {
-        /// The line, from 1.
+        /// The line, from 1 (1 for a message unsound as a whole).
         line: usize,
-        /// The column, from 1.
+        /// The column, from 1, as serde_json counts it.
         column: usize,
-        /// What was wrong.
+        /// serde_json's message without its place, or what a sound message needs.
         message: String,
     },
 }

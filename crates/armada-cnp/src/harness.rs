@@ -86,100 +86,103 @@ impl Default for WorkModel {
     }
 }
 
-/// Something the harness does at a set time.
+/// Something the harness does at a set time ([`Sim::schedule`]). Robots are named by their
+/// [`AgentId`], the order [`Sim::add_robot`] added them in; an action on a crashed robot, or on
+/// a conversation it no longer holds, does nothing.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Action {
-    /// A message arrives at an agent.
+    /// A message arrives at an agent (the leader or a robot), which handles it at once.
     Deliver {
-        /// The receiver.
+        /// The leader's id or a robot's; a crashed robot drops the message.
         to: AgentId,
-        /// The message.
+        /// As it was sent: the harness never alters a message in flight.
         msg: Message,
     },
-    /// The contractor completes its task.
+    /// A contractor reports its task done (inform done).
     Complete {
-        /// The robot.
+        /// The robot holding the contract.
         agent: AgentId,
-        /// The conversation.
+        /// The contract's conversation, as its award event named it.
         conversation: ConversationId,
     },
-    /// The contractor reneges.
+    /// A contractor reneges (failure, with what a successor needs).
     Renege {
-        /// The robot.
+        /// The robot holding the contract.
         agent: AgentId,
-        /// The conversation.
+        /// The contract's conversation, as its award event named it.
         conversation: ConversationId,
-        /// What a robot needs to continue.
+        /// The constraints it says a robot needs to continue; the re-auction is tightened by them.
         needs: Requirements,
     },
-    /// The contractor cancels.
+    /// A robot cancels its bid or contract.
     Withdraw {
-        /// The robot.
+        /// The bidder or contractor.
         agent: AgentId,
-        /// The conversation.
+        /// The bid's or contract's conversation.
         conversation: ConversationId,
     },
     /// The initiator of a task cancels it.
     CancelTask(TaskId),
     /// A task's initiator sends its first CFP.
     StartTask(TaskId),
-    /// A participant crashes.
+    /// A participant crashes: its state is gone and messages to it are dropped.
     Crash(AgentId),
-    /// A crashed participant restarts, fresh.
+    /// A crashed participant restarts, fresh, in its next incarnation.
     Restart(AgentId),
 }
 
-/// One thing that happened, for tests to read.
+/// One thing that happened, for tests to read, in the order it happened. Every `at` is the
+/// harness's virtual time then; robots are named by their [`AgentId`].
 #[derive(Debug, Clone, PartialEq)]
 pub enum Trace {
     /// A message was sent; `lost` receivers will not get it.
     Sent {
-        /// When.
+        /// When it was sent.
         at: Instant,
-        /// The message.
+        /// As sent, with all its receivers.
         msg: Message,
         /// The receivers it was lost to (by loss, partition or a crashed receiver).
         lost: Vec<AgentId>,
     },
-    /// A message reached an agent.
+    /// A message reached an agent (a copy of a duplicated one is traced again).
     Delivered {
-        /// When.
+        /// When it arrived.
         at: Instant,
-        /// The receiver.
+        /// The agent that handled it.
         to: AgentId,
-        /// The message.
+        /// As it arrived.
         msg: Message,
     },
     /// An initiator's event.
     Initiator {
-        /// When.
+        /// When the initiator gave it.
         at: Instant,
-        /// The task.
+        /// The task whose initiator it is.
         task: TaskId,
-        /// The event.
+        /// As the initiator gave it.
         event: InitiatorEvent,
     },
     /// A participant's event.
     Participant {
-        /// When.
+        /// When the participant gave it.
         at: Instant,
-        /// The robot.
+        /// The robot whose participant it is.
         agent: AgentId,
-        /// The event.
+        /// As the participant gave it.
         event: ParticipantEvent,
     },
-    /// A participant crashed.
+    /// A participant crashed (traced only if it was running).
     Crashed {
-        /// When.
+        /// When it crashed.
         at: Instant,
-        /// Who.
+        /// The robot that crashed.
         agent: AgentId,
     },
-    /// A participant restarted.
+    /// A crashed participant restarted (traced only if it was crashed).
     Restarted {
-        /// When.
+        /// When it restarted.
         at: Instant,
-        /// Who.
+        /// The robot that restarted.
         agent: AgentId,
     },
 }
@@ -218,7 +221,9 @@ pub struct MessageCounts {
     pub lost: u64,
 }
 
-/// The multi-party harness.
+/// The multi-party harness: one leader initiating every task, robots added one by one, and
+/// the links, partitions and actions between them, run in virtual time from one seed. See the
+/// module doc for the order things happen in at an instant and the invariants checked.
 pub struct Sim<B: Bidder + Clone = RobotProfile> {
     now: Instant,
     rng: ChaCha8Rng,
@@ -272,7 +277,8 @@ impl<B: Bidder + Clone> Sim<B> {
         }
     }
 
-    /// The virtual time.
+    /// The virtual time: it starts at [`Instant::ZERO`] and moves only as [`Sim::step`] and
+    /// [`Sim::run_until`] reach the next thing due.
     pub fn now(&self) -> Instant {
         self.now
     }
@@ -316,7 +322,7 @@ impl<B: Bidder + Clone> Sim<B> {
         self.actions.insert(self.seq, action);
     }
 
-    /// A task's initiator.
+    /// The initiator of a task added with [`Sim::add_task`] (none for a task never added).
     pub fn initiator(&self, task: TaskId) -> Option<&Initiator> {
         self.initiators.get(&task)
     }
@@ -662,44 +668,44 @@ pub fn run_ops(ops: &[u8]) -> Result<(), OpsViolation> {
     run.replay_late()
 }
 
-/// The first invariant a [`run_ops`] scenario broke. Tasks are numbered from 0 in the
-/// scenario's order.
+/// The first invariant a [`run_ops`] scenario broke. Its two tasks are 0 and 1 (ids and
+/// indices alike), its robots agents 0 to 2; `at` is the virtual time the check saw it.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum OpsViolation {
     /// More than one robot held a contract for a task at once.
     #[error("{at}: {task} has {holders} contractors")]
     SharedTask {
-        /// When it was seen.
+        /// When the check saw it.
         at: Instant,
-        /// The task.
+        /// The task held twice over.
         task: TaskId,
-        /// How many robots held it.
+        /// How many robots held it (two or more).
         holders: usize,
     },
     /// A robot of capacity one held two contracts at once.
     #[error("{at}: {agent} holds two tasks")]
     TwoTasks {
-        /// When it was seen.
+        /// When the check saw it.
         at: Instant,
-        /// The robot.
+        /// The robot over its capacity.
         agent: AgentId,
     },
     /// An ended task's outcome became another.
     #[error("task {task} changed its outcome")]
     OutcomeChanged {
-        /// The task's index.
+        /// The task, 0 or 1.
         task: usize,
     },
     /// An ended task's initiator no longer gave an outcome.
     #[error("task {task} lost its outcome")]
     OutcomeLost {
-        /// The task's index.
+        /// The task, 0 or 1.
         task: usize,
     },
     /// A task had not ended once every message was delivered and time had run on.
     #[error("task {task} never ended")]
     NeverEnded {
-        /// The task's index.
+        /// The task, 0 or 1.
         task: usize,
     },
 }

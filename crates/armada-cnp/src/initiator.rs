@@ -91,40 +91,42 @@ pub enum Answer {
     NotUnderstood,
 }
 
-/// Why a round ended without the task done, so that another round follows.
+/// Why a round ended without the task done, so that another round follows. The contractor
+/// named is the robot that held the award in that round; those that renege or are lost are
+/// excluded from the later rounds, those that yield or lapse are not.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RoundEnd {
     /// The contractor reneged, with the constraints needed to continue.
     Reneged {
-        /// Who reneged.
+        /// The robot that reneged.
         contractor: AgentId,
-        /// What a robot needs to continue.
+        /// What a robot needs to continue: the next round's CFP is tightened by it.
         needs: Requirements,
-        /// Why.
+        /// The contractor's own words, for the operator.
         reason: String,
     },
     /// The contractor was silent past its progress deadline: presumed lost.
     Lost {
-        /// Who.
+        /// The robot presumed lost.
         contractor: AgentId,
     },
     /// The award reached the contractor after its proposal had lapsed (or it did not
     /// understand it).
     Lapsed {
-        /// Who.
+        /// The robot that answered the award with failure (lapsed).
         contractor: AgentId,
     },
     /// The contractor yielded the task to a better placed robot it was told of.
     Yielded {
-        /// Who yielded.
+        /// The robot that gave the task up.
         contractor: AgentId,
-        /// Why (the two bids).
+        /// The contractor's own words, naming the two bids.
         reason: String,
     },
-    /// The contractor cancelled.
+    /// The contractor cancelled the contract.
     Withdrew {
-        /// Who.
+        /// The robot that cancelled.
         contractor: AgentId,
     },
     /// No proposal came, and some robots were silent: the round is retried.
@@ -139,14 +141,14 @@ pub enum RoundEnd {
     },
 }
 
-/// Why a task failed.
+/// Why a task failed. Rounds are counted from 0, as the conversation ids number them.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Failure {
     /// No robot bid above 0: every addressed robot's answer in the last round, and the
     /// requirements it was asked under.
     NoBids {
-        /// The round.
+        /// The last round, the one nobody bid in.
         round: u32,
         /// Each addressed robot's answer, in id order.
         answers: Vec<(AgentId, Answer)>,
@@ -155,14 +157,14 @@ pub enum Failure {
     },
     /// No robot was left to ask: all were excluded (or none were given).
     NoRobots {
-        /// The round.
+        /// The round that found nobody to ask.
         round: u32,
-        /// The robots excluded.
+        /// The robots excluded (reneged on the task or lost doing it), in ascending order.
         excluded: Vec<AgentId>,
     },
     /// The initiator cancelled the task.
     Cancelled {
-        /// The round.
+        /// The round open when it was cancelled.
         round: u32,
     },
     /// The rounds ran out; the last one ended this way.
@@ -218,9 +220,9 @@ impl fmt::Display for Failure {
 pub enum Outcome {
     /// The contractor reported it done.
     Done {
-        /// The contractor.
+        /// The robot that did it.
         contractor: AgentId,
-        /// Its report (done or a result).
+        /// Its inform: done, or a result.
         report: Report,
         /// The round it was awarded in.
         round: u32,
@@ -234,38 +236,39 @@ pub enum Outcome {
 pub struct AgentBid {
     /// The robot that proposed.
     pub agent: AgentId,
-    /// Its bid.
+    /// The bid it proposed, with its terms.
     pub bid: Bid,
 }
 
-/// What an initiator tells its application.
+/// What an initiator tells its application. Rounds are counted from 0, as the conversation ids
+/// number them.
 #[derive(Debug, Clone, PartialEq)]
 pub enum InitiatorEvent {
     /// A round closed with these proposals, best first (only with `hold_award`): call
     /// [`Initiator::award`] or [`Initiator::revise`].
     Proposals {
-        /// The round.
+        /// The round that closed.
         round: u32,
         /// The proposals, best first: the highest bid, ties to the lower id.
         proposals: Vec<AgentBid>,
     },
     /// The task was awarded.
     Awarded {
-        /// The round.
+        /// The round it was awarded in.
         round: u32,
-        /// The contractor.
+        /// The robot awarded the task: the best bid (ties to the lower id), or the one named.
         contractor: AgentId,
-        /// Its bid.
+        /// The bid it won with.
         bid: Bid,
     },
     /// A new round begins after the last one ended this way.
     Reauction {
-        /// The new round.
+        /// The new round's number.
         round: u32,
-        /// How the last ended.
+        /// How the round before it ended.
         after: RoundEnd,
     },
-    /// The task ended.
+    /// The task ended, done or failed; nothing more comes from this initiator.
     Ended(Outcome),
 }
 
@@ -323,7 +326,7 @@ struct Round {
 }
 
 impl Round {
-    /// The live proposals: (agent, bid, the proposal).
+    /// The live proposals (neither withdrawn nor lapsed), each with its robot, in the order they came.
     fn live(&self) -> impl Iterator<Item = (AgentId, &Proposal)> + '_ {
         self.proposals.iter().enumerate().filter_map(|(k, p)| match self.slots[p.index as usize] {
             Slot::Proposed(j) if j as usize == k => Some((self.addressed[p.index as usize], p)),

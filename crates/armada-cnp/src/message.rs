@@ -33,9 +33,10 @@ impl MessageId {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ConversationId {
-    /// The initiator.
+    /// The agent auctioning the task (the planner, or the runtime leader): every reply of
+    /// the round goes to it.
     pub initiator: AgentId,
-    /// The task.
+    /// The task auctioned; every round of its auction keeps this id.
     pub task: TaskId,
     /// The round, from 0.
     pub round: u32,
@@ -51,7 +52,7 @@ impl fmt::Display for ConversationId {
 /// to many in one message.
 #[derive(Debug, Clone)]
 pub enum Receivers {
-    /// One agent.
+    /// Just this agent (every reply, an award).
     One(AgentId),
     /// Several agents (never empty).
     Many(Arc<[AgentId]>),
@@ -113,13 +114,13 @@ impl<'de> Deserialize<'de> for Receivers {
 pub enum Performative {
     /// Call for proposals.
     Cfp,
-    /// A bid.
+    /// A bid for the task called for.
     Propose,
     /// A refusal to bid, with its reasons.
     Refuse,
-    /// The award.
+    /// The award of the task to the proposal it quotes (or its renewal).
     AcceptProposal,
-    /// A lost bid.
+    /// A bid lost, with why.
     RejectProposal,
     /// Done, a result, or progress.
     Inform,
@@ -204,9 +205,9 @@ pub enum Report {
 /// moves (map units per second).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Sighting {
-    /// Where it is.
+    /// Where the target was, in map coordinates, when the message was sent.
     pub location: Point,
-    /// Its velocity.
+    /// How it was moving then, in map units per second (`[0, 0]` for a target at rest).
     pub velocity: Point,
 }
 
@@ -253,7 +254,7 @@ pub enum Body {
     Refuse(Refusal),
     /// The award, restating the task; its reply-by is the contractor's progress deadline.
     AcceptProposal(Arc<TaskSpec>),
-    /// A rejected bid.
+    /// A bid lost: outbid, late, not addressed, revised away, or the task closed.
     RejectProposal(RejectReason),
     /// Done, a result, or progress.
     Inform(Report),
@@ -266,7 +267,7 @@ pub enum Body {
 }
 
 impl Body {
-    /// The performative.
+    /// The performative this content goes with: each body is one performative's.
     pub fn performative(&self) -> Performative {
         match self {
             Body::Cfp(_) => Performative::Cfp,
@@ -306,7 +307,7 @@ pub struct Message {
 }
 
 impl Message {
-    /// The performative.
+    /// The performative of its body.
     pub fn performative(&self) -> Performative {
         self.body.performative()
     }

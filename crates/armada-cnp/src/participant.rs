@@ -82,39 +82,41 @@ pub enum LostReason {
     Lapsed,
 }
 
-/// What a participant tells its application.
+/// What a participant tells its application. Each names the conversation (the task's
+/// auction round) of the bid or contract it is about: the one to pass to
+/// [`Participant::complete`], [`Participant::renege`] or [`Participant::cancel`].
 #[derive(Debug, Clone, PartialEq)]
 pub enum ParticipantEvent {
     /// It won a task: start work.
     Awarded {
-        /// The conversation (to complete, renege or cancel by).
+        /// The contract's conversation.
         conversation: ConversationId,
-        /// The task.
+        /// The task as the award restated it (the initiator may have tightened it since the CFP).
         task: Arc<TaskSpec>,
     },
     /// A bid was lost.
     Lost {
-        /// The conversation.
+        /// The bid's conversation.
         conversation: ConversationId,
-        /// Why.
+        /// Rejected by the initiator (and why), or lapsed unanswered.
         reason: LostReason,
     },
     /// The initiator cancelled a bid or a contract (or moved on to a later round): stop.
     Cancelled {
-        /// The conversation.
+        /// The bid's or contract's conversation.
         conversation: ConversationId,
     },
     /// A contract's progress deadline passed without renewal: the initiator presumes this
     /// robot lost and re-auctions the task. Stop working on it.
     Expired {
-        /// The conversation.
+        /// The contract's conversation.
         conversation: ConversationId,
     },
     /// It yielded a contract to a much better placed robot: stop working on it.
     Yielded {
-        /// The conversation.
+        /// The contract's conversation.
         conversation: ConversationId,
-        /// Why: the two bids.
+        /// What its failure (yielded) said: the two bids, or the constraint it no longer meets.
         reason: String,
     },
 }
@@ -123,7 +125,7 @@ pub enum ParticipantEvent {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("no contract is held in conversation {conversation}")]
 pub struct NotHeld {
-    /// The conversation named.
+    /// The conversation the call named, in which nothing (or only a bid) is held.
     pub conversation: ConversationId,
 }
 
@@ -201,12 +203,12 @@ impl<B: Bidder> Participant<B> {
         }
     }
 
-    /// Its id.
+    /// The robot's agent id: the sender of everything it sends.
     pub fn id(&self) -> AgentId {
         self.me
     }
 
-    /// Its bidder.
+    /// What it bids with (its robot's profile, or a table).
     pub fn bidder(&self) -> &B {
         &self.bidder
     }

@@ -74,7 +74,7 @@ impl SensorSet {
     /// The bits every valid set stays within.
     pub const MASK: u16 = (1 << Sensor::ALL.len()) - 1;
 
-    /// No sensors.
+    /// The set of no sensor: a task that needs none, a robot that carries none.
     pub const EMPTY: SensorSet = SensorSet(0);
 
     fn bit(s: Sensor) -> u16 {
@@ -92,7 +92,7 @@ impl SensorSet {
         (bits & !SensorSet::MASK == 0).then_some(SensorSet(bits))
     }
 
-    /// The bits.
+    /// The bits, bit `i` for `Sensor::ALL[i]`: the codec's encoding of the set.
     pub fn bits(self) -> u16 {
         self.0
     }
@@ -224,7 +224,7 @@ impl Requirements {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TaskSpec {
-    /// Its id.
+    /// The request's task id (or the bid matrix's row); conversations and plans name it so.
     pub id: TaskId,
     /// Its type (`InterceptTask`).
     pub name: String,
@@ -235,7 +235,7 @@ pub struct TaskSpec {
     /// A moving target's velocity in map units per second; bids then use the time to intercept.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub velocity: Option<Point>,
-    /// Its hard constraints.
+    /// What a robot must meet to bid at all; a renege's needs tighten them for the next round.
     #[serde(default)]
     pub requirements: Requirements,
     /// Robots that may not take it (robots that reneged on it, or were lost doing it), in
@@ -380,11 +380,11 @@ fn parse_window(text: &str) -> Option<[f64; 2]> {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("task {task} (\"{task_name}\"): constraint {feature}: {message}")]
 pub struct SpecError {
-    /// The task's id.
+    /// The task's id in the request.
     pub task: u32,
-    /// The task's type.
+    /// The task's type as the request names it (`InterceptTask`).
     pub task_name: String,
-    /// The constraint at fault.
+    /// The name of the `task-constraint` at fault (`ENVIRONMENT`, `SONAR` ...).
     pub feature: String,
     /// What was expected and what was found.
     pub message: String,
@@ -501,7 +501,7 @@ impl ConstraintSet {
     /// The bits every valid set stays within.
     pub const MASK: u32 = (1 << 19) - 1;
 
-    /// No constraints.
+    /// The set of no constraint (a refusal never carries it).
     pub const EMPTY: ConstraintSet = ConstraintSet(0);
 
     /// The set of one constraint.
@@ -514,7 +514,7 @@ impl ConstraintSet {
         (bits & !ConstraintSet::MASK == 0).then_some(ConstraintSet(bits))
     }
 
-    /// The bits.
+    /// The bits, one per [`Constraint`] in its fixed order: the codec's and JSON's encoding.
     pub fn bits(self) -> u32 {
         self.0
     }

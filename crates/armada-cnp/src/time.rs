@@ -19,7 +19,7 @@ pub struct Instant(pub u64);
 pub struct Duration(pub u64);
 
 impl Instant {
-    /// The epoch.
+    /// The caller's epoch (mission start, say): where virtual time and the harness begin.
     pub const ZERO: Instant = Instant(0);
 
     /// Milliseconds since the epoch.
@@ -39,7 +39,7 @@ impl Instant {
 }
 
 impl Duration {
-    /// No time.
+    /// A span of no time: what [`Instant::since`] gives for a later `earlier`.
     pub const ZERO: Duration = Duration(0);
 
     /// A span of milliseconds.

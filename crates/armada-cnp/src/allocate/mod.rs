@@ -34,7 +34,8 @@ use std::collections::VecDeque;
 use std::fmt;
 use std::str::FromStr;
 
-/// Which allocator.
+/// Which allocator: the command line's `--allocator` and the plan's `allocator`, by
+/// [`Allocator::name`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Allocator {
@@ -79,21 +80,21 @@ pub enum MatrixError {
     /// The number of bids is not tasks x robots.
     #[error("expected {tasks} x {robots} bids, found {found}")]
     Shape {
-        /// Rows.
+        /// The rows asked for (or found, for rows of unequal length).
         tasks: usize,
-        /// Columns.
+        /// The columns asked for (the first row's length, for rows).
         robots: usize,
-        /// Bids given.
+        /// How many bids there were in all.
         found: usize,
     },
     /// A bid is not a number from 0 to 1.
     #[error("task {task}, robot {robot}: expected a bid from 0 to 1, found {found}")]
     Bid {
-        /// Its row.
+        /// The bid's row, from 0.
         task: usize,
-        /// Its column.
+        /// The bid's column, from 0.
         robot: usize,
-        /// The value.
+        /// The bid as Rust writes the number (`1.5`, `NaN`, `-inf`).
         found: String,
     },
 }
@@ -134,12 +135,12 @@ impl BidMatrix {
         csv::parse(text)
     }
 
-    /// Rows.
+    /// How many tasks (rows) it has.
     pub fn tasks(&self) -> usize {
         self.tasks
     }
 
-    /// Columns.
+    /// How many robots (columns) it has.
     pub fn robots(&self) -> usize {
         self.robots
     }
@@ -149,7 +150,7 @@ impl BidMatrix {
         self.bids[task * self.robots + robot]
     }
 
-    /// One row.
+    /// Every robot's bid for `task`, by column.
     pub fn row(&self, task: usize) -> &[f64] {
         &self.bids[task * self.robots..(task + 1) * self.robots]
     }
@@ -225,7 +226,7 @@ impl fmt::Display for UnassignedReason {
 pub struct Unassigned {
     /// The task's row.
     pub task: usize,
-    /// Why.
+    /// Why no robot got it.
     pub reason: UnassignedReason,
 }
 
@@ -272,7 +273,7 @@ pub const PLANNER: AgentId = AgentId(u32::MAX);
 pub enum AuctionResult {
     /// Awarded to this robot (its agent number) with this bid.
     Awarded(usize, Bid),
-    /// Failed.
+    /// No robot got the task; the initiator's reason.
     Failed(Failure),
 }
 
@@ -455,7 +456,7 @@ pub struct TeamAssignment {
     pub robot_index: usize,
     /// The winning bid, with its terms.
     pub bid: Bid,
-    /// The bid explained.
+    /// The bid explained for the operator ([`Bid::explain`]): its value and what it was made of.
     pub explanation: String,
 }
 
