@@ -32,11 +32,11 @@ pub enum ParamType {
     },
     /// `true` or `false`.
     Bool,
-    /// Free text.
+    /// Any text, unchecked (a message to send, a task's name).
     Text,
     /// One of a fixed set of words.
     Choice {
-        /// The words allowed.
+        /// The words allowed, compared exactly (case included), in the data file's order.
         options: Vec<String>,
     },
     /// One or more object classes, written `Mines | Friendly_Robots` or as a list.
@@ -264,16 +264,16 @@ pub enum Origin {
     Armada,
 }
 
-/// A behaviour or trigger.
+/// A behaviour or trigger, as `data/primitives.toml` describes it.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Primitive {
     /// Its name as missions write it.
     pub name: String,
-    /// Behaviour or trigger.
+    /// Whether states run it or transitions fire on it.
     pub kind: PrimitiveKind,
     /// What it does, in a line.
     pub description: String,
-    /// MissionLab's or armada's.
+    /// Whether MissionLab's missions use it or armada added it (`armada primitives` says).
     pub origin: Origin,
     /// A behaviour a state may end on: a state running it needs no way out.
     pub terminal: bool,
@@ -295,7 +295,7 @@ impl Primitive {
 pub struct Catalogue {
     /// The behaviours, by name order of the data file.
     pub behaviors: Vec<Primitive>,
-    /// The triggers.
+    /// The triggers, in the data file's order.
     pub triggers: Vec<Primitive>,
     /// The mission's global parameters.
     pub globals: Vec<ParamSpec>,
@@ -342,7 +342,7 @@ impl Catalogue {
     }
 }
 
-/// The built-in catalogue.
+/// The built-in catalogue (`data/primitives.toml`), loaded once on first use.
 pub fn catalogue() -> &'static Catalogue {
     static CATALOGUE: OnceLock<Catalogue> = OnceLock::new();
     CATALOGUE.get_or_init(|| {
@@ -417,7 +417,8 @@ struct RawPrimitive {
 }
 
 /// Why catalogue data cannot be loaded: a fault in `data/primitives.toml` (caught by its unit
-/// test) or in a catalogue a test writes. Each names the primitive or parameter at fault.
+/// test) or in a catalogue a test writes. Each names the primitive or parameter at fault: a
+/// parameter by its `[param.NAME]` table's name, or a global's or actuator setting's `name`.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CatalogueError {
     /// The text is not TOML of the catalogue's shape.
@@ -434,7 +435,7 @@ pub enum CatalogueError {
     UnknownParam {
         /// The primitive whose `params` list names it.
         primitive: String,
-        /// The undefined parameter.
+        /// The parameter's name as the list writes it.
         param: String,
     },
     /// A primitive's `defaults` gives a value for a parameter outside its `params` list.
@@ -456,7 +457,7 @@ pub enum CatalogueError {
     /// A number parameter's `min` or `max` is missing or not a number.
     #[error("{param}.{bound}: expected a number")]
     BoundNotNumber {
-        /// The parameter.
+        /// The parameter, of type `number`: both bounds are needed.
         param: String,
         /// `min` or `max`.
         bound: &'static str,
@@ -464,7 +465,7 @@ pub enum CatalogueError {
     /// An integer parameter's `min` or `max` is missing or not a whole number.
     #[error("{param}.{bound}: expected a whole number")]
     BoundNotWhole {
-        /// The parameter.
+        /// The parameter, of type `integer`: both bounds are needed.
         param: String,
         /// `min` or `max`.
         bound: &'static str,
@@ -472,23 +473,23 @@ pub enum CatalogueError {
     /// A choice parameter lists no `options`.
     #[error("{param}: a choice needs options")]
     ChoiceWithoutOptions {
-        /// The parameter.
+        /// The parameter, of type `choice`.
         param: String,
     },
     /// A parameter's `type` is none of the [`ParamType`] names.
     #[error("{param}: unknown type {ty}")]
     UnknownType {
-        /// The parameter.
+        /// The parameter whose table gives the type.
         param: String,
-        /// The type written.
+        /// Its `type` as written.
         ty: String,
     },
     /// A parameter's default does not fit its own type.
     #[error("{param}: default {default}: {source}")]
     BadDefault {
-        /// The parameter.
+        /// The parameter whose default it is (the primitive's own override included).
         param: String,
-        /// The default written.
+        /// The default as the data writes it.
         default: Value,
         /// How it misses the type.
         source: Box<ValueError>,

@@ -56,7 +56,7 @@ struct Pos {
 }
 
 impl Pos {
-    /// An error here.
+    /// An error placed at this line and column.
     fn error(self, message: impl Into<String>) -> ParseError {
         ParseError::new(self.line, self.col, message)
     }

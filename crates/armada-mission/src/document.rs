@@ -36,14 +36,15 @@ impl Format {
     }
 }
 
-/// A document of any kind.
+/// A document of any kind, as [`parse`] read it (its shape checked, its meaning not yet:
+/// see [`Document::validate`]).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Document {
-    /// A mission request.
+    /// A mission request: `.feature.data`, or TOML or JSON of kind `request`.
     Request(Request),
-    /// A team.
+    /// A team file: TOML or JSON `[[robot]]` tables with no FSA.
     Team(Team),
-    /// A mission.
+    /// A mission: CDL, or TOML or JSON of kind `mission` (or robots with FSAs).
     Mission(Mission),
     /// A plan (a mission with how it was made).
     Plan(Box<Plan>),

@@ -163,7 +163,7 @@ pub struct RobotMission {
     /// Where it came from (editor positions, labels, source names).
     #[serde(default, skip_serializing_if = "Editor::is_empty")]
     pub editor: Editor,
-    /// What the robot does.
+    /// The robot's own FSA: the one it starts in (its states may run the mission's sub-FSAs).
     pub fsa: Fsa,
 }
 
@@ -184,7 +184,8 @@ pub struct Fsa {
     /// becomes the task's location, and areas and paths move by the same offset.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub anchor: Option<crate::value::Point>,
-    /// The states.
+    /// The states, in the order the file gives them (reports and exports keep it); ids are
+    /// unique within the FSA.
     #[serde(default, rename = "state")]
     pub states: Vec<State>,
     /// The transitions; a state's outgoing ones are tried in this order.
@@ -218,7 +219,7 @@ pub struct State {
     /// The sub-FSA (of the mission's `sub_fsa` table) the state runs, for an assemblage.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub run: Option<String>,
-    /// Editor metadata.
+    /// Where an editor draws the state, and its CDL name (`$AN_2959`) for an imported one.
     #[serde(default, skip_serializing_if = "Editor::is_empty")]
     pub editor: Editor,
 }
@@ -233,10 +234,10 @@ pub struct Transition {
     pub to: String,
     /// The trigger (a catalogue primitive).
     pub trigger: String,
-    /// The trigger's parameters.
+    /// The trigger's parameters; the catalogue's defaults fill in the rest.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub params: Params,
-    /// Editor metadata.
+    /// Where an editor draws the transition's label, and the label's text.
     #[serde(default, skip_serializing_if = "Editor::is_empty")]
     pub editor: Editor,
 }

@@ -47,7 +47,7 @@ impl fmt::Display for TaskFsaName {
 pub struct NameError {
     /// The form the name should have.
     pub expected: &'static str,
-    /// The name found.
+    /// The name as given, which is not of that form.
     pub found: String,
 }
 
@@ -96,9 +96,9 @@ impl TaskEnd {
 /// MissionLab's won-task sub-FSA waits for with a `Notified` trigger.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct TaskNotice {
-    /// The task type.
+    /// The task type whose run ended, as the notice writes it (`InterceptTask`).
     pub task: String,
-    /// How it ended.
+    /// Whether the run completed the task or reneged on it.
     pub end: TaskEnd,
 }
 

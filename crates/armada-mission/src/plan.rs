@@ -71,11 +71,11 @@ pub struct BidTerm {
 pub struct Assignment {
     /// The task's id in the request.
     pub task_id: u32,
-    /// Its type.
+    /// The task's type as the request names it (`InterceptTask`).
     pub task: String,
-    /// The robot.
+    /// The winner's id in the plan's team (a key of the plan's `robots`).
     pub robot: String,
-    /// Its bid, 0 < b <= 1.
+    /// The winning bid, 0 < b <= 1.
     pub bid: f64,
     /// Why the bid is what it is, in a sentence.
     #[serde(default)]
@@ -91,7 +91,7 @@ pub struct Assignment {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NearMiss {
-    /// The robot.
+    /// The robot's id in the plan's team.
     pub robot: String,
     /// The constraints it did not meet, in words.
     pub lacks: Vec<String>,
@@ -101,9 +101,9 @@ pub struct NearMiss {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TaskFailure {
-    /// The task's id.
+    /// The task's id in the request.
     pub task_id: u32,
-    /// Its type.
+    /// The task's type as the request names it (`InterceptTask`).
     pub task: String,
     /// Why, in a sentence.
     pub reason: String,
@@ -113,7 +113,7 @@ pub struct TaskFailure {
     /// The robots that came closest.
     #[serde(default)]
     pub closest: Vec<NearMiss>,
-    /// What would fix it.
+    /// What would fix it, likeliest first, each a sentence for the operator.
     #[serde(default)]
     pub fixes: Vec<String>,
 }
@@ -144,13 +144,14 @@ pub struct Provenance {
     pub adaptations: Vec<String>,
 }
 
-/// A plan.
+/// A plan: the mission a design assembled for a team, with how it was made (assignments,
+/// failures, provenance) so that it can be explained, rehearsed and repaired.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Plan {
     /// Always `"plan"`.
     pub kind: String,
-    /// The document version.
+    /// The document version, [`PLAN_VERSION`]; a newer one is refused when read.
     pub version: u32,
     /// The plan's name.
     pub name: String,
@@ -197,7 +198,8 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// An empty plan.
+    /// A plan with no assignments, FSAs or provenance yet, its status `Ok` until a failure
+    /// is added.
     pub fn new(name: impl Into<String>, design: Design, team: Team) -> Plan {
         Plan {
             kind: "plan".into(),

@@ -98,10 +98,10 @@ pub enum Sensor {
     /// Radar (sees vessels on the surface).
     #[serde(rename = "RADAR")]
     Radar,
-    /// A plain camera.
+    /// A visible-light camera (sees mines, vessels and objects in daylight range).
     #[serde(rename = "CAMERA")]
     Camera,
-    /// Laser ranging.
+    /// Laser ranging (sees mines and objects at short range).
     #[serde(rename = "LIDAR")]
     Lidar,
     /// Automatic identification system receiver (vessels' own position reports).
@@ -110,7 +110,7 @@ pub enum Sensor {
 }
 
 impl Sensor {
-    /// All sensors.
+    /// All sensors, in the vocabulary's order: the bit order of a CNP sensor set.
     pub const ALL: [Sensor; 9] = [
         Sensor::EoIr,
         Sensor::EoEsm,
@@ -154,9 +154,9 @@ impl fmt::Display for Sensor {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Robot {
-    /// Unique within the team.
+    /// Unique within the team; messages, traces and plans name the robot by it.
     pub id: String,
-    /// Its vehicle type.
+    /// Where it can go (land, sea surface, under water, air), its default speed and fuel.
     pub vehicle: VehicleType,
     /// Where it is, in map coordinates (the request's frame).
     pub position: Point,

@@ -18,7 +18,8 @@ pub enum Severity {
     Warning,
 }
 
-/// One part of a place in a document.
+/// One part of a place in a document. Names and ids are as the document writes them, so a
+/// message quotes what the operator typed.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "part", rename_all = "snake_case")]
 pub enum PlacePart {
@@ -29,14 +30,14 @@ pub enum PlacePart {
     },
     /// A named sub-FSA.
     SubFsa {
-        /// Its name.
+        /// Its key in the mission's `sub_fsa` table.
         name: String,
     },
     /// A state of an FSA.
     State {
         /// The state's id.
         id: String,
-        /// Its behaviour.
+        /// The behaviour it runs, as written (perhaps unknown to the catalogue).
         behavior: String,
     },
     /// A transition of an FSA, by position (from 1) in the FSA's list.
@@ -45,7 +46,7 @@ pub enum PlacePart {
         number: usize,
         /// The state it leaves.
         from: String,
-        /// Its trigger.
+        /// The trigger it fires on, as written (perhaps unknown to the catalogue).
         trigger: String,
         /// The state it enters.
         to: String,
@@ -55,16 +56,16 @@ pub enum PlacePart {
         /// The parameter's name.
         name: String,
     },
-    /// A global parameter.
+    /// One of the mission's global parameters (the catalogue's `global` list).
     Global {
-        /// Its name.
+        /// As the mission or request writes it (perhaps misspelt: the message says).
         name: String,
     },
     /// A task of a request.
     Task {
-        /// The task's id.
+        /// The task's id in the request.
         id: u32,
-        /// Its name.
+        /// The task's type (`InterceptTask`).
         name: String,
     },
     /// A robot-constraints block of a request.
@@ -76,12 +77,12 @@ pub enum PlacePart {
     },
     /// A feature or constraint of a request.
     Feature {
-        /// Its name.
+        /// As the request writes it (perhaps unknown to the vocabulary: the message says).
         name: String,
     },
     /// A named field of a document.
     Field {
-        /// Its name.
+        /// The field's key as the document's TOML or JSON writes it (`robots`, `assignments` ...).
         name: String,
     },
 }
@@ -134,9 +135,9 @@ impl fmt::Display for Place {
 /// One problem found in a document.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Diagnostic {
-    /// Error or warning.
+    /// Whether the document is unusable (error) or probably not what was meant (warning).
     pub severity: Severity,
-    /// Where it is.
+    /// Where in the document: robot, sub-FSA, state, transition, parameter ... from the outside in.
     pub place: Place,
     /// What is wrong: what was expected and what was found.
     pub message: String,
@@ -161,7 +162,8 @@ pub fn has_errors(diagnostics: &[Diagnostic]) -> bool {
     diagnostics.iter().any(|d| d.severity == Severity::Error)
 }
 
-/// Collects diagnostics.
+/// The diagnostics of one check, in the order they were found (errors and warnings mixed):
+/// every check adds to it and none stops at the first.
 #[derive(Default)]
 pub(crate) struct Report {
     pub(crate) diagnostics: Vec<Diagnostic>,

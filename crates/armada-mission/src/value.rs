@@ -15,7 +15,7 @@ pub type Point = [f64; 2];
 pub enum Value {
     /// `true` or `false`.
     Bool(bool),
-    /// A whole number.
+    /// A whole number (one written without a fraction; a number parameter takes it too).
     Int(i64),
     /// A number with a fraction.
     Float(f64),

@@ -84,15 +84,16 @@ pub enum FeatureScope {
     Robot,
 }
 
-/// A known feature.
+/// A known feature: one entry of `data/vocabulary.toml`, as MissionLab's mission_expertrc
+/// lists it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FeatureSpec {
-    /// Its id in its list.
+    /// Its id in its list: the number a `.feature.data` line gives it.
     pub id: u32,
-    /// Its name.
+    /// As requests write it, upper case (`MISSION_STEALTHINESS`).
     pub name: String,
-    /// Its option type.
+    /// How its value is chosen: the form a request's value of it must take.
     #[serde(rename = "type")]
     pub option_type: OptionType,
     /// For a toggle, its options.
@@ -130,17 +131,18 @@ pub struct MissionType {
     pub description: String,
 }
 
-/// The whole vocabulary.
+/// The whole vocabulary, each list in the data file's order (the order a new request and the
+/// wizard list them in).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Vocabulary {
-    /// Global features.
+    /// The features a request sets once for the whole mission (`global-feature`).
     pub global: Vec<FeatureSpec>,
-    /// Task features.
+    /// The features and hard constraints a request sets per task.
     pub task_feature: Vec<FeatureSpec>,
-    /// Robot features.
+    /// The hardware constraints a request may state per robot (`robot-constraint`).
     pub robot_feature: Vec<FeatureSpec>,
-    /// Task types.
+    /// The task types an operator can place on the map.
     pub task: Vec<TaskType>,
     /// Runtime mission types.
     pub mission_type: Vec<MissionType>,

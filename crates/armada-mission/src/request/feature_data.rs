@@ -693,9 +693,9 @@ fn polygon(label: &str, tok: &Tok) -> Result<Vec<Point>, ParseError> {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{place}: {message}")]
 pub struct WriteError {
-    /// Where in the request.
+    /// Where in the request, in words: `overlay`, `task 3 "EODTask", feature "X"` ...
     pub place: String,
-    /// What cannot be written.
+    /// What cannot be written there, and why.
     pub message: String,
 }
 

@@ -114,9 +114,9 @@ pub enum FeatureValue {
     },
     /// A slider's value.
     Slider {
-        /// Its scale.
+        /// Which of MissionLab's three sliders it is: the range its value is read on.
         scale: SliderScale,
-        /// Its value.
+        /// Where the slider stands, on its scale's range (validation checks it is within).
         value: f64,
     },
     /// Zones on the map.
@@ -126,9 +126,9 @@ pub enum FeatureValue {
         /// The index of the selected zone.
         selected: usize,
     },
-    /// Strings.
+    /// Strings, such as MISSION_OCCURANCE_TIME's `"FROM-TO"`.
     Strings {
-        /// The strings.
+        /// The strings, in order; none for a feature written with the one option `"N/A"`.
         values: Vec<String>,
         /// The index of the selected string.
         selected: usize,
@@ -136,7 +136,7 @@ pub enum FeatureValue {
 }
 
 impl FeatureValue {
-    /// The option type.
+    /// The option type this value is of (a slider's follows its scale).
     pub fn option_type(&self) -> OptionType {
         match self {
             FeatureValue::Toggle { .. } => OptionType::Toggle,
@@ -191,11 +191,11 @@ impl fmt::Display for FeatureValue {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Feature {
-    /// Its id in its list.
+    /// Its id in its list (the vocabulary's, for a known feature), unique within the list.
     pub id: u32,
-    /// Its name.
+    /// As the request writes it; validation warns of names the vocabulary does not know.
     pub name: String,
-    /// Its value.
+    /// The value with its option type and, for a toggle, its options.
     pub value: FeatureValue,
 }
 
@@ -240,37 +240,37 @@ impl Task {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotConstraints {
-    /// The robot's number.
+    /// The robot's number, unique among the request's blocks (not a team robot's id).
     pub id: u32,
     /// The name the block carries.
     pub name: String,
-    /// The constraints.
+    /// The block's `robot-constraint` features, in order.
     pub constraints: Vec<Feature>,
 }
 
-/// A mission request.
+/// A mission request: what the operator asks for, in any of its three formats.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Request {
     /// Always `"request"`.
     #[serde(default = "request_kind")]
     pub kind: String,
-    /// The document version.
+    /// The document version, [`REQUEST_VERSION`]; a newer one is refused when read.
     #[serde(default = "request_version")]
     pub version: u32,
     /// The map overlay (`overlay shore_ovl`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub overlay: Option<String>,
-    /// When allocation happens.
+    /// When allocation happens; none when the request does not say (the caller's options decide).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cnp: Option<CnpMode>,
-    /// Global features.
+    /// The global features, in the file's order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub globals: Vec<Feature>,
     /// Tasks, in the order they are auctioned.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub tasks: Vec<Task>,
-    /// Robot constraints.
+    /// The `robot-constraints` blocks, in the file's order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub robot_constraints: Vec<RobotConstraints>,
 }
