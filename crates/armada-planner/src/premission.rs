@@ -369,11 +369,8 @@ pub fn assemble(
     }
     let more_tasks = request.tasks.len() > team.robots.len();
     for f in &allocation.failures {
-        let mut closest: Vec<NearMiss> = f
-            .refusals
-            .iter()
-            .map(|r| NearMiss { robot: r.robot.clone(), lacks: r.lacks.clone() })
-            .collect();
+        let mut closest: Vec<NearMiss> =
+            f.refusals.iter().map(|r| NearMiss { robot: r.robot.clone(), lacks: r.lacks.clone() }).collect();
         closest.sort_by(|a, b| a.lacks.len().cmp(&b.lacks.len()).then_with(|| a.robot.cmp(&b.robot)));
         closest.truncate(3);
         let mut reason = f.reason.clone();
