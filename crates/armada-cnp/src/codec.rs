@@ -14,11 +14,12 @@
 //! "body": {"performative": "propose", "content": {...}}}`, checked as soundly.
 
 use crate::bid::{Bid, BidTerms, Terms};
+use crate::id::{AgentId, TaskId};
 use crate::message::{
-    AgentId, Body, ConversationId, FailureContent, Message, MessageId, Performative, Receivers, RejectReason,
-    Report, Sighting,
+    Body, ConversationId, FailureContent, Message, MessageId, Performative, Receivers, RejectReason, Report,
+    Sighting,
 };
-use crate::task::{ConstraintSet, Environment, Refusal, Requirements, SensorSet, TaskId, TaskSpec};
+use crate::task::{ConstraintSet, Environment, Refusal, Requirements, SensorSet, TaskSpec};
 use crate::time::Instant;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -38,43 +39,44 @@ pub enum DecodeError {
     /// The input is of another version.
     #[error("this armada reads CNP messages of version {VERSION}, found version {found}")]
     Version {
-        /// The version found.
+        /// The version the first byte (or varint) says; this armada reads only [`VERSION`].
         found: u64,
     },
     /// The input ends early.
     #[error("byte {at}: expected {expected}, found the end of the message")]
     UnexpectedEnd {
-        /// The offset where more was expected.
+        /// The byte offset, from 0, where more was expected (the input's length).
         at: usize,
-        /// What was expected.
+        /// The part of the message that was to come there: `the sender`, `a receiver` ...
         expected: &'static str,
     },
     /// A value is not one the encoder writes.
     #[error("byte {at}: expected {expected}, found {found}")]
     Invalid {
-        /// The offset of the value.
+        /// The byte offset, from 0, where the value starts (0 for a message whose parts are
+        /// each sound but which is not as a whole).
         at: usize,
-        /// What was expected.
+        /// The values the encoder writes there: `a performative code from 0 to 8` ...
         expected: &'static str,
-        /// What was found.
+        /// The value read, described: `9`, `bits 0x0`, `a number not in its shortest form` ...
         found: String,
     },
     /// Bytes follow the message.
     #[error("byte {at}: expected the end of the message, found {count} more bytes")]
     Trailing {
-        /// The offset of the first extra byte.
+        /// The byte offset, from 0, of the first byte past the message.
         at: usize,
-        /// How many there are.
+        /// How many bytes follow it (at least one).
         count: usize,
     },
     /// The JSON form could not be read.
     #[error("{line}:{column}: {message}")]
     Json {
-        /// The line, from 1.
+        /// The line, from 1 (1 for a message unsound as a whole).
         line: usize,
-        /// The column, from 1.
+        /// The column, from 1, as serde_json counts it.
         column: usize,
-        /// What was wrong.
+        /// serde_json's message without its place, or what a sound message needs.
         message: String,
     },
 }
@@ -269,124 +271,20 @@ pub fn decode(bytes: &[u8]) -> Result<Message, DecodeError> {
         return Err(DecodeError::Empty);
     }
     let mut r = Reader { bytes, at: 0 };
-    let version = r.varint("the version")?;
-    if version != u64::from(VERSION) {
-        return Err(DecodeError::Version { found: version });
-    }
-    let code_at = r.at;
-    let code = r.byte("a performative")?;
-    let perf = *Performative::ALL.get(code as usize).ok_or_else(|| DecodeError::Invalid {
-        at: code_at,
-        expected: "a performative code from 0 to 8",
-        found: code.to_string(),
-    })?;
+    r.version()?;
+    let perf = r.performative()?;
     let sender = AgentId(r.u32("the sender")?);
-    let count_at = r.at;
-    let count = r.count("the number of receivers")?;
-    if count == 0 {
-        return Err(DecodeError::Invalid {
-            at: count_at,
-            expected: "at least one receiver",
-            found: "0".into(),
-        });
-    }
-    let mut receivers = Vec::with_capacity(count);
-    for _ in 0..count {
-        receivers.push(AgentId(r.u32("a receiver")?));
-    }
-    let conversation = ConversationId {
-        initiator: AgentId(r.u32("the conversation's initiator")?),
-        task: TaskId(r.u32("the conversation's task")?),
-        round: r.u32("the conversation's round")?,
-    };
+    let receivers = r.receivers()?;
+    let conversation = r.conversation()?;
     let flags = r.flags("the envelope flags", 0b111)?;
     let reply_with = if flags & 1 != 0 { Some(r.message_id("reply-with")?) } else { None };
     let in_reply_to = if flags & 2 != 0 { Some(r.message_id("in-reply-to")?) } else { None };
     let reply_by = if flags & 4 != 0 { Some(Instant(r.varint("reply-by")?)) } else { None };
-    let body = match perf {
-        Performative::Cfp => Body::Cfp(Arc::new(r.task()?)),
-        Performative::AcceptProposal => Body::AcceptProposal(Arc::new(r.task()?)),
-        Performative::Propose => Body::Propose(r.bid()?),
-        Performative::Refuse => {
-            let at = r.at;
-            let bits = r.varint("the constraints refused")?;
-            let unmet = u32::try_from(bits)
-                .ok()
-                .and_then(ConstraintSet::from_bits)
-                .filter(|s| !s.is_empty())
-                .ok_or_else(|| DecodeError::Invalid {
-                    at,
-                    expected: "a non-empty set of known constraints",
-                    found: format!("bits {bits:#x}"),
-                })?;
-            Body::Refuse(Refusal { unmet })
-        }
-        Performative::RejectProposal => {
-            let at = r.at;
-            let c = r.byte("a rejection reason")?;
-            Body::RejectProposal(*REJECT_REASONS.get(c as usize).ok_or_else(|| DecodeError::Invalid {
-                at,
-                expected: "a rejection reason code from 0 to 4",
-                found: c.to_string(),
-            })?)
-        }
-        Performative::Inform => {
-            let at = r.at;
-            match r.byte("an inform kind")? {
-                0 => Body::Inform(Report::Done),
-                1 => Body::Inform(Report::Result(r.string("the result")?)),
-                2 => Body::Inform(Report::Progress),
-                3 => Body::Inform(Report::Challenge(r.bid()?)),
-                c => {
-                    return Err(DecodeError::Invalid {
-                        at,
-                        expected: "an inform kind 0 (done), 1 (result), 2 (progress) or 3 (challenge)",
-                        found: c.to_string(),
-                    });
-                }
-            }
-        }
-        Performative::Failure => {
-            let at = r.at;
-            match r.byte("a failure kind")? {
-                kind @ (0 | 2) => {
-                    let needs = r.requirements()?;
-                    let reason = r.string("the renege's reason")?;
-                    let target = if kind == 2 {
-                        let location = r.point("the target's location")?;
-                        let velocity = r.point("the target's velocity")?;
-                        Some(Sighting { location, velocity })
-                    } else {
-                        None
-                    };
-                    Body::Failure(Box::new(FailureContent::Renege { needs, reason, target }))
-                }
-                1 => Body::Failure(Box::new(FailureContent::Lapsed)),
-                3 => Body::Failure(Box::new(FailureContent::Yielded { reason: r.string("the reason")? })),
-                c => {
-                    return Err(DecodeError::Invalid {
-                        at,
-                        expected: "a failure kind 0 (renege), 1 (lapsed), 2 (renege with the target) or 3 (yielded)",
-                        found: c.to_string(),
-                    });
-                }
-            }
-        }
-        Performative::Cancel => Body::Cancel,
-        Performative::NotUnderstood => Body::NotUnderstood(r.string("the reason")?),
-    };
+    let body = r.body(perf)?;
     if r.at < bytes.len() {
         return Err(DecodeError::Trailing { at: r.at, count: bytes.len() - r.at });
     }
-    let msg = Message {
-        sender,
-        receivers: Receivers::of(receivers),
-        conversation,
-        reply_with,
-        in_reply_to,
-        reply_by,
-        body,
-    };
+    let msg = Message { sender, receivers, conversation, reply_with, in_reply_to, reply_by, body };
     if !msg.is_sound() {
         // Every part is checked as it is read; this is the last line of defence.
         return Err(DecodeError::Invalid {
@@ -404,6 +302,131 @@ struct Reader<'a> {
 }
 
 impl Reader<'_> {
+    /// The version, which must be this armada's.
+    fn version(&mut self) -> Result<(), DecodeError> {
+        let version = self.varint("the version")?;
+        if version != u64::from(VERSION) {
+            return Err(DecodeError::Version { found: version });
+        }
+        Ok(())
+    }
+
+    fn performative(&mut self) -> Result<Performative, DecodeError> {
+        let at = self.at;
+        let code = self.byte("a performative")?;
+        Performative::ALL.get(code as usize).copied().ok_or_else(|| DecodeError::Invalid {
+            at,
+            expected: "a performative code from 0 to 8",
+            found: code.to_string(),
+        })
+    }
+
+    /// The receivers, counted; at least one.
+    fn receivers(&mut self) -> Result<Receivers, DecodeError> {
+        let count_at = self.at;
+        let count = self.count("the number of receivers")?;
+        if count == 0 {
+            return Err(DecodeError::Invalid {
+                at: count_at,
+                expected: "at least one receiver",
+                found: "0".into(),
+            });
+        }
+        let mut receivers = Vec::with_capacity(count);
+        for _ in 0..count {
+            receivers.push(AgentId(self.u32("a receiver")?));
+        }
+        Ok(Receivers::of(receivers))
+    }
+
+    fn conversation(&mut self) -> Result<ConversationId, DecodeError> {
+        Ok(ConversationId {
+            initiator: AgentId(self.u32("the conversation's initiator")?),
+            task: TaskId(self.u32("the conversation's task")?),
+            round: self.u32("the conversation's round")?,
+        })
+    }
+
+    /// The content the performative carries.
+    fn body(&mut self, perf: Performative) -> Result<Body, DecodeError> {
+        Ok(match perf {
+            Performative::Cfp => Body::Cfp(Arc::new(self.task()?)),
+            Performative::AcceptProposal => Body::AcceptProposal(Arc::new(self.task()?)),
+            Performative::Propose => Body::Propose(self.bid()?),
+            Performative::Refuse => Body::Refuse(self.refusal()?),
+            Performative::RejectProposal => Body::RejectProposal(self.reject_reason()?),
+            Performative::Inform => Body::Inform(self.report()?),
+            Performative::Failure => Body::Failure(Box::new(self.failure()?)),
+            Performative::Cancel => Body::Cancel,
+            Performative::NotUnderstood => Body::NotUnderstood(self.string("the reason")?),
+        })
+    }
+
+    fn refusal(&mut self) -> Result<Refusal, DecodeError> {
+        let at = self.at;
+        let bits = self.varint("the constraints refused")?;
+        let unmet = u32::try_from(bits)
+            .ok()
+            .and_then(ConstraintSet::from_bits)
+            .filter(|s| !s.is_empty())
+            .ok_or_else(|| DecodeError::Invalid {
+                at,
+                expected: "a non-empty set of known constraints",
+                found: format!("bits {bits:#x}"),
+            })?;
+        Ok(Refusal { unmet })
+    }
+
+    fn reject_reason(&mut self) -> Result<RejectReason, DecodeError> {
+        let at = self.at;
+        let c = self.byte("a rejection reason")?;
+        REJECT_REASONS.get(c as usize).copied().ok_or_else(|| DecodeError::Invalid {
+            at,
+            expected: "a rejection reason code from 0 to 4",
+            found: c.to_string(),
+        })
+    }
+
+    fn report(&mut self) -> Result<Report, DecodeError> {
+        let at = self.at;
+        match self.byte("an inform kind")? {
+            0 => Ok(Report::Done),
+            1 => Ok(Report::Result(self.string("the result")?)),
+            2 => Ok(Report::Progress),
+            3 => Ok(Report::Challenge(self.bid()?)),
+            c => Err(DecodeError::Invalid {
+                at,
+                expected: "an inform kind 0 (done), 1 (result), 2 (progress) or 3 (challenge)",
+                found: c.to_string(),
+            }),
+        }
+    }
+
+    fn failure(&mut self) -> Result<FailureContent, DecodeError> {
+        let at = self.at;
+        match self.byte("a failure kind")? {
+            kind @ (0 | 2) => {
+                let needs = self.requirements()?;
+                let reason = self.string("the renege's reason")?;
+                let target = if kind == 2 {
+                    let location = self.point("the target's location")?;
+                    let velocity = self.point("the target's velocity")?;
+                    Some(Sighting { location, velocity })
+                } else {
+                    None
+                };
+                Ok(FailureContent::Renege { needs, reason, target })
+            }
+            1 => Ok(FailureContent::Lapsed),
+            3 => Ok(FailureContent::Yielded { reason: self.string("the reason")? }),
+            c => Err(DecodeError::Invalid {
+                at,
+                expected: "a failure kind 0 (renege), 1 (lapsed), 2 (renege with the target) or 3 (yielded)",
+                found: c.to_string(),
+            }),
+        }
+    }
+
     fn left(&self) -> usize {
         self.bytes.len() - self.at
     }
@@ -702,4 +725,158 @@ pub fn from_json(text: &str) -> Result<Message, DecodeError> {
         });
     }
     Ok(msg)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
+
+    use super::*;
+
+    /// A message from agent 1 to agent 2, conversation 3/4/round 5, with no envelope options.
+    fn message(body: Body) -> Message {
+        Message {
+            sender: AgentId(1),
+            receivers: Receivers::One(AgentId(2)),
+            conversation: ConversationId { initiator: AgentId(3), task: TaskId(4), round: 5 },
+            reply_with: None,
+            in_reply_to: None,
+            reply_by: None,
+            body,
+        }
+    }
+
+    /// The binary header of [`message`] with `perf`, up to and including the envelope flags.
+    fn header(perf: Performative, flags: u8) -> Vec<u8> {
+        vec![VERSION, perf_code(perf), 1, 1, 2, 3, 4, 5, flags]
+    }
+
+    fn invalid(bytes: &[u8]) -> (usize, &'static str, String) {
+        match decode(bytes) {
+            Err(DecodeError::Invalid { at, expected, found }) => (at, expected, found),
+            other => panic!("expected an invalid value, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn varints_are_written_in_their_shortest_form_and_read_back() {
+        for (v, len) in [(0u64, 1), (127, 1), (128, 2), (16_383, 2), (16_384, 3), (u64::MAX, 10)] {
+            let mut out = Vec::new();
+            Writer { out: &mut out }.varint(v);
+            assert_eq!(out.len(), len, "{v}");
+            let mut r = Reader { bytes: &out, at: 0 };
+            assert_eq!(r.varint("a number"), Ok(v));
+            assert_eq!(r.at, len);
+        }
+    }
+
+    #[test]
+    fn a_varint_not_in_its_shortest_form_is_refused() {
+        let mut r = Reader { bytes: &[0x85, 0x00], at: 0 };
+        assert_eq!(
+            r.varint("the sender"),
+            Err(DecodeError::Invalid {
+                at: 0,
+                expected: "the sender",
+                found: "a number not in its shortest form".into()
+            })
+        );
+    }
+
+    #[test]
+    fn a_varint_over_64_bits_is_refused() {
+        let bytes = [0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0x02];
+        let mut r = Reader { bytes: &bytes, at: 0 };
+        assert!(
+            matches!(r.varint("x"), Err(DecodeError::Invalid { at: 0, found, .. }) if found == "a number over 64 bits")
+        );
+    }
+
+    #[test]
+    fn a_truncated_message_is_refused_naming_the_byte() {
+        let bytes = encode(&message(Body::Cancel));
+        assert_eq!(bytes, header(Performative::Cancel, 0));
+        let err = decode(&bytes[..6]).unwrap_err();
+        assert_eq!(err, DecodeError::UnexpectedEnd { at: 6, expected: "the conversation's task" });
+        assert_eq!(err.to_string(), "byte 6: expected the conversation's task, found the end of the message");
+    }
+
+    #[test]
+    fn another_version_is_refused_before_anything_else_is_read() {
+        assert_eq!(decode(&[VERSION + 1, 0xff]), Err(DecodeError::Version { found: u64::from(VERSION) + 1 }));
+        assert_eq!(decode(&[]), Err(DecodeError::Empty));
+    }
+
+    #[test]
+    fn a_count_past_the_bytes_left_is_refused_before_anything_is_allocated() {
+        let bytes = [VERSION, perf_code(Performative::Cancel), 1, 100, 2];
+        assert_eq!(invalid(&bytes), (3, "the number of receivers", "100, more than the 1 bytes left".into()));
+        let none = [VERSION, perf_code(Performative::Cancel), 1, 0];
+        assert_eq!(invalid(&none), (3, "at least one receiver", "0".into()));
+    }
+
+    #[test]
+    fn unknown_codes_and_flag_bits_are_refused() {
+        assert_eq!(invalid(&[VERSION, 9]), (1, "a performative code from 0 to 8", "9".into()));
+        let flags = header(Performative::Cancel, 0b1000);
+        assert_eq!(invalid(&flags), (8, "the envelope flags", "unknown flag bits 0x08".into()));
+        let mut reason = header(Performative::RejectProposal, 0);
+        reason.push(5);
+        assert_eq!(invalid(&reason), (9, "a rejection reason code from 0 to 4", "5".into()));
+    }
+
+    #[test]
+    fn text_that_is_not_utf8_is_refused_at_its_first_bad_byte() {
+        let mut bytes = header(Performative::NotUnderstood, 0);
+        bytes.extend([3, b'a', 0xff, b'b']);
+        assert_eq!(invalid(&bytes), (11, "the reason", "bytes that are not UTF-8".into()));
+    }
+
+    #[test]
+    fn a_real_that_is_not_finite_is_refused() {
+        let mut bytes = header(Performative::Propose, 0);
+        bytes.extend(f64::NAN.to_le_bytes());
+        let (at, expected, found) = invalid(&bytes);
+        assert_eq!((at, found.as_str()), (9, "NaN (not a finite number)"));
+        assert!(!expected.is_empty());
+    }
+
+    #[test]
+    fn a_refusal_must_name_a_known_constraint() {
+        let mut bytes = header(Performative::Refuse, 0);
+        bytes.push(0);
+        assert_eq!(invalid(&bytes), (9, "a non-empty set of known constraints", "bits 0x0".into()));
+    }
+
+    #[test]
+    fn a_time_window_out_of_order_is_refused() {
+        let mut bytes = header(Performative::Failure, 0);
+        bytes.extend([0, 0b100, 0]); // a renege; its requirements: a window, no sensors
+        bytes.extend(5.0f64.to_le_bytes());
+        bytes.extend(1.0f64.to_le_bytes());
+        assert_eq!(invalid(&bytes), (12, "a time window with 0 <= from <= to", "[5, 1]".into()));
+    }
+
+    #[test]
+    fn a_renege_with_a_sighting_round_trips_as_failure_kind_two() {
+        let target = Sighting { location: [1.0, 2.0], velocity: [-0.5, 0.25] };
+        let needs = Requirements { min_speed: Some(3.0), ..Requirements::default() };
+        let content = FailureContent::Renege { needs, reason: "lost it".into(), target: Some(target) };
+        let m = message(Body::Failure(Box::new(content)));
+        let bytes = encode(&m);
+        assert_eq!(bytes[9], 2, "the failure kind of a renege that says where the target was");
+        assert_eq!(decode(&bytes), Ok(m.clone()));
+        assert_eq!(from_json(&to_json(&m)), Ok(m));
+    }
+
+    #[test]
+    fn envelope_options_follow_in_flag_order() {
+        let mut m = message(Body::Cancel);
+        m.reply_with = MessageId::new(300);
+        m.reply_by = Some(Instant(7));
+        let bytes = encode(&m);
+        assert_eq!(bytes[8], 0b101, "reply-with and reply-by, not in-reply-to");
+        assert_eq!(&bytes[9..], [0xac, 0x02, 7]);
+        assert_eq!(decode(&bytes), Ok(m));
+    }
 }

@@ -31,8 +31,9 @@
 //! an ended round is ignored (a proposal is answered with reject-proposal).
 
 use crate::bid::Bid;
+use crate::id::AgentId;
 use crate::message::{
-    AgentId, Body, ConversationId, FailureContent, Message, MessageId, Receivers, RejectReason, Report,
+    Body, ConversationId, FailureContent, Message, MessageId, Receivers, RejectReason, Report,
 };
 use crate::queue::Queue;
 use crate::task::{Constraint, Refusal, Requirements, TaskSpec};
@@ -90,40 +91,42 @@ pub enum Answer {
     NotUnderstood,
 }
 
-/// Why a round ended without the task done, so that another round follows.
+/// Why a round ended without the task done, so that another round follows. The contractor
+/// named is the robot that held the award in that round; those that renege or are lost are
+/// excluded from the later rounds, those that yield or lapse are not.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RoundEnd {
     /// The contractor reneged, with the constraints needed to continue.
     Reneged {
-        /// Who reneged.
+        /// The robot that reneged.
         contractor: AgentId,
-        /// What a robot needs to continue.
+        /// What a robot needs to continue: the next round's CFP is tightened by it.
         needs: Requirements,
-        /// Why.
+        /// The contractor's own words, for the operator.
         reason: String,
     },
     /// The contractor was silent past its progress deadline: presumed lost.
     Lost {
-        /// Who.
+        /// The robot presumed lost.
         contractor: AgentId,
     },
     /// The award reached the contractor after its proposal had lapsed (or it did not
     /// understand it).
     Lapsed {
-        /// Who.
+        /// The robot that answered the award with failure (lapsed).
         contractor: AgentId,
     },
     /// The contractor yielded the task to a better placed robot it was told of.
     Yielded {
-        /// Who yielded.
+        /// The robot that gave the task up.
         contractor: AgentId,
-        /// Why (the two bids).
+        /// The contractor's own words, naming the two bids.
         reason: String,
     },
-    /// The contractor cancelled.
+    /// The contractor cancelled the contract.
     Withdrew {
-        /// Who.
+        /// The robot that cancelled.
         contractor: AgentId,
     },
     /// No proposal came, and some robots were silent: the round is retried.
@@ -138,14 +141,14 @@ pub enum RoundEnd {
     },
 }
 
-/// Why a task failed.
+/// Why a task failed. Rounds are counted from 0, as the conversation ids number them.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Failure {
     /// No robot bid above 0: every addressed robot's answer in the last round, and the
     /// requirements it was asked under.
     NoBids {
-        /// The round.
+        /// The last round, the one nobody bid in.
         round: u32,
         /// Each addressed robot's answer, in id order.
         answers: Vec<(AgentId, Answer)>,
@@ -154,14 +157,14 @@ pub enum Failure {
     },
     /// No robot was left to ask: all were excluded (or none were given).
     NoRobots {
-        /// The round.
+        /// The round that found nobody to ask.
         round: u32,
-        /// The robots excluded.
+        /// The robots excluded (reneged on the task or lost doing it), in ascending order.
         excluded: Vec<AgentId>,
     },
     /// The initiator cancelled the task.
     Cancelled {
-        /// The round.
+        /// The round open when it was cancelled.
         round: u32,
     },
     /// The rounds ran out; the last one ended this way.
@@ -217,9 +220,9 @@ impl fmt::Display for Failure {
 pub enum Outcome {
     /// The contractor reported it done.
     Done {
-        /// The contractor.
+        /// The robot that did it.
         contractor: AgentId,
-        /// Its report (done or a result).
+        /// Its inform: done, or a result.
         report: Report,
         /// The round it was awarded in.
         round: u32,
@@ -228,34 +231,44 @@ pub enum Outcome {
     Failed(Failure),
 }
 
-/// What an initiator tells its application.
+/// A robot's live proposal in a round.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AgentBid {
+    /// The robot that proposed.
+    pub agent: AgentId,
+    /// The bid it proposed, with its terms.
+    pub bid: Bid,
+}
+
+/// What an initiator tells its application. Rounds are counted from 0, as the conversation ids
+/// number them.
 #[derive(Debug, Clone, PartialEq)]
 pub enum InitiatorEvent {
     /// A round closed with these proposals, best first (only with `hold_award`): call
     /// [`Initiator::award`] or [`Initiator::revise`].
     Proposals {
-        /// The round.
+        /// The round that closed.
         round: u32,
-        /// The proposals, best first.
-        proposals: Vec<(AgentId, Bid)>,
+        /// The proposals, best first: the highest bid, ties to the lower id.
+        proposals: Vec<AgentBid>,
     },
     /// The task was awarded.
     Awarded {
-        /// The round.
+        /// The round it was awarded in.
         round: u32,
-        /// The contractor.
+        /// The robot awarded the task: the best bid (ties to the lower id), or the one named.
         contractor: AgentId,
-        /// Its bid.
+        /// The bid it won with.
         bid: Bid,
     },
     /// A new round begins after the last one ended this way.
     Reauction {
-        /// The new round.
+        /// The new round's number.
         round: u32,
-        /// How the last ended.
+        /// How the round before it ended.
         after: RoundEnd,
     },
-    /// The task ended.
+    /// The task ended, done or failed; nothing more comes from this initiator.
     Ended(Outcome),
 }
 
@@ -313,7 +326,7 @@ struct Round {
 }
 
 impl Round {
-    /// The live proposals: (agent, bid, the proposal).
+    /// The live proposals (neither withdrawn nor lapsed), each with its robot, in the order they came.
     fn live(&self) -> impl Iterator<Item = (AgentId, &Proposal)> + '_ {
         self.proposals.iter().enumerate().filter_map(|(k, p)| match self.slots[p.index as usize] {
             Slot::Proposed(j) if j as usize == k => Some((self.addressed[p.index as usize], p)),
@@ -421,6 +434,29 @@ impl Challenge {
                 proposal.reply_by.unwrap_or(round.reply_by) + Duration(1)
             }
         }
+    }
+}
+
+/// Which round an answer completed (the last awaited of it came), if any.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Completed {
+    /// None: answers are still awaited, or the answer counted in no open round.
+    Nothing,
+    /// The task's auction round.
+    Auction,
+    /// A challenge's round, of the running contract.
+    Challenge,
+}
+
+impl Completed {
+    /// The auction round if `last` (the answer was its last awaited).
+    fn auction_if(last: bool) -> Completed {
+        if last { Completed::Auction } else { Completed::Nothing }
+    }
+
+    /// The challenge's round if `last` (the answer was its last awaited).
+    fn challenge_if(last: bool) -> Completed {
+        if last { Completed::Challenge } else { Completed::Nothing }
     }
 }
 
@@ -779,11 +815,11 @@ impl Initiator {
     fn on_propose(&mut self, now: Instant, msg: &Message, bid: Bid) {
         let from = msg.sender;
         let round = msg.conversation.round;
-        let mut complete = None;
+        let mut complete = Completed::Nothing;
         let reason = match &mut self.state {
             State::Bidding(r) if r.round == round => match r.propose(now, msg, bid) {
                 Ok(last) => {
-                    complete = last.then_some(false);
+                    complete = Completed::auction_if(last);
                     None
                 }
                 Err(e) => Some(e),
@@ -793,7 +829,7 @@ impl Initiator {
             State::Awarded { challenge: Some(c), .. } => match c.as_mut() {
                 Challenge::Bidding(r) if r.round == round => match r.propose(now, msg, bid) {
                     Ok(last) => {
-                        complete = last.then_some(true);
+                        complete = Completed::challenge_if(last);
                         None
                     }
                     Err(e) => Some(e),
@@ -821,14 +857,15 @@ impl Initiator {
     }
 
     fn on_answer(&mut self, now: Instant, from: AgentId, round: u32, slot: Slot) {
-        // Which round the answer completed, if any: the auction's (false) or a challenge's.
         let complete = match &mut self.state {
-            State::Bidding(r) if r.round == round => r.answer(now, from, slot).then_some(false),
+            State::Bidding(r) if r.round == round => Completed::auction_if(r.answer(now, from, slot)),
             State::Awarded { challenge: Some(c), .. } => match c.as_mut() {
-                Challenge::Bidding(r) if r.round == round => r.answer(now, from, slot).then_some(true),
-                _ => None,
+                Challenge::Bidding(r) if r.round == round => {
+                    Completed::challenge_if(r.answer(now, from, slot))
+                }
+                _ => Completed::Nothing,
             },
-            _ => None,
+            _ => Completed::Nothing,
         };
         self.close_completed(now, complete);
     }
@@ -836,16 +873,18 @@ impl Initiator {
     fn withdraw_bid(&mut self, now: Instant, from: AgentId, round: u32, slot: Slot) {
         let mut challenger_left = false;
         let complete = match &mut self.state {
-            State::Bidding(r) if r.round == round => r.withdraw(now, from, slot).then_some(false),
+            State::Bidding(r) if r.round == round => Completed::auction_if(r.withdraw(now, from, slot)),
             State::Awarded { challenge: Some(c), .. } => match c.as_mut() {
-                Challenge::Bidding(r) if r.round == round => r.withdraw(now, from, slot).then_some(true),
+                Challenge::Bidding(r) if r.round == round => {
+                    Completed::challenge_if(r.withdraw(now, from, slot))
+                }
                 Challenge::Offered { round: r, challenger, .. } => {
                     challenger_left = r.round == round && *challenger == from;
-                    None
+                    Completed::Nothing
                 }
-                _ => None,
+                _ => Completed::Nothing,
             },
-            _ => None,
+            _ => Completed::Nothing,
         };
         if challenger_left {
             // The challenger withdrew: the contractor keeps the task (its answer, if it yields
@@ -858,12 +897,12 @@ impl Initiator {
         self.close_completed(now, complete);
     }
 
-    /// Closes the round an answer completed: the auction's (false) or a challenge's (true).
-    fn close_completed(&mut self, now: Instant, complete: Option<bool>) {
+    /// Closes the round an answer completed, if it completed one.
+    fn close_completed(&mut self, now: Instant, complete: Completed) {
         match complete {
-            Some(false) => self.close(now),
-            Some(true) => self.close_challenge(now),
-            None => {}
+            Completed::Auction => self.close(now),
+            Completed::Challenge => self.close_challenge(now),
+            Completed::Nothing => {}
         }
     }
 
@@ -1057,8 +1096,9 @@ impl Initiator {
             return;
         }
         if self.config.hold_award {
-            let mut proposals: Vec<(AgentId, Bid)> = r.live().map(|(a, p)| (a, p.bid)).collect();
-            proposals.sort_by(|a, b| b.1.value.total_cmp(&a.1.value).then(a.0.cmp(&b.0)));
+            let mut proposals: Vec<AgentBid> =
+                r.live().map(|(agent, p)| AgentBid { agent, bid: p.bid }).collect();
+            proposals.sort_by(|a, b| b.bid.value.total_cmp(&a.bid.value).then(a.agent.cmp(&b.agent)));
             self.events.push(InitiatorEvent::Proposals { round: r.round, proposals });
             self.state = State::Deciding(r);
             return;

@@ -1,10 +1,9 @@
 //! Validation: checks a mission against the catalogue and the rules of FSAs, and returns every
 //! problem at once, each naming the robot, state, transition or parameter at fault.
 
-use crate::catalogue::{Catalogue, ParamSpec, ParamType, Primitive, PrimitiveKind, catalogue};
-use crate::fsa::{Fsa, FsaOwner, Mission, Params};
+use crate::catalogue::{Catalogue, ParamSpec, Primitive, PrimitiveKind, catalogue, check_value};
+use crate::fsa::{Fsa, FsaOwner, Mission, Params, State};
 use crate::suggest::did_you_mean;
-use crate::value::{Value, fmt_number};
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
 use std::fmt;
@@ -19,7 +18,8 @@ pub enum Severity {
     Warning,
 }
 
-/// One part of a place in a document.
+/// One part of a place in a document. Names and ids are as the document writes them, so a
+/// message quotes what the operator typed.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "part", rename_all = "snake_case")]
 pub enum PlacePart {
@@ -30,14 +30,14 @@ pub enum PlacePart {
     },
     /// A named sub-FSA.
     SubFsa {
-        /// Its name.
+        /// Its key in the mission's `sub_fsa` table.
         name: String,
     },
     /// A state of an FSA.
     State {
         /// The state's id.
         id: String,
-        /// Its behaviour.
+        /// The behaviour it runs, as written (perhaps unknown to the catalogue).
         behavior: String,
     },
     /// A transition of an FSA, by position (from 1) in the FSA's list.
@@ -46,7 +46,7 @@ pub enum PlacePart {
         number: usize,
         /// The state it leaves.
         from: String,
-        /// Its trigger.
+        /// The trigger it fires on, as written (perhaps unknown to the catalogue).
         trigger: String,
         /// The state it enters.
         to: String,
@@ -56,16 +56,16 @@ pub enum PlacePart {
         /// The parameter's name.
         name: String,
     },
-    /// A global parameter.
+    /// One of the mission's global parameters (the catalogue's `global` list).
     Global {
-        /// Its name.
+        /// As the mission or request writes it (perhaps misspelt: the message says).
         name: String,
     },
     /// A task of a request.
     Task {
-        /// The task's id.
+        /// The task's id in the request.
         id: u32,
-        /// Its name.
+        /// The task's type (`InterceptTask`).
         name: String,
     },
     /// A robot-constraints block of a request.
@@ -77,12 +77,12 @@ pub enum PlacePart {
     },
     /// A feature or constraint of a request.
     Feature {
-        /// Its name.
+        /// As the request writes it (perhaps unknown to the vocabulary: the message says).
         name: String,
     },
     /// A named field of a document.
     Field {
-        /// Its name.
+        /// The field's key as the document's TOML or JSON writes it (`robots`, `assignments` ...).
         name: String,
     },
 }
@@ -135,9 +135,9 @@ impl fmt::Display for Place {
 /// One problem found in a document.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Diagnostic {
-    /// Error or warning.
+    /// Whether the document is unusable (error) or probably not what was meant (warning).
     pub severity: Severity,
-    /// Where it is.
+    /// Where in the document: robot, sub-FSA, state, transition, parameter ... from the outside in.
     pub place: Place,
     /// What is wrong: what was expected and what was found.
     pub message: String,
@@ -162,7 +162,8 @@ pub fn has_errors(diagnostics: &[Diagnostic]) -> bool {
     diagnostics.iter().any(|d| d.severity == Severity::Error)
 }
 
-/// Collects diagnostics.
+/// The diagnostics of one check, in the order they were found (errors and warnings mixed):
+/// every check adds to it and none stops at the first.
 #[derive(Default)]
 pub(crate) struct Report {
     pub(crate) diagnostics: Vec<Diagnostic>,
@@ -182,113 +183,6 @@ impl Report {
     }
 }
 
-/// Describes a found value for a message: `text "high"`, `12`, `a list [1, 2, 3]`.
-fn found(v: &Value) -> String {
-    match v {
-        Value::Text(s) => format!("text {s:?}"),
-        Value::List(_) => format!("a list {v}"),
-        Value::Bool(b) => format!("{b}"),
-        other => other.to_string(),
-    }
-}
-
-fn is_identifier(s: &str) -> bool {
-    let mut chars = s.chars();
-    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
-        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
-}
-
-fn points_ok(v: &Value) -> bool {
-    matches!(v, Value::List(items) if items.iter().all(|p| p.as_point().is_some()))
-}
-
-/// Checks one value against its parameter's type: `Err` says what was expected and found.
-pub fn check_value(spec: &ParamSpec, value: &Value) -> Result<(), String> {
-    let expected = || spec.ty.expectation(spec.unit.as_deref());
-    let mismatch = || Err(format!("expected {}, found {}", expected(), found(value)));
-    if !value.is_finite() {
-        return Err(format!("expected {}, found a number that is not finite", expected()));
-    }
-    match &spec.ty {
-        ParamType::Number { min, max } => match value.as_f64() {
-            Some(x) if x >= *min && x <= *max => Ok(()),
-            Some(x) => Err(format!("expected {}, found {}", expected(), fmt_number(x))),
-            None => mismatch(),
-        },
-        ParamType::Integer { min, max } => match value {
-            Value::Int(i) if i >= min && i <= max => Ok(()),
-            Value::Float(f) if f.fract() == 0.0 && *f >= *min as f64 && *f <= *max as f64 => Ok(()),
-            _ => mismatch(),
-        },
-        ParamType::Bool => match value {
-            Value::Bool(_) => Ok(()),
-            _ => mismatch(),
-        },
-        ParamType::Text => match value {
-            Value::Text(_) => Ok(()),
-            _ => mismatch(),
-        },
-        ParamType::Choice { options } => match value {
-            Value::Text(s) if options.iter().any(|o| o == s) => Ok(()),
-            Value::Text(s) => Err(format!(
-                "expected {}, found {s:?}{}",
-                expected(),
-                did_you_mean(s, options.iter().map(String::as_str))
-            )),
-            _ => mismatch(),
-        },
-        ParamType::Objects => {
-            let ok = match value {
-                Value::Text(s) => s.split('|').all(|c| is_identifier(c.trim())),
-                Value::List(items) => {
-                    !items.is_empty() && items.iter().all(|i| matches!(i, Value::Text(s) if is_identifier(s)))
-                }
-                _ => false,
-            };
-            if ok { Ok(()) } else { mismatch() }
-        }
-        ParamType::Point => {
-            if value.as_point().is_some() {
-                Ok(())
-            } else {
-                mismatch()
-            }
-        }
-        ParamType::Points => {
-            if points_ok(value) {
-                Ok(())
-            } else {
-                mismatch()
-            }
-        }
-        ParamType::Polygons => match value {
-            Value::List(polys)
-                if polys.iter().all(|p| points_ok(p) && matches!(p, Value::List(pts) if pts.len() >= 3)) =>
-            {
-                Ok(())
-            }
-            _ => mismatch(),
-        },
-        ParamType::Constraints => match value {
-            Value::Text(s) if s.is_empty() => Ok(()),
-            Value::Text(s) => {
-                for item in s.split(',') {
-                    let parts: Vec<&str> = item.split(':').collect();
-                    let ok = parts.len() == 3
-                        && is_identifier(parts[0])
-                        && matches!(parts[1], "0" | "1" | "2" | "3" | "4" | "5")
-                        && !parts[2].is_empty();
-                    if !ok {
-                        return Err(format!("expected {}, found the item {item:?}", expected()));
-                    }
-                }
-                Ok(())
-            }
-            _ => mismatch(),
-        },
-    }
-}
-
 /// Checks a parameter map against a primitive's parameters.
 fn check_params(report: &mut Report, place: &Place, prim: &Primitive, params: &Params) {
     for (name, value) in params {
@@ -296,7 +190,7 @@ fn check_params(report: &mut Report, place: &Place, prim: &Primitive, params: &P
         match prim.param(name) {
             Some(spec) => {
                 if let Err(e) = check_value(spec, value) {
-                    report.error(&at, e);
+                    report.error(&at, e.to_string());
                 }
             }
             None => {
@@ -348,7 +242,7 @@ fn check_settings(
         match specs.iter().find(|s| &s.name == name) {
             Some(spec) => {
                 if let Err(e) = check_value(spec, value) {
-                    report.error(&at, e);
+                    report.error(&at, e.to_string());
                 }
             }
             None => report.error(
@@ -369,6 +263,25 @@ fn check_fsa(report: &mut Report, cat: &Catalogue, mission: &Mission, place: &Pl
         report.error(place, "the FSA has no states");
         return;
     }
+    check_state_ids(report, place, fsa);
+    check_states(report, cat, mission, place, fsa);
+    check_transitions(report, cat, place, fsa);
+    check_reachability(report, place, fsa);
+    check_ways_out(report, cat, place, fsa);
+}
+
+/// The names of the catalogue's behaviours that are `which`, in catalogue order: `A, B, C`.
+fn behaviour_names(cat: &Catalogue, which: fn(&Primitive) -> bool) -> String {
+    cat.behaviors.iter().filter(|b| which(b)).map(|b| b.name.as_str()).collect::<Vec<_>>().join(", ")
+}
+
+/// The place of one of an FSA's states.
+fn state_place(place: &Place, s: &State) -> Place {
+    place.with(PlacePart::State { id: s.id.clone(), behavior: s.behavior.clone() })
+}
+
+/// State ids are given and unique, and the start state is one of them.
+fn check_state_ids(report: &mut Report, place: &Place, fsa: &Fsa) {
     let mut seen: BTreeSet<&str> = BTreeSet::new();
     for s in &fsa.states {
         if s.id.trim().is_empty() {
@@ -387,8 +300,13 @@ fn check_fsa(report: &mut Report, cat: &Catalogue, mission: &Mission, place: &Pl
             ),
         );
     }
+}
+
+/// Each state's behaviour is known, with sound parameters, and a sub-FSA it runs exists and
+/// is run by an assemblage.
+fn check_states(report: &mut Report, cat: &Catalogue, mission: &Mission, place: &Place, fsa: &Fsa) {
     for s in &fsa.states {
-        let at = place.with(PlacePart::State { id: s.id.clone(), behavior: s.behavior.clone() });
+        let at = state_place(place, s);
         match cat.behavior(&s.behavior) {
             None => report.error(
                 &at,
@@ -402,13 +320,11 @@ fn check_fsa(report: &mut Report, cat: &Catalogue, mission: &Mission, place: &Pl
                 check_params(report, &at, prim, &s.params);
                 if let Some(sub) = &s.run {
                     if !prim.assemblage {
-                        let assemblages: Vec<&str> =
-                            cat.behaviors.iter().filter(|b| b.assemblage).map(|b| b.name.as_str()).collect();
                         report.error(
                             &at,
                             format!(
                                 "runs sub-FSA \"{sub}\", but only an assemblage behaviour ({}) can run one",
-                                assemblages.join(", ")
+                                behaviour_names(cat, |b| b.assemblage)
                             ),
                         );
                     }
@@ -425,6 +341,10 @@ fn check_fsa(report: &mut Report, cat: &Catalogue, mission: &Mission, place: &Pl
             }
         }
     }
+}
+
+/// Each transition joins states that exist, on a known trigger with sound parameters.
+fn check_transitions(report: &mut Report, cat: &Catalogue, place: &Place, fsa: &Fsa) {
     for (i, t) in fsa.transitions.iter().enumerate() {
         let at = place.with(PlacePart::Transition {
             number: i + 1,
@@ -461,7 +381,11 @@ fn check_fsa(report: &mut Report, cat: &Catalogue, mission: &Mission, place: &Pl
             Some(prim) => check_params(report, &at, prim, &t.params),
         }
     }
-    // Reachability from the start state, in list order so the report is deterministic.
+}
+
+/// Warns of states the start state cannot reach (in list order, so the report is
+/// deterministic). Without a start state there is nothing to reach from.
+fn check_reachability(report: &mut Report, place: &Place, fsa: &Fsa) {
     if fsa.state(&fsa.start).is_some() {
         let mut reached: BTreeSet<&str> = BTreeSet::new();
         let mut queue = VecDeque::from([fsa.start.as_str()]);
@@ -474,22 +398,24 @@ fn check_fsa(report: &mut Report, cat: &Catalogue, mission: &Mission, place: &Pl
             }
         }
         for s in fsa.states.iter().filter(|s| !reached.contains(s.id.as_str())) {
-            let at = place.with(PlacePart::State { id: s.id.clone(), behavior: s.behavior.clone() });
+            let at = state_place(place, s);
             report.warning(&at, format!("cannot be reached from the start state \"{}\"", fsa.start));
         }
     }
+}
+
+/// A state with no transition out must run a behaviour that ends a mission.
+fn check_ways_out(report: &mut Report, cat: &Catalogue, place: &Place, fsa: &Fsa) {
     for s in &fsa.states {
         let terminal = cat.behavior(&s.behavior).is_none_or(|b| b.terminal);
         if !terminal && fsa.outgoing(&s.id).next().is_none() {
-            let at = place.with(PlacePart::State { id: s.id.clone(), behavior: s.behavior.clone() });
-            let enders: Vec<&str> =
-                cat.behaviors.iter().filter(|b| b.terminal).map(|b| b.name.as_str()).collect();
+            let at = state_place(place, s);
             report.error(
                 &at,
                 format!(
                     "has no way out, and its behaviour {} does not end a mission (only {} do)",
                     s.behavior,
-                    enders.join(", ")
+                    behaviour_names(cat, |b| b.terminal)
                 ),
             );
         }
@@ -577,7 +503,8 @@ pub fn validate_mission_with(cat: &Catalogue, mission: &Mission) -> Vec<Diagnost
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fsa::{Editor, RobotMission, State, Transition};
+    use crate::fsa::{Editor, RobotMission, Transition};
+    use crate::value::Value;
 
     fn state(id: &str, behavior: &str, params: &[(&str, Value)]) -> State {
         State {
@@ -720,29 +647,5 @@ mod tests {
             msgs[2],
             "error: robot \"r1\", parameter \"max_vel\": expected a number from 0 to 1000 m/s, found text \"fast\""
         );
-    }
-
-    #[test]
-    fn values_are_checked_by_type() {
-        let c = catalogue();
-        let spec =
-            |prim: &str, p: &str| c.behavior(prim).or(c.trigger(prim)).unwrap().param(p).unwrap().clone();
-        let objects = spec("MoveAway", "Objects");
-        assert!(check_value(&objects, &Value::Text("Mines | Friendly_Robots".into())).is_ok());
-        assert!(check_value(&objects, &Value::Text("Mines, Robots".into())).is_err());
-        let choice = spec("Alert", "sends_email");
-        assert_eq!(
-            check_value(&choice, &Value::Text("NO_Emial".into())).unwrap_err(),
-            "expected one of NO_Email, Email, found \"NO_Emial\"; did you mean \"NO_Email\"?"
-        );
-        let constraints = spec("CNP_InjectTask", "task_constraints");
-        assert!(
-            check_value(&constraints, &Value::Text("ENVIRONMENT:0:SURFACE,TARGET_LOCATION_X:2:*".into()))
-                .is_ok()
-        );
-        assert!(check_value(&constraints, &Value::Text("ENVIRONMENT=SURFACE".into())).is_err());
-        let delay = spec("Wait", "Delay");
-        assert!(check_value(&delay, &Value::Int(15)).is_ok());
-        assert!(check_value(&delay, &Value::Float(f64::NAN)).is_err());
     }
 }

@@ -175,7 +175,7 @@ pub fn mission_globals(request: &Request) -> Params {
         };
         // Only the globals a mission knows; the rest stay in the request.
         if let Some(spec) = armada_mission::catalogue().global(&f.name) {
-            if armada_mission::validate::check_value(spec, &v).is_ok() {
+            if armada_mission::catalogue::check_value(spec, &v).is_ok() {
                 g.insert(f.name.clone(), v);
             }
         }
@@ -369,11 +369,8 @@ pub fn assemble(
     }
     let more_tasks = request.tasks.len() > team.robots.len();
     for f in &allocation.failures {
-        let mut closest: Vec<NearMiss> = f
-            .refusals
-            .iter()
-            .map(|(robot, lacks)| NearMiss { robot: robot.clone(), lacks: lacks.clone() })
-            .collect();
+        let mut closest: Vec<NearMiss> =
+            f.refusals.iter().map(|r| NearMiss { robot: r.robot.clone(), lacks: r.lacks.clone() }).collect();
         closest.sort_by(|a, b| a.lacks.len().cmp(&b.lacks.len()).then_with(|| a.robot.cmp(&b.robot)));
         closest.truncate(3);
         let mut reason = f.reason.clone();
