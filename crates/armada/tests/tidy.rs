@@ -84,6 +84,27 @@ fn no_core_crate_depends_on_an_io_crate() {
     assert!(bad.is_empty(), "{}", bad.join("\n"));
 }
 
+/// The edge crates: they may depend on the core crates, never the other way.
+const EDGE: [&str; 5] = ["armada", "armada-server", "armada-net", "armada-experiment", "armada-bench"];
+
+#[test]
+fn no_core_crate_depends_on_an_edge_crate() {
+    let mut bad = Vec::new();
+    for krate in crates() {
+        let manifest: toml::Table =
+            toml::from_str(&std::fs::read_to_string(krate.join("Cargo.toml")).unwrap()).unwrap();
+        let name = manifest["package"]["name"].as_str().unwrap().to_string();
+        if EDGE.contains(&name.as_str()) {
+            continue;
+        }
+        let deps = manifest.get("dependencies").and_then(|d| d.as_table()).cloned().unwrap_or_default();
+        for d in deps.keys().filter(|d| EDGE.contains(&d.as_str())) {
+            bad.push(format!("{name} (a core crate) depends on {d}, an edge crate"));
+        }
+    }
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+}
+
 /// zenoh and its runtime stay inside armada-net: no other crate names it, in any of its
 /// dependency tables, and no core crate depends on armada-net.
 #[test]
