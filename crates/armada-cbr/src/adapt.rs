@@ -13,9 +13,9 @@
 //!
 //! Every change is recorded, with its place, old and new value and reason. Pure.
 
-use crate::case::{Case, ElementRef, FsaRef, SlotKind};
+use crate::case::{Case, ElementRef, FsaRef, Slot, SlotKind, SlotPlace};
 use armada_mission::catalogue::{ParamType, catalogue};
-use armada_mission::fsa::{Fsa, Mission, Params, RobotMission};
+use armada_mission::fsa::{Fsa, Mission, Params, RobotMission, State};
 use armada_mission::request::{Request, Task};
 use armada_mission::validate::{Place, PlacePart, check_value};
 use armada_mission::value::{Point, Value, fmt_number};
@@ -269,19 +269,30 @@ fn suffix_states(fsa: &mut Fsa, suffix: &str) {
     }
 }
 
+/// What adaptation has done so far: every change in order, and what it had to keep.
+#[derive(Default)]
 struct Recorder {
     changes: Vec<Change>,
+    notes: Vec<String>,
 }
 
 impl Recorder {
-    /// Sets a parameter, recording the change if the value differs.
-    fn set(&mut self, params: &mut Params, place: Place, name: &str, value: Value, reason: &str) {
+    /// Sets `name` in `params`, recording the change at the place `at` gives if the value
+    /// differs (an unchanged value is no change worth a line).
+    fn put(
+        &mut self,
+        params: &mut Params,
+        name: &str,
+        value: Value,
+        reason: &str,
+        at: impl FnOnce() -> Place,
+    ) {
         let old = params.get(name).cloned();
         if old.as_ref() == Some(&value) {
             return;
         }
         self.changes.push(Change {
-            place: place.with(PlacePart::Param { name: name.to_string() }),
+            place: at(),
             from: old.map(|v| v.to_string()),
             to: Some(value.to_string()),
             reason: reason.to_string(),
@@ -289,19 +300,14 @@ impl Recorder {
         params.insert(name.to_string(), value);
     }
 
+    /// Sets a parameter of the element at `place`, recording the change if the value differs.
+    fn set(&mut self, params: &mut Params, place: Place, name: &str, value: Value, reason: &str) {
+        self.put(params, name, value, reason, || place.with(PlacePart::Param { name: name.to_string() }));
+    }
+
     /// Sets a global parameter of the mission, recording the change if the value differs.
     fn global(&mut self, globals: &mut Params, name: &str, value: Value, reason: &str) {
-        let old = globals.get(name).cloned();
-        if old.as_ref() == Some(&value) {
-            return;
-        }
-        self.changes.push(Change {
-            place: Place(vec![PlacePart::Global { name: name.to_string() }]),
-            from: old.map(|v| v.to_string()),
-            to: Some(value.to_string()),
-            reason: reason.to_string(),
-        });
-        globals.insert(name.to_string(), value);
+        self.put(globals, name, value, reason, || Place(vec![PlacePart::Global { name: name.to_string() }]));
     }
 
     fn note(&mut self, place: Place, from: Option<String>, to: Option<String>, reason: String) {
@@ -309,94 +315,138 @@ impl Recorder {
     }
 }
 
+/// A slot of the case with the FSA and element it names in the case's template.
+struct ResolvedSlot<'c> {
+    slot: &'c Slot,
+    at: SlotPlace,
+}
+
 /// Adapts a case. The result's mission is the case's template with every slot filled, the
 /// globals applied and the robots set; [`Adapted::changes`] says what changed.
 pub fn adapt(case: &Case, a: &Adaptation) -> Result<Adapted, AdaptError> {
     check_inputs(a)?;
-    let template = &case.mission;
-    let mut slots = Vec::with_capacity(case.slots.len());
-    for (i, slot) in case.slots.iter().enumerate() {
-        let (at, el) = slot.resolve(template).map_err(|e| AdaptError::BadCase {
-            case: case.id.clone(),
-            message: format!("slot {}: {e}", i + 1),
-        })?;
-        slots.push((slot, at, el));
+    let slots = resolve_slots(case)?;
+    let mut rec = Recorder::default();
+    let mut mission = case.mission.clone();
+    rename(&mut mission, a.mission_name.as_deref(), &mut rec);
+    let template_of = assign_robots(case, &mut mission, &a.robots, &mut rec)?;
+    fill_slots(&mut mission, &slots, &template_of, a, &mut rec);
+    if let Some(v) = a.max_velocity {
+        cap_velocity(&mut mission, v, &mut rec);
     }
-    let mut rec = Recorder { changes: Vec::new() };
-    let mut notes = Vec::new();
-    let mut mission = template.clone();
-    if let Some(name) = &a.mission_name {
-        if *name != mission.name {
-            rec.note(
-                Place(vec![PlacePart::Field { name: "name".into() }]),
-                Some(format!("{:?}", mission.name)),
-                Some(format!("{name:?}")),
-                "the mission's name".into(),
-            );
-            mission.name = name.clone();
-        }
+    if let Some(agg) = a.aggressiveness {
+        apply_aggressiveness(&mut mission, &case.mission, agg, &mut rec);
     }
+    count_robots(&mut mission, !a.robots.is_empty(), &mut rec);
+    Ok(Adapted { case_id: case.id.clone(), mission, changes: rec.changes, notes: rec.notes })
+}
 
-    // Robots: which template FSA each robot of the result runs.
-    let m = template.robots.len();
-    let mut template_of: Vec<usize> = (0..m).collect();
-    if !a.robots.is_empty() {
-        if m == 0 {
-            return Err(AdaptError::BadCase {
-                case: case.id.clone(),
-                message: "the case has no robot FSA to give to the robots".into(),
-            });
-        }
-        let n = a.robots.len();
-        template_of = (0..n).map(|k| if m == 1 { 0 } else { k % m }).collect();
-        let uses = |t: usize| template_of.iter().filter(|x| **x == t).count();
-        let mut copies: BTreeMap<usize, usize> = BTreeMap::new();
-        let mut robots = Vec::with_capacity(n);
-        for (k, slot) in a.robots.iter().enumerate() {
-            let t = template_of[k];
-            let tr = &template.robots[t];
-            let mut rm = RobotMission { id: slot.id.clone(), ..tr.clone() };
-            let copy = copies.entry(t).or_default();
-            *copy += 1;
-            let place = Place(vec![PlacePart::Robot { id: slot.id.clone() }]);
-            if uses(t) > 1 {
-                let suffix = format!("_{copy}");
-                suffix_states(&mut rm.fsa, &suffix);
-                rec.note(
-                    place,
-                    Some(format!("robot FSA \"{}\"", tr.id)),
-                    Some(format!("copy {copy}, states suffixed {suffix}")),
-                    format!(
-                        "the case has {m} robot FSA{}, the task {n} robots: duplicated",
-                        if m == 1 { "" } else { "s" }
-                    ),
-                );
-            } else if tr.id != slot.id {
-                rec.note(
-                    place,
-                    Some(format!("robot \"{}\"", tr.id)),
-                    Some(format!("robot \"{}\"", slot.id)),
-                    "the robot given".into(),
-                );
+/// Every slot of the case found in its template, or the case's error naming the first that
+/// names nothing.
+fn resolve_slots(case: &Case) -> Result<Vec<ResolvedSlot<'_>>, AdaptError> {
+    case.slots
+        .iter()
+        .enumerate()
+        .map(|(i, slot)| match slot.resolve(&case.mission) {
+            Ok(at) => Ok(ResolvedSlot { slot, at }),
+            Err(e) => {
+                Err(AdaptError::BadCase { case: case.id.clone(), message: format!("slot {}: {e}", i + 1) })
             }
-            robots.push(rm);
-        }
-        for dropped in template.robots.iter().skip(n) {
+        })
+        .collect()
+}
+
+/// The mission renamed, if a name other than its own is given.
+fn rename(mission: &mut Mission, name: Option<&str>, rec: &mut Recorder) {
+    let Some(name) = name.filter(|n| *n != mission.name) else { return };
+    rec.note(
+        Place(vec![PlacePart::Field { name: "name".into() }]),
+        Some(format!("{:?}", mission.name)),
+        Some(format!("{name:?}")),
+        "the mission's name".into(),
+    );
+    mission.name = name.to_string();
+}
+
+/// Gives the case's robot FSAs to the robots given, duplicating a case's FSAs for more robots
+/// (states suffixed `_1`, `_2` ...) and trimming the FSAs no robot gets. Returns, for each
+/// robot of the result in order, the position of the template robot FSA it runs (with no
+/// robots given, the case's robots each run their own).
+fn assign_robots(
+    case: &Case,
+    mission: &mut Mission,
+    robots: &[RobotSlot],
+    rec: &mut Recorder,
+) -> Result<Vec<usize>, AdaptError> {
+    let template = &case.mission;
+    let m = template.robots.len();
+    if robots.is_empty() {
+        return Ok((0..m).collect());
+    }
+    if m == 0 {
+        return Err(AdaptError::BadCase {
+            case: case.id.clone(),
+            message: "the case has no robot FSA to give to the robots".into(),
+        });
+    }
+    let n = robots.len();
+    let template_of: Vec<usize> = (0..n).map(|k| if m == 1 { 0 } else { k % m }).collect();
+    let uses = |t: usize| template_of.iter().filter(|x| **x == t).count();
+    let mut copies: BTreeMap<usize, usize> = BTreeMap::new();
+    let mut assigned = Vec::with_capacity(n);
+    for (slot, &t) in robots.iter().zip(&template_of) {
+        let tr = &template.robots[t];
+        let mut rm = RobotMission { id: slot.id.clone(), ..tr.clone() };
+        let copy = copies.entry(t).or_default();
+        *copy += 1;
+        let place = Place(vec![PlacePart::Robot { id: slot.id.clone() }]);
+        if uses(t) > 1 {
+            let suffix = format!("_{copy}");
+            suffix_states(&mut rm.fsa, &suffix);
             rec.note(
-                Place(vec![PlacePart::Robot { id: dropped.id.clone() }]),
-                Some(format!("robot FSA \"{}\"", dropped.id)),
-                None,
-                format!("the case has {m} robot FSAs, the task {n} robots: trimmed"),
+                place,
+                Some(format!("robot FSA \"{}\"", tr.id)),
+                Some(format!("copy {copy}, states suffixed {suffix}")),
+                format!(
+                    "the case has {m} robot FSA{}, the task {n} robots: duplicated",
+                    if m == 1 { "" } else { "s" }
+                ),
+            );
+        } else if tr.id != slot.id {
+            rec.note(
+                place,
+                Some(format!("robot \"{}\"", tr.id)),
+                Some(format!("robot \"{}\"", slot.id)),
+                "the robot given".into(),
             );
         }
-        mission.robots = robots;
+        assigned.push(rm);
     }
+    for dropped in template.robots.iter().skip(n) {
+        rec.note(
+            Place(vec![PlacePart::Robot { id: dropped.id.clone() }]),
+            Some(format!("robot FSA \"{}\"", dropped.id)),
+            None,
+            format!("the case has {m} robot FSAs, the task {n} robots: trimmed"),
+        );
+    }
+    mission.robots = assigned;
+    Ok(template_of)
+}
 
-    // Slots.
-    for (slot, at, el) in &slots {
-        let targets: Vec<FsaRef> = match at {
+/// Fills every slot in each FSA that holds it: a robot FSA's slot in every copy of that FSA,
+/// a sub-FSA's once (for the first robot given).
+fn fill_slots(
+    mission: &mut Mission,
+    slots: &[ResolvedSlot<'_>],
+    template_of: &[usize],
+    a: &Adaptation,
+    rec: &mut Recorder,
+) {
+    for resolved in slots {
+        let targets: Vec<FsaRef> = match &resolved.at.fsa {
             FsaRef::Robot(t) => {
-                (0..mission.robots.len()).filter(|k| template_of[*k] == *t).map(FsaRef::Robot).collect()
+                (0..template_of.len()).filter(|k| template_of[*k] == *t).map(FsaRef::Robot).collect()
             }
             FsaRef::Sub(name) => vec![FsaRef::Sub(name.clone())],
         };
@@ -405,142 +455,171 @@ pub fn adapt(case: &Case, a: &Adaptation) -> Result<Adapted, AdaptError> {
                 FsaRef::Robot(k) => a.robots.get(*k),
                 FsaRef::Sub(_) => a.robots.first(),
             };
-            let place = fsa_place(&mission, &target);
-            let Some(fsa) = fsa_mut(&mut mission, &target) else { continue };
-            let place = place.with(element_place(fsa, *el));
-            let params = params_mut(fsa, *el);
-            let (value, reason) = match slot.fill {
-                SlotKind::TaskLocation => (a.task_location.map(Value::point), "the task's location"),
-                SlotKind::Deployment => {
-                    (robot.and_then(|r| r.deployment).map(Value::point), "the robot's deployment point")
-                }
-                SlotKind::Waypoints => {
-                    ((!a.waypoints.is_empty()).then(|| points_value(&a.waypoints)), "the task's via points")
-                }
-                SlotKind::TaskArea => (
-                    a.task_location.and_then(|c| params.get(&slot.param).and_then(|v| centred(v, c))),
-                    "the case's area, centred on the task's location",
-                ),
-                SlotKind::Target => (a.target.clone().map(Value::Text), "the task's target"),
-            };
-            match value {
-                Some(v) => rec.set(params, place, &slot.param, v, reason),
-                // A case names a likely target; keeping it is no surprise worth a note.
-                None if slot.fill == SlotKind::Target => {}
-                None => {
-                    let kept = params.get(&slot.param).map(|v| v.to_string()).unwrap_or_default();
-                    notes.push(format!(
-                        "{}: no {} given; the case's {kept} is kept",
-                        place.with(PlacePart::Param { name: slot.param.clone() }),
-                        slot.fill.name().replace('_', " ")
-                    ));
-                }
-            }
+            fill_slot(mission, resolved, &target, robot, a, rec);
         }
     }
+}
 
-    // MaxVelocity: each drive's cap, and its other speeds in proportion.
+/// Fills one slot in one FSA, or notes that nothing was given for it.
+fn fill_slot(
+    mission: &mut Mission,
+    resolved: &ResolvedSlot<'_>,
+    target: &FsaRef,
+    robot: Option<&RobotSlot>,
+    a: &Adaptation,
+    rec: &mut Recorder,
+) {
+    let slot = resolved.slot;
+    let place = fsa_place(mission, target);
+    let Some(fsa) = fsa_mut(mission, target) else { return };
+    let place = place.with(element_place(fsa, resolved.at.element));
+    let params = params_mut(fsa, resolved.at.element);
+    let (value, reason) = slot_value(slot, params, robot, a);
+    match value {
+        Some(v) => rec.set(params, place, &slot.param, v, reason),
+        // A case names a likely target; keeping it is no surprise worth a note.
+        None if slot.fill == SlotKind::Target => {}
+        None => {
+            let kept = params.get(&slot.param).map(|v| v.to_string()).unwrap_or_default();
+            rec.notes.push(format!(
+                "{}: no {} given; the case's {kept} is kept",
+                place.with(PlacePart::Param { name: slot.param.clone() }),
+                slot.fill.name().replace('_', " ")
+            ));
+        }
+    }
+}
+
+/// What the adaptation puts into a slot (none: it gives nothing for it), and why.
+fn slot_value(
+    slot: &Slot,
+    params: &Params,
+    robot: Option<&RobotSlot>,
+    a: &Adaptation,
+) -> (Option<Value>, &'static str) {
+    match slot.fill {
+        SlotKind::TaskLocation => (a.task_location.map(Value::point), "the task's location"),
+        SlotKind::Deployment => {
+            (robot.and_then(|r| r.deployment).map(Value::point), "the robot's deployment point")
+        }
+        SlotKind::Waypoints => {
+            ((!a.waypoints.is_empty()).then(|| points_value(&a.waypoints)), "the task's via points")
+        }
+        SlotKind::TaskArea => (
+            a.task_location.and_then(|c| params.get(&slot.param).and_then(|v| centred(v, c))),
+            "the case's area, centred on the task's location",
+        ),
+        SlotKind::Target => (a.target.clone().map(Value::Text), "the task's target"),
+    }
+}
+
+/// MaxVelocity `v`: each robot's drive capped at it, its other speeds scaled in proportion,
+/// and the global set.
+fn cap_velocity(mission: &mut Mission, v: f64, rec: &mut Recorder) {
     let cat = catalogue();
-    if let Some(v) = a.max_velocity {
-        let default = |name: &str, fallback: f64| {
-            cat.actuator_setting(name)
-                .and_then(|s| s.default.as_ref())
-                .and_then(Value::as_f64)
-                .unwrap_or(fallback)
-        };
-        for r in &mut mission.robots {
-            let place = Place(vec![PlacePart::Robot { id: r.id.clone() }]);
-            let old_max =
-                r.actuator.get("max_vel").and_then(Value::as_f64).unwrap_or_else(|| default("max_vel", 5.0));
-            let ratio = if old_max > 0.0 { v / old_max } else { 1.0 };
+    let default = |name: &str, fallback: f64| {
+        cat.actuator_setting(name)
+            .and_then(|s| s.default.as_ref())
+            .and_then(Value::as_f64)
+            .unwrap_or(fallback)
+    };
+    for r in &mut mission.robots {
+        let place = Place(vec![PlacePart::Robot { id: r.id.clone() }]);
+        let old_max =
+            r.actuator.get("max_vel").and_then(Value::as_f64).unwrap_or_else(|| default("max_vel", 5.0));
+        let ratio = if old_max > 0.0 { v / old_max } else { 1.0 };
+        rec.set(
+            &mut r.actuator,
+            place.clone(),
+            "max_vel",
+            Value::Float(v),
+            &format!("MaxVelocity {}", fmt_number(v)),
+        );
+        for (name, fallback) in [("base_vel", 2.5), ("cautious_vel", 0.5)] {
+            let old = r.actuator.get(name).and_then(Value::as_f64).unwrap_or_else(|| default(name, fallback));
+            let new = round(old * ratio);
             rec.set(
                 &mut r.actuator,
                 place.clone(),
-                "max_vel",
-                Value::Float(v),
-                &format!("MaxVelocity {}", fmt_number(v)),
+                name,
+                Value::Float(new),
+                &format!("MaxVelocity {}: scaled by {}", fmt_number(v), fmt_number(round(ratio))),
             );
-            for (name, fallback) in [("base_vel", 2.5), ("cautious_vel", 0.5)] {
-                let old =
-                    r.actuator.get(name).and_then(Value::as_f64).unwrap_or_else(|| default(name, fallback));
-                let new = round(old * ratio);
-                rec.set(
-                    &mut r.actuator,
-                    place.clone(),
-                    name,
-                    Value::Float(new),
-                    &format!("MaxVelocity {}: scaled by {}", fmt_number(v), fmt_number(round(ratio))),
-                );
+        }
+    }
+    rec.global(&mut mission.globals, "MaxVelocity", Value::Float(v), "the request's MaxVelocity");
+}
+
+/// The reasons recorded for gains scaled by aggressiveness.
+struct GainReasons {
+    /// For a goal-seeking gain scaled up.
+    up: String,
+    /// For a caution parameter scaled down.
+    down: String,
+}
+
+/// Aggressiveness `agg`, against the value the case was written for (its own global, else the
+/// catalogue's default, else 0.5): every FSA's goal-seeking gains scaled up by their ratio and
+/// its caution scaled down, each within its parameter's range; and the global set.
+fn apply_aggressiveness(mission: &mut Mission, template: &Mission, agg: f64, rec: &mut Recorder) {
+    let written = template.globals.get("Aggressiveness").and_then(Value::as_f64).unwrap_or_else(|| {
+        catalogue()
+            .global("Aggressiveness")
+            .and_then(|s| s.default.as_ref())
+            .and_then(Value::as_f64)
+            .unwrap_or(0.5)
+    });
+    let k = if written > 0.0 { agg / written } else { 1.0 };
+    if k != 1.0 {
+        let against = format!("Aggressiveness {} against {}", fmt_number(agg), fmt_number(written));
+        let reasons = GainReasons {
+            up: format!("{against}: goal gains x{}", fmt_number(round(k))),
+            down: format!("{against}: caution /{}", fmt_number(round(k))),
+        };
+        let owners: Vec<FsaRef> = (0..mission.robots.len())
+            .map(FsaRef::Robot)
+            .chain(mission.sub_fsas.keys().cloned().map(FsaRef::Sub))
+            .collect();
+        for owner in owners {
+            let base = fsa_place(mission, &owner);
+            let Some(fsa) = fsa_mut(mission, &owner) else { continue };
+            for s in &mut fsa.states {
+                scale_gains(s, &base, k, &reasons, rec);
             }
         }
-        rec.global(&mut mission.globals, "MaxVelocity", Value::Float(v), "the request's MaxVelocity");
     }
+    rec.global(&mut mission.globals, "Aggressiveness", Value::Float(agg), "the request's Aggressiveness");
+}
 
-    // Aggressiveness: goal-seeking against caution, relative to what the case was written for.
-    if let Some(agg) = a.aggressiveness {
-        let written = template.globals.get("Aggressiveness").and_then(Value::as_f64).unwrap_or_else(|| {
-            cat.global("Aggressiveness")
-                .and_then(|s| s.default.as_ref())
-                .and_then(Value::as_f64)
-                .unwrap_or(0.5)
-        });
-        let k = if written > 0.0 { agg / written } else { 1.0 };
-        if k != 1.0 {
-            let reason_up = format!(
-                "Aggressiveness {} against {}: goal gains x{}",
-                fmt_number(agg),
-                fmt_number(written),
-                fmt_number(round(k))
-            );
-            let reason_down = format!(
-                "Aggressiveness {} against {}: caution /{}",
-                fmt_number(agg),
-                fmt_number(written),
-                fmt_number(round(k))
-            );
-            let owners: Vec<FsaRef> = (0..mission.robots.len())
-                .map(FsaRef::Robot)
-                .chain(mission.sub_fsas.keys().cloned().map(FsaRef::Sub))
-                .collect();
-            for owner in owners {
-                let base = fsa_place(&mission, &owner);
-                let Some(fsa) = fsa_mut(&mut mission, &owner) else { continue };
-                for s in &mut fsa.states {
-                    let Some(prim) = cat.behavior(&s.behavior) else { continue };
-                    let place =
-                        base.with(PlacePart::State { id: s.id.clone(), behavior: s.behavior.clone() });
-                    for spec in &prim.params {
-                        let up = GOAL_GAINS.contains(&spec.name.as_str());
-                        let down = CAUTION_PARAMS.contains(&spec.name.as_str());
-                        if !up && !down {
-                            continue;
-                        }
-                        let Some(old) =
-                            s.params.get(&spec.name).or(spec.default.as_ref()).and_then(Value::as_f64)
-                        else {
-                            continue;
-                        };
-                        let scaled = if up { old * k } else { old / k };
-                        let scaled = match spec.ty {
-                            ParamType::Number { min, max } => scaled.clamp(min, max),
-                            _ => scaled,
-                        };
-                        let reason = if up { &reason_up } else { &reason_down };
-                        rec.set(
-                            &mut s.params,
-                            place.clone(),
-                            &spec.name,
-                            Value::Float(round(scaled)),
-                            reason,
-                        );
-                    }
-                }
-            }
+/// A state's goal-seeking gains multiplied by `k` and its caution parameters divided by it,
+/// clamped to each parameter's range (a parameter the state leaves to its default is scaled
+/// from the default).
+fn scale_gains(s: &mut State, base: &Place, k: f64, reasons: &GainReasons, rec: &mut Recorder) {
+    let Some(prim) = catalogue().behavior(&s.behavior) else { return };
+    let place = base.with(PlacePart::State { id: s.id.clone(), behavior: s.behavior.clone() });
+    for spec in &prim.params {
+        let up = GOAL_GAINS.contains(&spec.name.as_str());
+        let down = CAUTION_PARAMS.contains(&spec.name.as_str());
+        if !up && !down {
+            continue;
         }
-        rec.global(&mut mission.globals, "Aggressiveness", Value::Float(agg), "the request's Aggressiveness");
+        let Some(old) = s.params.get(&spec.name).or(spec.default.as_ref()).and_then(Value::as_f64) else {
+            continue;
+        };
+        let scaled = if up { old * k } else { old / k };
+        let scaled = match spec.ty {
+            ParamType::Number { min, max } => scaled.clamp(min, max),
+            _ => scaled,
+        };
+        let reason = if up { &reasons.up } else { &reasons.down };
+        rec.set(&mut s.params, place.clone(), &spec.name, Value::Float(round(scaled)), reason);
     }
+}
 
-    if !a.robots.is_empty() || mission.globals.contains_key("NumberOfRobots") {
+/// NumberOfRobots set to the adapted mission's robots, when robots were given or the case
+/// sets it.
+fn count_robots(mission: &mut Mission, robots_given: bool, rec: &mut Recorder) {
+    if robots_given || mission.globals.contains_key("NumberOfRobots") {
         let n = mission.robots.len() as i64;
         rec.global(
             &mut mission.globals,
@@ -549,7 +628,6 @@ pub fn adapt(case: &Case, a: &Adaptation) -> Result<Adapted, AdaptError> {
             "the robots of the adapted mission",
         );
     }
-    Ok(Adapted { case_id: case.id.clone(), mission, changes: rec.changes, notes })
 }
 
 /// The polygon moved so that its centre (the mean of its corners) is `c`.
@@ -601,7 +679,7 @@ pub fn adapt_runtime(leader: &Case, bidder: &Case, a: &Adaptation) -> Result<Ada
         out.notes.extend(b.notes);
     }
     let n = out.mission.robots.len() as i64;
-    let mut rec = Recorder { changes: std::mem::take(&mut out.changes) };
+    let mut rec = Recorder { changes: std::mem::take(&mut out.changes), notes: Vec::new() };
     rec.global(&mut out.mission.globals, "NumberOfRobots", Value::Int(n), "the leader and its bidders");
     out.changes = rec.changes;
     Ok(out)

@@ -325,77 +325,154 @@ pub enum ElementRef {
     Transition(usize),
 }
 
+/// Where a slot is in a mission: the FSA that holds it and the element whose parameter it is.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SlotPlace {
+    /// The robot FSA or sub-FSA.
+    pub fsa: FsaRef,
+    /// The state or transition of that FSA.
+    pub element: ElementRef,
+}
+
+/// Why a slot names nothing a mission can fill: what it names that is missing or wrong.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SlotError {
+    /// Both `robot` and `sub_fsa` are given.
+    #[error("names both a robot and a sub-FSA; give one")]
+    RobotAndSubFsa,
+    /// The sub-FSA named is not in the mission.
+    #[error("names the sub-FSA \"{name}\", which the mission does not define{suggestion}")]
+    NoSuchSubFsa {
+        /// The sub-FSA named.
+        name: String,
+        /// `; did you mean "X"?`, or empty when no name is close.
+        suggestion: String,
+    },
+    /// The robot named is not in the mission.
+    #[error("names the robot \"{robot}\", which the mission does not have{suggestion}")]
+    NoSuchRobot {
+        /// The robot named.
+        robot: String,
+        /// `; did you mean "X"?`, or empty when no id is close.
+        suggestion: String,
+    },
+    /// Neither FSA is named and the mission has no robot whose FSA is the default.
+    #[error("names no sub-FSA, and the mission has no robot")]
+    NoRobot,
+    /// Both `state` and `transition` are given.
+    #[error("names both a state and a transition; give one")]
+    StateAndTransition,
+    /// Neither `state` nor `transition` is given.
+    #[error("names neither a state nor a transition")]
+    NoElement,
+    /// The state named is not in the FSA.
+    #[error("names the state \"{state}\", which the FSA does not have{suggestion}")]
+    NoSuchState {
+        /// The state named.
+        state: String,
+        /// `; did you mean "X"?`, or empty when no id is close.
+        suggestion: String,
+    },
+    /// The transition number is 0 or past the FSA's last transition.
+    #[error("names transition {number}, but the FSA's transitions are numbered 1 to {count}")]
+    NoSuchTransition {
+        /// The number given (from 1).
+        number: usize,
+        /// How many transitions the FSA has.
+        count: usize,
+    },
+    /// The element's primitive takes no parameter of that name.
+    #[error("names the parameter \"{param}\", which {element} does not take")]
+    UnknownParam {
+        /// The parameter named.
+        param: String,
+        /// The element in words: `the state "Go" (GoTo)` or `transition 2 ("Go" -AtGoal-> "Done")`.
+        element: String,
+    },
+    /// The parameter's type cannot hold what the slot puts there.
+    #[error("a {} slot needs {}, found \"{param}\", a {found} parameter", .fill.name(), .fill.expects())]
+    WrongType {
+        /// The slot's kind.
+        fill: SlotKind,
+        /// The parameter named.
+        param: String,
+        /// The parameter's type, by the catalogue's name (`number`, `point` ...).
+        found: String,
+    },
+    /// The template leaves the parameter out, so it has no example value.
+    #[error("the parameter \"{param}\" of {element} must be given in the template, with an example value")]
+    NoExample {
+        /// The parameter named.
+        param: String,
+        /// The element in words, as for [`SlotError::UnknownParam`].
+        element: String,
+    },
+}
+
 impl Slot {
     /// Finds the FSA and element the slot names in a mission, or says what is missing.
-    pub fn resolve(&self, mission: &Mission) -> Result<(FsaRef, ElementRef), String> {
-        let (fsa_ref, fsa): (FsaRef, &Fsa) = match (&self.sub_fsa, &self.robot) {
-            (Some(_), Some(_)) => return Err("names both a robot and a sub-FSA; give one".into()),
+    pub fn resolve(&self, mission: &Mission) -> Result<SlotPlace, SlotError> {
+        let (fsa_ref, fsa) = self.resolve_fsa(mission)?;
+        let element = self.resolve_element(fsa)?;
+        let (prim, params) = element_params(fsa, element);
+        match prim.and_then(|p| p.param(&self.param)) {
+            None => Err(SlotError::UnknownParam {
+                param: self.param.clone(),
+                element: element_name(fsa, element),
+            }),
+            Some(spec) if !self.fill.fits(&spec.ty) => Err(SlotError::WrongType {
+                fill: self.fill,
+                param: self.param.clone(),
+                found: spec.ty.name().to_string(),
+            }),
+            Some(_) if !params.contains_key(&self.param) => {
+                Err(SlotError::NoExample { param: self.param.clone(), element: element_name(fsa, element) })
+            }
+            Some(_) => Ok(SlotPlace { fsa: fsa_ref, element }),
+        }
+    }
+
+    /// The FSA the slot names: its sub-FSA, its robot's, or the first robot's.
+    fn resolve_fsa<'m>(&self, mission: &'m Mission) -> Result<(FsaRef, &'m Fsa), SlotError> {
+        match (&self.sub_fsa, &self.robot) {
+            (Some(_), Some(_)) => Err(SlotError::RobotAndSubFsa),
             (Some(name), None) => match mission.sub_fsas.get(name) {
-                Some(f) => (FsaRef::Sub(name.clone()), f),
-                None => {
-                    return Err(format!(
-                        "names the sub-FSA \"{name}\", which the mission does not define{}",
-                        did_you_mean(name, mission.sub_fsas.keys().map(String::as_str))
-                    ));
-                }
+                Some(f) => Ok((FsaRef::Sub(name.clone()), f)),
+                None => Err(SlotError::NoSuchSubFsa {
+                    name: name.clone(),
+                    suggestion: did_you_mean(name, mission.sub_fsas.keys().map(String::as_str)),
+                }),
             },
             (None, Some(id)) => match mission.robots.iter().position(|r| &r.id == id) {
-                Some(i) => (FsaRef::Robot(i), &mission.robots[i].fsa),
-                None => {
-                    return Err(format!(
-                        "names the robot \"{id}\", which the mission does not have{}",
-                        did_you_mean(id, mission.robots.iter().map(|r| r.id.as_str()))
-                    ));
-                }
+                Some(i) => Ok((FsaRef::Robot(i), &mission.robots[i].fsa)),
+                None => Err(SlotError::NoSuchRobot {
+                    robot: id.clone(),
+                    suggestion: did_you_mean(id, mission.robots.iter().map(|r| r.id.as_str())),
+                }),
             },
             (None, None) => match mission.robots.first() {
-                Some(r) => (FsaRef::Robot(0), &r.fsa),
-                None => return Err("names no sub-FSA, and the mission has no robot".into()),
+                Some(r) => Ok((FsaRef::Robot(0), &r.fsa)),
+                None => Err(SlotError::NoRobot),
             },
-        };
-        let element = match (&self.state, self.transition) {
-            (Some(_), Some(_)) => return Err("names both a state and a transition; give one".into()),
-            (None, None) => return Err("names neither a state nor a transition".into()),
+        }
+    }
+
+    /// The state or transition of `fsa` the slot names.
+    fn resolve_element(&self, fsa: &Fsa) -> Result<ElementRef, SlotError> {
+        match (&self.state, self.transition) {
+            (Some(_), Some(_)) => Err(SlotError::StateAndTransition),
+            (None, None) => Err(SlotError::NoElement),
             (Some(id), None) => match fsa.states.iter().position(|s| &s.id == id) {
-                Some(i) => ElementRef::State(i),
-                None => {
-                    return Err(format!(
-                        "names the state \"{id}\", which the FSA does not have{}",
-                        did_you_mean(id, fsa.states.iter().map(|s| s.id.as_str()))
-                    ));
-                }
+                Some(i) => Ok(ElementRef::State(i)),
+                None => Err(SlotError::NoSuchState {
+                    state: id.clone(),
+                    suggestion: did_you_mean(id, fsa.states.iter().map(|s| s.id.as_str())),
+                }),
             },
-            (None, Some(n)) => {
-                if n == 0 || n > fsa.transitions.len() {
-                    return Err(format!(
-                        "names transition {n}, but the FSA's transitions are numbered 1 to {}",
-                        fsa.transitions.len()
-                    ));
-                }
-                ElementRef::Transition(n - 1)
+            (None, Some(n)) if n == 0 || n > fsa.transitions.len() => {
+                Err(SlotError::NoSuchTransition { number: n, count: fsa.transitions.len() })
             }
-        };
-        let (prim, params) = element_params(fsa, element);
-        let spec = prim.and_then(|p| p.param(&self.param));
-        match spec {
-            None => Err(format!(
-                "names the parameter \"{}\", which {} does not take",
-                self.param,
-                element_name(fsa, element)
-            )),
-            Some(spec) if !self.fill.fits(&spec.ty) => Err(format!(
-                "a {} slot needs {}, found \"{}\", a {} parameter",
-                self.fill.name(),
-                self.fill.expects(),
-                self.param,
-                spec.ty.name()
-            )),
-            Some(_) if !params.contains_key(&self.param) => Err(format!(
-                "the parameter \"{}\" of {} must be given in the template, with an example value",
-                self.param,
-                element_name(fsa, element)
-            )),
-            Some(_) => Ok((fsa_ref, element)),
+            (None, Some(n)) => Ok(ElementRef::Transition(n - 1)),
         }
     }
 }
@@ -611,7 +688,7 @@ impl Case {
         };
         let field = |name: &str| Place(vec![PlacePart::Field { name: name.to_string() }]);
         if let Err(e) = check_id(&self.id) {
-            push(Severity::Error, field("id"), e);
+            push(Severity::Error, field("id"), e.to_string());
         }
         if self.name.trim().is_empty() {
             push(Severity::Error, field("name"), "the case has no name".into());
@@ -687,7 +764,7 @@ impl Case {
         }
         for (i, slot) in self.slots.iter().enumerate() {
             if let Err(e) = slot.resolve(&self.mission) {
-                push(Severity::Error, field(&format!("slot {}", i + 1)), e);
+                push(Severity::Error, field(&format!("slot {}", i + 1)), e.to_string());
             }
         }
         out.extend(validate_mission(&self.mission).into_iter().map(|mut d| {
@@ -698,17 +775,21 @@ impl Case {
     }
 }
 
+/// A case id that breaks the rule of [`check_id`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "expected an id of letters, digits, '.', '_' and '-' starting with a letter or digit, at most 64 characters, found {id:?}"
+)]
+pub struct IdError {
+    /// The id as given.
+    pub id: String,
+}
+
 /// Checks a case id: letters, digits, `.`, `_` and `-`, from a letter or digit, at most 64.
-pub fn check_id(id: &str) -> Result<(), String> {
+pub fn check_id(id: &str) -> Result<(), IdError> {
     let ok_first = id.chars().next().is_some_and(|c| c.is_ascii_alphanumeric());
     let ok_rest = id.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-'));
-    if ok_first && ok_rest && id.len() <= 64 {
-        Ok(())
-    } else {
-        Err(format!(
-            "expected an id of letters, digits, '.', '_' and '-' starting with a letter or digit, at most 64 characters, found {id:?}"
-        ))
-    }
+    if ok_first && ok_rest && id.len() <= 64 { Ok(()) } else { Err(IdError { id: id.to_string() }) }
 }
 
 #[cfg(test)]

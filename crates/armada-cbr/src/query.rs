@@ -6,6 +6,23 @@ use crate::features;
 use armada_mission::request::{Feature, FeatureValue, Task};
 use std::collections::BTreeMap;
 
+/// A `KEY=VALUE` word of [`Query::from_pairs`] that is not one.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum PairError {
+    /// The word has no `=`.
+    #[error("expected KEY=VALUE, found {pair:?}")]
+    NoEquals {
+        /// The word as given.
+        pair: String,
+    },
+    /// The key or the value is blank.
+    #[error("expected KEY=VALUE with both given, found {pair:?}")]
+    Blank {
+        /// The word as given.
+        pair: String,
+    },
+}
+
 /// What retrieval looks for.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Query {
@@ -80,15 +97,15 @@ impl Query {
     pub fn from_pairs<'a>(
         kind: Option<CaseKind>,
         pairs: impl IntoIterator<Item = &'a str>,
-    ) -> Result<Query, String> {
+    ) -> Result<Query, PairError> {
         let mut q = Query::new(kind);
         for pair in pairs {
             let Some((k, v)) = pair.split_once('=') else {
-                return Err(format!("expected KEY=VALUE, found {pair:?}"));
+                return Err(PairError::NoEquals { pair: pair.to_string() });
             };
             let (k, v) = (k.trim(), v.trim());
             if k.is_empty() || v.is_empty() {
-                return Err(format!("expected KEY=VALUE with both given, found {pair:?}"));
+                return Err(PairError::Blank { pair: pair.to_string() });
             }
             let name = features::canonical_feature(k);
             let value = match IndexValue::parse(v) {
@@ -152,7 +169,14 @@ mod tests {
             asked,
             ["ENVIRONMENT=AIR", "Localization=UseMaps", "NumberOfRobots=3", "Task=InterceptTask"]
         );
-        assert_eq!(Query::from_pairs(None, ["Task"]).unwrap_err(), "expected KEY=VALUE, found \"Task\"");
+        assert_eq!(
+            Query::from_pairs(None, ["Task"]).map_err(|e| e.to_string()),
+            Err("expected KEY=VALUE, found \"Task\"".to_string())
+        );
+        assert_eq!(
+            Query::from_pairs(None, ["Task= "]).map_err(|e| e.to_string()),
+            Err("expected KEY=VALUE with both given, found \"Task= \"".to_string())
+        );
     }
 
     #[test]

@@ -35,10 +35,18 @@ fn civil_from_days(z: i64) -> (i64, i64, i64) {
     (y, m, d)
 }
 
+/// Text that is not a UTC time of the form [`Timestamp::parse`] reads.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected a UTC time such as \"2026-05-01T12:00:00Z\", found {text:?}")]
+pub struct TimestampError {
+    /// The text as given.
+    pub text: String,
+}
+
 impl Timestamp {
     /// Reads `YYYY-MM-DDTHH:MM:SSZ` (a space may stand for the `T`).
-    pub fn parse(text: &str) -> Result<Timestamp, String> {
-        let bad = || format!("expected a UTC time such as \"2026-05-01T12:00:00Z\", found {text:?}");
+    pub fn parse(text: &str) -> Result<Timestamp, TimestampError> {
+        let bad = || TimestampError { text: text.to_string() };
         let b = text.as_bytes();
         if b.len() != 20 || b[4] != b'-' || b[7] != b'-' || !matches!(b[10], b'T' | b' ') {
             return Err(bad());
@@ -106,5 +114,9 @@ mod tests {
         {
             assert!(Timestamp::parse(bad).is_err(), "{bad}");
         }
+        assert_eq!(
+            Timestamp::parse("2026-05-01").map_err(|e| e.to_string()),
+            Err("expected a UTC time such as \"2026-05-01T12:00:00Z\", found \"2026-05-01\"".to_string())
+        );
     }
 }

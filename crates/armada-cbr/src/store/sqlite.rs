@@ -95,21 +95,33 @@ enum Header {
     Sqlite(i32),
 }
 
-fn read_header(path: &Path) -> Result<Header, String> {
+/// Why the first bytes of a file refuse it.
+#[derive(Debug, thiserror::Error)]
+enum HeaderError {
+    /// The file is there but cannot be read.
+    #[error("cannot read: {0}")]
+    Unreadable(#[source] std::io::Error),
+    /// The file is not an SQLite database.
+    #[error(
+        "is not an armada case library: it is not an SQLite database at all \
+         (give --db a new path, or the path of an armada case library)"
+    )]
+    NotSqlite,
+}
+
+fn read_header(path: &Path) -> Result<Header, HeaderError> {
     let mut f = match std::fs::File::open(path) {
         Ok(f) => f,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Header::New),
-        Err(e) => return Err(format!("cannot read: {e}")),
+        Err(e) => return Err(HeaderError::Unreadable(e)),
     };
     let mut head = Vec::with_capacity(100);
-    f.by_ref().take(100).read_to_end(&mut head).map_err(|e| format!("cannot read: {e}"))?;
+    f.by_ref().take(100).read_to_end(&mut head).map_err(HeaderError::Unreadable)?;
     if head.is_empty() {
         return Ok(Header::New);
     }
     if head.len() < 100 || &head[..16] != b"SQLite format 3\0" {
-        return Err("is not an armada case library: it is not an SQLite database at all \
-                    (give --db a new path, or the path of an armada case library)"
-            .to_string());
+        return Err(HeaderError::NotSqlite);
     }
     Ok(Header::Sqlite(i32::from_be_bytes([head[68], head[69], head[70], head[71]])))
 }
@@ -136,7 +148,7 @@ impl SqliteStore {
     /// cases if `seed`.
     pub fn open_with(path: impl AsRef<Path>, now: Timestamp, seed: bool) -> Result<SqliteStore, StoreError> {
         let path = path.as_ref().to_path_buf();
-        let header = read_header(&path).map_err(|m| refused(&path, m))?;
+        let header = read_header(&path).map_err(|e| refused(&path, e.to_string()))?;
         if let Header::Sqlite(app) = header {
             if app != 0 && app != APPLICATION_ID {
                 return Err(refused(
