@@ -209,7 +209,7 @@ fn check_inputs(a: &Adaptation) -> Result<(), AdaptError> {
     Ok(())
 }
 
-/// Rounds away the noise of scaling (`2.5 * 1.2 = 3.0000000000000004`).
+/// Rounds to nine decimals, away the noise of scaling (`0.1 * 3.0 = 0.30000000000000004`).
 fn round(x: f64) -> f64 {
     (x * 1e9).round() / 1e9
 }
@@ -683,4 +683,251 @@ pub fn adapt_runtime(leader: &Case, bidder: &Case, a: &Adaptation) -> Result<Ada
     rec.global(&mut out.mission.globals, "NumberOfRobots", Value::Int(n), "the leader and its bidders");
     out.changes = rec.changes;
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::time::Timestamp;
+
+    /// Two robot FSAs, each going to its own point; robot "a"'s point is the task-location slot
+    /// (a slot names the first robot's FSA when it names none).
+    const TWO_ROBOTS: &str = r#"
+kind = "case"
+id = "pair"
+name = "Two robots go to points"
+case_kind = "task"
+
+[[slot]]
+fill = "task_location"
+state = "Go"
+param = "Goal_Location"
+
+[mission]
+name = "pair"
+
+[[mission.robot]]
+id = "a"
+[mission.robot.fsa]
+start = "Start"
+[[mission.robot.fsa.state]]
+id = "Start"
+behavior = "Stop"
+[[mission.robot.fsa.state]]
+id = "Go"
+behavior = "GoTo"
+params = { Goal_Location = [10.0, 10.0], move_to_location_gain = 8.0 }
+[[mission.robot.fsa.transition]]
+from = "Start"
+to = "Go"
+trigger = "Immediate"
+
+[[mission.robot]]
+id = "b"
+[mission.robot.fsa]
+start = "Start"
+[[mission.robot.fsa.state]]
+id = "Start"
+behavior = "Stop"
+[[mission.robot.fsa.state]]
+id = "Go"
+behavior = "GoTo"
+params = { Goal_Location = [20.0, 20.0] }
+[[mission.robot.fsa.transition]]
+from = "Start"
+to = "Go"
+trigger = "Immediate"
+"#;
+
+    fn case() -> Case {
+        Case::from_toml(TWO_ROBOTS, Timestamp(0)).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    fn robots(ids: &[&str]) -> Adaptation {
+        Adaptation { robots: ids.iter().map(|id| RobotSlot::new(*id)).collect(), ..Adaptation::default() }
+    }
+
+    fn run(case: &Case, a: &Adaptation) -> Adapted {
+        adapt(case, a).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    fn changes(out: &Adapted) -> Vec<String> {
+        out.changes.iter().map(Change::to_string).collect()
+    }
+
+    fn goal(out: &Adapted, robot: usize, state: &str) -> Option<Value> {
+        out.mission.robots[robot].fsa.state(state).map(|s| s.params["Goal_Location"].clone())
+    }
+
+    fn param(out: &Adapted, state: &str, name: &str) -> Option<Value> {
+        out.mission.robots[0].fsa.state(state).and_then(|s| s.params.get(name).cloned())
+    }
+
+    #[test]
+    fn a_two_robot_case_is_trimmed_to_one_robot() {
+        let out = run(&case(), &robots(&["x"]));
+        assert_eq!(out.mission.robots.len(), 1);
+        assert_eq!(out.mission.robots[0].id, "x");
+        assert!(out.mission.robots[0].fsa.state("Go").is_some(), "a robot alone keeps its state ids");
+        assert_eq!(
+            changes(&out),
+            [
+                "robot \"x\": robot \"a\" -> robot \"x\" (the robot given)",
+                "robot \"b\": robot FSA \"b\" dropped (the case has 2 robot FSAs, the task 1 robots: trimmed)",
+                "global \"NumberOfRobots\": set to 1 (the robots of the adapted mission)",
+            ]
+        );
+    }
+
+    #[test]
+    fn a_third_robot_gets_a_copy_of_the_first_fsa_and_its_slot() {
+        let a = Adaptation { task_location: Some([7.0, 8.0]), ..robots(&["x", "y", "z"]) };
+        let out = run(&case(), &a);
+        let ids: Vec<&str> = out.mission.robots.iter().map(|r| r.id.as_str()).collect();
+        assert_eq!(ids, ["x", "y", "z"]);
+        // x and z both run a's FSA, so both copies are suffixed; y alone runs b's.
+        assert_eq!(goal(&out, 0, "Go_1"), Some(Value::point([7.0, 8.0])));
+        assert_eq!(goal(&out, 1, "Go"), Some(Value::point([20.0, 20.0])), "b's FSA has no slot");
+        assert_eq!(goal(&out, 2, "Go_2"), Some(Value::point([7.0, 8.0])));
+        assert_eq!(out.mission.robots[2].fsa.start, "Start_2");
+        assert_eq!(out.mission.globals["NumberOfRobots"], Value::Int(3));
+    }
+
+    #[test]
+    fn a_slot_given_nothing_keeps_the_cases_value_and_says_so() {
+        let out = run(&case(), &Adaptation::default());
+        assert_eq!(out.mission, case().mission, "nothing given, nothing changed");
+        assert!(out.changes.is_empty());
+        assert_eq!(
+            out.notes,
+            [
+                "robot \"a\", state \"Go\" (GoTo), parameter \"Goal_Location\": no task location given; the case's [10, 10] is kept"
+            ]
+        );
+    }
+
+    #[test]
+    fn a_new_name_is_recorded_and_the_same_name_is_not() {
+        let same = Adaptation { mission_name: Some("pair".into()), ..Adaptation::default() };
+        assert!(run(&case(), &same).changes.is_empty());
+        let other = Adaptation { mission_name: Some("patrol".into()), ..Adaptation::default() };
+        let out = run(&case(), &other);
+        assert_eq!(out.mission.name, "patrol");
+        assert_eq!(changes(&out), ["field \"name\": \"pair\" -> \"patrol\" (the mission's name)"]);
+    }
+
+    #[test]
+    fn max_velocity_caps_the_drive_and_scales_its_other_speeds() {
+        let a = Adaptation { max_velocity: Some(10.0), ..robots(&["x"]) };
+        let out = run(&case(), &a);
+        let drive = &out.mission.robots[0].actuator;
+        // Against the catalogue's defaults: max 5, cruising 2.5, cautious 0.5.
+        assert_eq!(drive["max_vel"], Value::Float(10.0));
+        assert_eq!(drive["base_vel"], Value::Float(5.0));
+        assert_eq!(drive["cautious_vel"], Value::Float(1.0));
+        assert!(changes(&out).contains(
+            &"robot \"x\", parameter \"base_vel\": set to 5 (MaxVelocity 10: scaled by 2)".to_string()
+        ));
+        assert_eq!(out.mission.globals["MaxVelocity"], Value::Float(10.0));
+    }
+
+    #[test]
+    fn aggressiveness_scales_goal_gains_up_and_caution_down_within_their_ranges() {
+        let a = Adaptation { aggressiveness: Some(1.0), ..robots(&["x"]) };
+        let out = run(&case(), &a);
+        // 1 against the default 0.5: x2. The gain of 8 stops at its maximum, 10; the
+        // avoidance gain left at its default 1 is halved.
+        assert_eq!(param(&out, "Go", "move_to_location_gain"), Some(Value::Float(10.0)));
+        assert_eq!(param(&out, "Go", "avoid_obstacle_gain"), Some(Value::Float(0.5)));
+        assert!(
+            changes(&out).contains(
+                &"robot \"x\", state \"Go\" (GoTo), parameter \"avoid_obstacle_gain\": set to 0.5 (Aggressiveness 1 against 0.5: caution /2)"
+                    .to_string()
+            ),
+            "{:#?}",
+            changes(&out)
+        );
+        assert_eq!(param(&out, "Start", "avoid_obstacle_gain"), None, "Stop takes no gains");
+    }
+
+    #[test]
+    fn the_aggressiveness_a_case_was_written_for_changes_nothing() {
+        let mut written = case();
+        written.mission.globals.insert("Aggressiveness".into(), Value::Float(0.8));
+        let out = run(&written, &Adaptation { aggressiveness: Some(0.8), ..Adaptation::default() });
+        assert_eq!(out.mission, written.mission);
+        assert!(out.changes.is_empty(), "{:#?}", out.changes);
+    }
+
+    #[test]
+    fn bad_inputs_are_refused_naming_the_value() {
+        let twice = robots(&["x", "x"]);
+        assert_eq!(
+            adapt(&case(), &twice).map_err(|e| e.to_string()),
+            Err("robots: the robot id \"x\" is given twice".to_string())
+        );
+        let nowhere = Adaptation { task_location: Some([f64::NAN, 0.0]), ..Adaptation::default() };
+        assert_eq!(
+            adapt(&case(), &nowhere).map_err(|e| e.to_string()),
+            Err("task_location: expected a point of finite numbers".to_string())
+        );
+    }
+
+    #[test]
+    fn a_case_whose_slot_names_nothing_or_that_has_no_robot_fsa_is_refused() {
+        let mut misnamed = case();
+        misnamed.slots[0].state = Some("Og".into());
+        assert_eq!(
+            adapt(&misnamed, &Adaptation::default()).map_err(|e| e.to_string()),
+            Err("case \"pair\": slot 1: names the state \"Og\", which the FSA does not have; did you mean \"Go\"?"
+                .to_string())
+        );
+        let mut empty = case();
+        empty.slots.clear();
+        empty.mission.robots.clear();
+        assert_eq!(
+            adapt(&empty, &robots(&["x"])).map_err(|e| e.to_string()),
+            Err("case \"pair\": the case has no robot FSA to give to the robots".to_string())
+        );
+    }
+
+    #[test]
+    fn an_unchanged_value_is_no_change() {
+        let mut rec = Recorder::default();
+        let mut params: Params = [("gain".to_string(), Value::Float(1.0))].into();
+        rec.set(&mut params, Place::default(), "gain", Value::Float(1.0), "same");
+        assert!(rec.changes.is_empty());
+        rec.set(&mut params, Place::default(), "gain", Value::Float(2.0), "doubled");
+        assert_eq!(rec.changes.len(), 1);
+        assert_eq!(rec.changes[0].to_string(), "parameter \"gain\": 1 -> 2 (doubled)");
+        assert_eq!(params["gain"], Value::Float(2.0));
+    }
+
+    #[test]
+    fn an_area_is_moved_to_be_centred_on_the_task() {
+        let square = points_value(&[[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]);
+        assert_eq!(
+            centred(&square, [100.0, 50.0]),
+            Some(points_value(&[[95.0, 45.0], [105.0, 45.0], [105.0, 55.0], [95.0, 55.0]]))
+        );
+        assert_eq!(centred(&Value::List(Vec::new()), [1.0, 1.0]), None, "no corners, no centre");
+        assert_eq!(centred(&Value::Float(3.0), [1.0, 1.0]), None, "not a polygon");
+    }
+
+    #[test]
+    fn rounding_hides_the_noise_of_scaling() {
+        assert_ne!(0.1 * 3.0, 0.3);
+        assert_eq!(round(0.1 * 3.0), 0.3);
+        assert_eq!(round(0.123_456_789_4), 0.123_456_789);
+    }
+
+    #[test]
+    fn suffixed_states_keep_their_start_and_transitions() {
+        let mut fsa = case().mission.robots[0].fsa.clone();
+        suffix_states(&mut fsa, "_2");
+        assert_eq!(fsa.start, "Start_2");
+        let ids: Vec<&str> = fsa.states.iter().map(|s| s.id.as_str()).collect();
+        assert_eq!(ids, ["Start_2", "Go_2"]);
+        assert_eq!((fsa.transitions[0].from.as_str(), fsa.transitions[0].to.as_str()), ("Start_2", "Go_2"));
+    }
 }
