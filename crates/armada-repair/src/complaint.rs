@@ -67,6 +67,45 @@ impl fmt::Display for Complaint {
     }
 }
 
+/// A complaint that does not read: what was expected, and the text as given.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected {expected}, found \"{found}\"")]
+pub struct ComplaintError {
+    /// The form expected (`task:N, N a task id` ...).
+    pub expected: String,
+    /// The whole complaint as given.
+    pub found: String,
+}
+
+/// A complaint that names what the plan does not have (see [`crate::check_complaint`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ComplaintMismatch {
+    /// The plan has no FSA for the robot named.
+    #[error("the plan has no FSA for robot \"{robot}\" (it has {})", .known.join(", "))]
+    NoRobot {
+        /// The robot named.
+        robot: String,
+        /// The robots the plan has FSAs for, in id order.
+        known: Vec<String>,
+    },
+    /// No robot of the plan has the task named.
+    #[error("the plan gives no robot task {task_id} (its tasks: {})", .known.join(", "))]
+    NoTask {
+        /// The task named.
+        task_id: u32,
+        /// The ids of the plan's assigned tasks, in assignment order.
+        known: Vec<String>,
+    },
+    /// None of the FSAs the robot runs has the state named.
+    #[error("robot \"{robot}\" has no state \"{state}\"")]
+    NoState {
+        /// The robot named.
+        robot: String,
+        /// The state named.
+        state: String,
+    },
+}
+
 const KINDS: &str = "task:N, robot:ID, zone:X,Y;X,Y;X,Y, point:ROBOT:X,Y[=X,Y] or behavior:ROBOT:STATE";
 
 fn point(s: &str) -> Option<[f64; 2]> {
@@ -77,8 +116,8 @@ fn point(s: &str) -> Option<[f64; 2]> {
 
 impl Complaint {
     /// Reads a complaint; the error says what was expected and what was found.
-    pub fn parse(text: &str) -> Result<Complaint, String> {
-        let bad = |what: &str| format!("expected {what}, found \"{text}\"");
+    pub fn parse(text: &str) -> Result<Complaint, ComplaintError> {
+        let bad = |what: &str| ComplaintError { expected: what.to_string(), found: text.to_string() };
         let (kind, rest) = text.split_once(':').ok_or_else(|| bad(&format!("a complaint ({KINDS})")))?;
         match kind {
             "task" => rest
@@ -133,13 +172,15 @@ mod tests {
             Ok(Complaint::Point { robot: "usv1".into(), near: [10.0, 20.0], to: Some([30.0, 40.0]) })
         );
         assert!(matches!(Complaint::parse("zone:0,0;10,0;10,10"), Ok(Complaint::Zone { .. })));
+        let message = |text: &str| Complaint::parse(text).map_err(|e| e.to_string());
         assert_eq!(
-            Complaint::parse("zone:0,0;10,0"),
+            message("zone:0,0;10,0"),
             Err("expected zone:X,Y;X,Y;X,Y (three corners or more), found \"zone:0,0;10,0\"".into())
         );
         assert_eq!(
-            Complaint::parse("speed:usv1"),
+            message("speed:usv1"),
             Err(format!("expected a complaint ({KINDS}), found \"speed:usv1\""))
         );
+        assert_eq!(message("point: :1,2"), Err("expected point:ROBOT:X,Y, found \"point: :1,2\"".into()));
     }
 }

@@ -169,7 +169,7 @@ pub fn find(r: &Rehearsed<'_>) -> Vec<Problem> {
     }
     let mut shown = Vec::new();
     let walk = Walk::of(r.trace);
-    for (robot, t, state, at) in walk.stuck(r) {
+    for Stuck { robot, since, state, at } in walk.stuck(r) {
         shown.push(Problem {
             kind: ProblemKind::NoProgress { at: at.point() },
             message: format!(
@@ -178,10 +178,10 @@ pub fn find(r: &Rehearsed<'_>) -> Vec<Problem> {
             ),
             robot: Some(robot),
             state: Some(state),
-            time: Some(t),
+            time: Some(since),
         });
     }
-    for (robot, t, state, zone, number, at) in walk.zone_entries(r) {
+    for ZoneEntry { robot, t, state, zone, number, at } in walk.zone_entries(r) {
         shown.push(Problem {
             kind: ProblemKind::ZoneEntered { zone, number, at: at.point() },
             message: format!(
@@ -304,23 +304,38 @@ pub fn points_of(robot: &str, fsa_name: Option<&str>, fsa: &Fsa) -> Vec<PointRef
     out
 }
 
-/// The FSAs a robot runs: its own and the sub-FSAs its states run, by name.
-pub fn fsas_of<'p>(plan: &'p Plan, robot: &str) -> Vec<(Option<&'p str>, &'p Fsa)> {
+/// An FSA a robot runs.
+#[derive(Debug, Clone, Copy)]
+pub struct RobotFsa<'p> {
+    /// The sub-FSA's name; none for the robot's own FSA.
+    pub name: Option<&'p str>,
+    /// The FSA.
+    pub fsa: &'p Fsa,
+}
+
+/// The FSAs a robot runs: its own first, then the sub-FSAs its states run (and those they
+/// run), each once, in the order they are first run. Empty for a robot without an FSA.
+pub fn fsas_of<'p>(plan: &'p Plan, robot: &str) -> Vec<RobotFsa<'p>> {
     let Some(own) = plan.robots.get(robot) else { return Vec::new() };
-    let mut out: Vec<(Option<&str>, &Fsa)> = vec![(None, own)];
+    let mut out = vec![RobotFsa { name: None, fsa: own }];
     let mut k = 0;
     while k < out.len() {
-        let runs: Vec<&str> = out[k].1.states.iter().filter_map(|s| s.run.as_deref()).collect();
+        let runs: Vec<&str> = out[k].fsa.states.iter().filter_map(|s| s.run.as_deref()).collect();
         for name in runs {
             if let Some((n, f)) = plan.sub_fsas.get_key_value(name) {
-                if !out.iter().any(|(m, _)| *m == Some(n.as_str())) {
-                    out.push((Some(n.as_str()), f));
+                if !out.iter().any(|m| m.name == Some(n.as_str())) {
+                    out.push(RobotFsa { name: Some(n.as_str()), fsa: f });
                 }
             }
         }
         k += 1;
     }
     out
+}
+
+/// Every point of every FSA a robot runs, in the order of [`fsas_of`].
+pub fn robot_points(plan: &Plan, robot: &str) -> Vec<PointRef> {
+    fsas_of(plan, robot).into_iter().flat_map(|f| points_of(robot, f.name, f.fsa)).collect()
 }
 
 /// Whether a vehicle may be at a point of the map.
@@ -336,34 +351,77 @@ pub fn terrain_ok(map: &Map, vehicle: VehicleType, p: Vec2) -> bool {
 fn waypoints_on_land(r: &Rehearsed<'_>, out: &mut Vec<Problem>) {
     for robot in r.plan.robots.keys() {
         let Some(vehicle) = r.plan.team.robot(robot).map(|t| t.vehicle) else { continue };
-        for (name, fsa) in fsas_of(r.plan, robot) {
-            for point in points_of(robot, name, fsa) {
-                if terrain_ok(r.map, vehicle, Vec2::from_point(point.at)) {
-                    continue;
-                }
-                let terrain =
-                    if r.map.is_land(Vec2::from_point(point.at)) { "on land" } else { "off its terrain" };
-                out.push(Problem {
-                    message: format!(
-                        "{robot} ({vehicle}): state {}'s {} ({}, {}) is {terrain}",
-                        point.state, point.param, point.at[0], point.at[1]
-                    ),
-                    robot: Some(robot.clone()),
-                    state: Some(point.state.clone()),
-                    time: None,
-                    kind: ProblemKind::WaypointOnLand { point },
-                });
+        for point in robot_points(r.plan, robot) {
+            if terrain_ok(r.map, vehicle, Vec2::from_point(point.at)) {
+                continue;
             }
+            let terrain =
+                if r.map.is_land(Vec2::from_point(point.at)) { "on land" } else { "off its terrain" };
+            out.push(Problem {
+                message: format!(
+                    "{robot} ({vehicle}): state {}'s {} ({}, {}) is {terrain}",
+                    point.state, point.param, point.at[0], point.at[1]
+                ),
+                robot: Some(robot.clone()),
+                state: Some(point.state.clone()),
+                time: None,
+                kind: ProblemKind::WaypointOnLand { point },
+            });
         }
     }
 }
 
+/// Where a robot was at a time of its trace.
+#[derive(Debug, Clone, Copy)]
+struct Pose {
+    /// Simulated seconds.
+    t: f64,
+    /// Its position on the map.
+    at: Vec2,
+}
+
+/// A state a robot entered.
+#[derive(Debug, Clone)]
+struct Entered {
+    /// When (simulated seconds).
+    t: f64,
+    /// The innermost state entered.
+    state: String,
+    /// That state's behaviour.
+    behavior: String,
+}
+
+/// A stretch where a robot stayed put in a state that should move it.
+struct Stuck {
+    robot: String,
+    /// When it came to the place it stayed at.
+    since: f64,
+    /// The state it stayed in.
+    state: String,
+    /// Where it was when the stretch reached [`STUCK_AFTER`].
+    at: Vec2,
+}
+
+/// The first time a robot was inside a zone it must keep out of.
+struct ZoneEntry {
+    robot: String,
+    /// When (simulated seconds).
+    t: f64,
+    /// Its innermost state then (empty if it had entered none).
+    state: String,
+    zone: ZoneKind,
+    /// Which zone of that kind, from 1.
+    number: usize,
+    /// Where it was.
+    at: Vec2,
+}
+
 /// Each robot's poses and the states it was in, from a trace.
 struct Walk {
-    /// Per robot: (time, position).
-    poses: BTreeMap<String, Vec<(f64, Vec2)>>,
-    /// Per robot: (time entered, innermost state, its behaviour).
-    states: BTreeMap<String, Vec<(f64, String, String)>>,
+    /// Per robot, in time order.
+    poses: BTreeMap<String, Vec<Pose>>,
+    /// Per robot, in time order.
+    states: BTreeMap<String, Vec<Entered>>,
     /// Per robot: when it finished, if it did.
     finished: BTreeMap<String, f64>,
 }
@@ -374,10 +432,14 @@ impl Walk {
         for rec in trace {
             match rec {
                 TraceRecord::Pose { t, robot, x, y, .. } => {
-                    w.poses.entry(robot.clone()).or_default().push((*t, Vec2::new(*x, *y)));
+                    w.poses.entry(robot.clone()).or_default().push(Pose { t: *t, at: Vec2::new(*x, *y) });
                 }
                 TraceRecord::Robot { t, robot, event: Event::Entered { state, behavior, .. } } => {
-                    w.states.entry(robot.clone()).or_default().push((*t, state.clone(), behavior.clone()));
+                    w.states.entry(robot.clone()).or_default().push(Entered {
+                        t: *t,
+                        state: state.clone(),
+                        behavior: behavior.clone(),
+                    });
                 }
                 TraceRecord::Robot { t, robot, event: Event::Finished { .. } } => {
                     w.finished.entry(robot.clone()).or_insert(*t);
@@ -392,7 +454,7 @@ impl Walk {
     fn at(&self, robot: &str, t: f64) -> Option<(&str, &str)> {
         let entered = self.states.get(robot)?;
         // The last state entered at or before t (entries of one tick all count).
-        entered.iter().rev().find(|(at, _, _)| *at <= t + 1e-9).map(|(_, s, b)| (s.as_str(), b.as_str()))
+        entered.iter().rev().find(|e| e.t <= t + 1e-9).map(|e| (e.state.as_str(), e.behavior.as_str()))
     }
 
     fn state_at(&self, robot: &str, t: f64) -> Option<String> {
@@ -400,7 +462,7 @@ impl Walk {
     }
 
     /// The first stretch of each robot's mission where it stayed put in a moving state.
-    fn stuck(&self, r: &Rehearsed<'_>) -> Vec<(String, f64, String, Vec2)> {
+    fn stuck(&self, r: &Rehearsed<'_>) -> Vec<Stuck> {
         let mut out = Vec::new();
         for (robot, poses) in &self.poses {
             // A robot out of fuel stays put too: that is its own problem.
@@ -411,12 +473,11 @@ impl Walk {
                 .find(|o| o.id == *robot)
                 .is_some_and(|o| matches!(o.status, Status::Lost { .. }) && o.fuel_left <= 0.0);
             let mut start = 0;
-            for k in 0..poses.len() {
-                let (t, p) = poses[k];
-                while poses[start].1.dist(p) > STUCK_WITHIN {
+            for &Pose { t, at: p } in poses {
+                while poses[start].at.dist(p) > STUCK_WITHIN {
                     start += 1;
                 }
-                let since = poses[start].0;
+                let since = poses[start].t;
                 if t - since < STUCK_AFTER {
                     continue;
                 }
@@ -424,7 +485,7 @@ impl Walk {
                 let same_state = self.at(robot, t).map(|(s, _)| s) == Some(state);
                 let finished = self.finished.get(robot).is_some_and(|f| *f <= t);
                 if same_state && MOVERS.contains(&behavior) && !finished && !out_of_fuel {
-                    out.push((robot.clone(), since, state.to_string(), p));
+                    out.push(Stuck { robot: robot.clone(), since, state: state.to_string(), at: p });
                     break;
                 }
             }
@@ -433,14 +494,21 @@ impl Walk {
     }
 
     /// The first time each robot entered each zone it must keep out of.
-    fn zone_entries(&self, r: &Rehearsed<'_>) -> Vec<(String, f64, String, ZoneKind, usize, Vec2)> {
+    fn zone_entries(&self, r: &Rehearsed<'_>) -> Vec<ZoneEntry> {
         let mut out = Vec::new();
         for (robot, poses) in &self.poses {
             let Some(vehicle) = r.plan.team.robot(robot).map(|t| t.vehicle) else { continue };
             for z in r.zones.iter().filter(|z| z.kind.applies_to(vehicle)) {
-                if let Some((t, p)) = poses.iter().find(|(_, p)| z.contains(*p)) {
-                    let state = self.state_at(robot, *t).unwrap_or_default();
-                    out.push((robot.clone(), *t, state, z.kind, z.number, *p));
+                if let Some(&Pose { t, at }) = poses.iter().find(|p| z.contains(p.at)) {
+                    let state = self.state_at(robot, t).unwrap_or_default();
+                    out.push(ZoneEntry {
+                        robot: robot.clone(),
+                        t,
+                        state,
+                        zone: z.kind,
+                        number: z.number,
+                        at,
+                    });
                 }
             }
         }
