@@ -5,14 +5,16 @@
 //! and for each task no robot could take, the reason and what would fix it.
 
 use armada_cbr::{Adaptation, CaseStore, Match, Query, RobotSlot, StoreError, adapt};
-use armada_cnp::{Allocator, BidTerms, SpecError, TeamAllocation, Terms, allocate_request};
+use armada_cnp::{
+    Allocator, BidTerms, SpecError, TeamAllocation, TeamAssignment, TeamFailure, Terms, allocate_request,
+};
 use armada_mission::fsa::{Fsa, Params};
 use armada_mission::plan::{
     Assignment, BidTerm, Design, NearMiss, Plan, PlanStatus, Provenance, TaskFailure,
 };
-use armada_mission::request::{FeatureValue, Request, validate_request};
+use armada_mission::request::{FeatureValue, Request, Task, validate_request};
 use armada_mission::suggest::did_you_mean;
-use armada_mission::team::Team;
+use armada_mission::team::{Robot, Team};
 use armada_mission::validate::{Diagnostic, has_errors};
 use armada_mission::value::{Value, fmt_number};
 use armada_mission::vocabulary::{FeatureScope, vocabulary};
@@ -298,6 +300,20 @@ pub fn assemble(
     allocation: &TeamAllocation,
     retrieved: Vec<Retrieved>,
 ) -> Result<Plan, PlanError> {
+    let mut plan = empty_plan(request, team, options);
+    for (award, found) in allocation.assignments.iter().zip(retrieved) {
+        // allocate_request awards only the request's own tasks.
+        let Some(task) = request.task(award.task_id) else { continue };
+        add_task(&mut plan, request, task, &team.robots[award.robot_index], award, &found)?;
+    }
+    add_failures(&mut plan, request, team, &allocation.failures);
+    add_idle_robots(&mut plan, team);
+    plan.status = if plan.failures.is_empty() { PlanStatus::Ok } else { PlanStatus::Failed };
+    Ok(plan)
+}
+
+/// The plan before any task is added: its name, team, allocator, map, globals and request.
+fn empty_plan(request: &Request, team: &Team, options: &Options) -> Plan {
     let name =
         request.overlay.as_ref().map(|o| format!("plan for {o}")).unwrap_or_else(|| "plan".to_string());
     let mut plan = Plan::new(name, Design::Premission, team.clone());
@@ -308,67 +324,81 @@ pub fn assemble(
     // it); left among the globals, the runtime would apply it a second time.
     plan.globals.remove("Aggressiveness");
     plan.request = Some(request.clone());
-    for (a, r) in allocation.assignments.iter().zip(retrieved) {
-        let Some(task) = request.task(a.task_id) else { continue };
-        let robot = &team.robots[a.robot_index];
-        let adaptation = Adaptation::for_task(request, task, vec![RobotSlot::at(&robot.id, robot.position)]);
-        let adapted = adapt(&r.case, &adaptation).map_err(|e| PlanError::Adapt {
-            task_id: task.id,
-            task: task.name.clone(),
-            case_id: r.case.id.clone(),
-            message: e.to_string(),
-        })?;
-        let Some(rm) =
-            adapted.mission.robots.iter().find(|m| m.id == robot.id).or(adapted.mission.robots.first())
-        else {
-            return Err(PlanError::Adapt {
-                task_id: task.id,
-                task: task.name.clone(),
-                case_id: r.case.id.clone(),
-                message: "the adapted case has no robot FSA".into(),
-            });
-        };
-        let fsa = merge_sub_fsas(&mut plan, rm.fsa.clone(), adapted.mission.sub_fsas.clone());
-        plan.robots.insert(robot.id.clone(), fsa);
-        let mismatched = describe_mismatch(&r.found);
-        if !mismatched.is_empty() {
-            plan.warnings.push(format!(
-                "task {} {}: case {} matches only in part: {}",
-                task.id,
-                task.name,
-                r.case.id,
-                mismatched.join("; ")
-            ));
-        }
-        plan.provenance.insert(
-            robot.id.clone(),
-            Provenance {
-                role: "task".into(),
-                task_id: Some(task.id),
-                case_id: Some(r.case.id.clone()),
-                similarity: Some(r.found.similarity),
-                matched: r.found.matched.iter().map(|f| format!("{}={}", f.feature, f.asked)).collect(),
-                mismatched,
-                adaptations: adapted
-                    .changes
-                    .iter()
-                    .map(|c| c.to_string())
-                    .chain(adapted.notes.iter().cloned())
-                    .collect(),
-            },
-        );
-        plan.assignments.push(Assignment {
-            task_id: task.id,
-            task: task.name.clone(),
-            robot: robot.id.clone(),
-            bid: a.bid.value,
-            why: a.explanation.clone(),
-            terms: bid_terms(&a.bid.terms),
-            case_id: r.case.id.clone(),
-        });
+    plan
+}
+
+/// One awarded task in the plan: its case adapted to the task and the robot that won it, the
+/// robot's FSA (with the case's sub-FSAs), a warning if the case matches only in part, where
+/// the FSA came from, and the assignment with the bid and why.
+fn add_task(
+    plan: &mut Plan,
+    request: &Request,
+    task: &Task,
+    robot: &Robot,
+    award: &TeamAssignment,
+    found: &Retrieved,
+) -> Result<(), PlanError> {
+    let case = &found.case;
+    let cannot_adapt = |message: String| PlanError::Adapt {
+        task_id: task.id,
+        task: task.name.clone(),
+        case_id: case.id.clone(),
+        message,
+    };
+    let adaptation = Adaptation::for_task(request, task, vec![RobotSlot::at(&robot.id, robot.position)]);
+    let adapted = adapt(case, &adaptation).map_err(|e| cannot_adapt(e.to_string()))?;
+    let Some(rm) =
+        adapted.mission.robots.iter().find(|m| m.id == robot.id).or(adapted.mission.robots.first())
+    else {
+        return Err(cannot_adapt("the adapted case has no robot FSA".into()));
+    };
+    let fsa = merge_sub_fsas(plan, rm.fsa.clone(), adapted.mission.sub_fsas.clone());
+    plan.robots.insert(robot.id.clone(), fsa);
+    let mismatched = describe_mismatch(&found.found);
+    if !mismatched.is_empty() {
+        plan.warnings.push(format!(
+            "task {} {}: case {} matches only in part: {}",
+            task.id,
+            task.name,
+            case.id,
+            mismatched.join("; ")
+        ));
     }
+    plan.provenance.insert(
+        robot.id.clone(),
+        Provenance {
+            role: "task".into(),
+            task_id: Some(task.id),
+            case_id: Some(case.id.clone()),
+            similarity: Some(found.found.similarity),
+            matched: found.found.matched.iter().map(|f| format!("{}={}", f.feature, f.asked)).collect(),
+            mismatched,
+            adaptations: adapted
+                .changes
+                .iter()
+                .map(|c| c.to_string())
+                .chain(adapted.notes.iter().cloned())
+                .collect(),
+        },
+    );
+    plan.assignments.push(Assignment {
+        task_id: task.id,
+        task: task.name.clone(),
+        robot: robot.id.clone(),
+        bid: award.bid.value,
+        why: award.explanation.clone(),
+        terms: bid_terms(&award.bid.terms),
+        case_id: case.id.clone(),
+    });
+    Ok(())
+}
+
+/// Each task no robot got: why, the constraints no robot met, the three robots that came
+/// closest (fewest constraints failed, then id) and the fixes; with more tasks than robots,
+/// that said in each reason and in a warning.
+fn add_failures(plan: &mut Plan, request: &Request, team: &Team, failures: &[TeamFailure]) {
     let more_tasks = request.tasks.len() > team.robots.len();
-    for f in &allocation.failures {
+    for f in failures {
         let mut closest: Vec<NearMiss> = f
             .refusals
             .iter()
@@ -406,6 +436,10 @@ pub fn assemble(
             ));
         }
     }
+}
+
+/// The robots given no task: a warning naming them, and each in the provenance as idle.
+fn add_idle_robots(plan: &mut Plan, team: &Team) {
     let idle: Vec<&str> =
         team.robots.iter().filter(|r| !plan.robots.contains_key(&r.id)).map(|r| r.id.as_str()).collect();
     if !idle.is_empty() {
@@ -414,6 +448,4 @@ pub fn assemble(
     for id in idle {
         plan.provenance.insert(id.to_string(), Provenance { role: "idle".into(), ..Provenance::default() });
     }
-    plan.status = if plan.failures.is_empty() { PlanStatus::Ok } else { PlanStatus::Failed };
-    Ok(plan)
 }
