@@ -3,7 +3,8 @@
 //!
 //! It owns the case model ([`case`]), the decision-tree index and retrieval ([`index`]),
 //! queries ([`query`]), adaptation of a retrieved case to a task, its robots and the mission's
-//! globals ([`adapt`]), import of MissionLab `.cbl` case libraries ([`cbl`]), the built-in
+//! globals ([`adapt`]), a plan's robot FSA saved as a new case ([`from_plan`]), import of
+//! MissionLab `.cbl` case libraries ([`cbl`]), the built-in
 //! expert library (the repository's `cases/`, compiled in: [`builtin`]), and the case stores
 //! ([`store`]): a [`CaseStore`] trait, an in-memory store and, with the default `sqlite`
 //! feature, an SQLite store.
@@ -19,6 +20,7 @@ pub mod builtin;
 pub mod case;
 pub mod cbl;
 pub mod features;
+pub mod from_plan;
 pub mod index;
 pub mod query;
 pub mod render;
@@ -27,7 +29,8 @@ pub mod synthetic;
 pub mod time;
 
 pub use adapt::{Adaptation, Adapted, Change, RobotSlot, adapt};
-pub use case::{Case, CaseKind, IndexValue, Rating, Slot, SlotKind, Verdict};
+pub use case::{Case, CaseKind, IndexValue, Rating, Slot, SlotError, SlotKind, SlotPlace, Verdict};
+pub use from_plan::{FromPlanError, SaveAs, case_from_plan, case_from_plan_in};
 pub use index::{Branch, CaseIndex, FeatureMatch, IndexEntry, Match};
 pub use query::Query;
 #[cfg(feature = "sqlite")]

@@ -10,8 +10,7 @@ use crate::body::JsonBody;
 use crate::error::ApiError;
 use crate::inputs;
 use armada_cbr::store::sqlite::system_now;
-use armada_cbr::{Case, CaseKind, CaseSummary, IndexValue, Query, Rating, Slot, SlotKind, Verdict, features};
-use armada_mission::fsa::{Fsa, Mission, RobotMission};
+use armada_cbr::{Case, CaseKind, CaseSummary, Query, SaveAs, Verdict, case_from_plan_in, features};
 use armada_mission::plan::Plan;
 use armada_mission::suggest::did_you_mean;
 use armada_mission::value::Value;
@@ -123,130 +122,6 @@ fn required<'a>(v: &'a Option<String>, field: &str, what: &str) -> Result<&'a st
     }
 }
 
-/// The sub-FSAs an FSA runs, and those they run, by name.
-fn sub_fsas_run(plan: &Plan, fsa: &Fsa) -> BTreeMap<String, Fsa> {
-    let mut out = BTreeMap::new();
-    let mut todo: Vec<&Fsa> = vec![fsa];
-    while let Some(f) = todo.pop() {
-        for name in f.states.iter().filter_map(|s| s.run.as_ref()) {
-            if let Some(sub) = plan.sub_fsas.get(name) {
-                if out.insert(name.clone(), sub.clone()).is_none() {
-                    todo.push(sub);
-                }
-            }
-        }
-    }
-    out
-}
-
-/// A new case from a plan's robot FSA: what it is for from the plan (the task's type, features
-/// and constraints as the planner would query them; a runtime role's mission type), the FSA
-/// with the sub-FSAs it runs, and the slots of the case it was adapted from that still fit
-/// (else a task-location slot for every state parameter at the task's place).
-pub fn case_from_plan(
-    plan: &Plan,
-    robot: &str,
-    id: &str,
-    name: &str,
-    notes: &str,
-    source: Option<&Case>,
-) -> Result<Case, ApiError> {
-    let Some(fsa) = plan.robots.get(robot) else {
-        return Err(ApiError::invalid(
-            "robot",
-            format!(
-                "robot: expected a robot with an FSA in the plan ({}), found \"{robot}\"{}",
-                plan.robots.keys().map(String::as_str).collect::<Vec<_>>().join(", "),
-                did_you_mean(robot, plan.robots.keys().map(String::as_str))
-            ),
-        ));
-    };
-    let provenance = plan.provenance.get(robot);
-    let role = provenance.map(|p| p.role.as_str()).unwrap_or("");
-    let mission_type = plan.mission_type.as_deref().unwrap_or("");
-    let task = provenance.and_then(|p| p.task_id).and_then(|t| plan.request.as_ref()?.task(t));
-    let (kind, index): (CaseKind, BTreeMap<String, IndexValue>) = match (role, task) {
-        ("leader", _) => (CaseKind::RuntimeLeader, Query::runtime_leader(mission_type).features),
-        ("bidder", _) => (CaseKind::RuntimeBidder, Query::runtime_bidder(mission_type).features),
-        (_, Some(task)) => (CaseKind::Task, Query::for_task(task, 1).features),
-        _ => {
-            return Err(ApiError::invalid(
-                "robot",
-                format!(
-                    "robot: \"{robot}\" has no task in the plan (its part is \"{role}\"), so the case would not say what it is for; save the FSA of a robot with a task"
-                ),
-            ));
-        }
-    };
-    let mut mission = Mission::new(id);
-    mission.globals = plan.globals.clone();
-    mission.sub_fsas = sub_fsas_run(plan, fsa);
-    mission.robots.push(RobotMission {
-        id: robot.to_string(),
-        actuator: Default::default(),
-        editor: Default::default(),
-        fsa: fsa.clone(),
-    });
-    let mut slots: Vec<Slot> = source
-        .map(|c| {
-            c.slots
-                .iter()
-                .cloned()
-                .map(|s| Slot { robot: None, ..s })
-                .filter(|s| s.resolve(&mission).is_ok())
-                .collect()
-        })
-        .unwrap_or_default();
-    if slots.is_empty() {
-        if let Some(at) = task.and_then(|t| t.location) {
-            for s in &fsa.states {
-                for (param, v) in &s.params {
-                    if v.as_point() == Some(at) {
-                        let slot = Slot {
-                            fill: SlotKind::TaskLocation,
-                            robot: None,
-                            sub_fsa: None,
-                            state: Some(s.id.clone()),
-                            transition: None,
-                            param: param.clone(),
-                        };
-                        if slot.resolve(&mission).is_ok() {
-                            slots.push(slot);
-                        }
-                    }
-                }
-            }
-        }
-    }
-    let now = system_now();
-    let mut index = index;
-    if kind == CaseKind::Task {
-        index.insert(features::NUMBER_OF_ROBOTS.into(), IndexValue::Number(1.0));
-    }
-    let origin = provenance
-        .and_then(|p| p.case_id.as_deref())
-        .map(|c| format!(", adapted from case {c}"))
-        .unwrap_or_default();
-    let mut all_notes = format!("Saved from plan \"{}\", robot {robot}{origin}, by armada serve.", plan.name);
-    if !notes.trim().is_empty() {
-        all_notes = format!("{}\n{all_notes}", notes.trim());
-    }
-    Ok(Case {
-        id: id.to_string(),
-        name: name.to_string(),
-        kind,
-        index,
-        weights: source.map(|c| c.weights.clone()).unwrap_or_default(),
-        slots,
-        mission,
-        author: "armada serve".into(),
-        notes: all_notes,
-        rating: Rating::default(),
-        created: now,
-        updated: now,
-    })
-}
-
 /// `POST /api/cases`.
 pub async fn add(
     State(state): State<AppState>,
@@ -307,9 +182,9 @@ pub async fn add(
             let case = match source {
                 Source::Doc(c) => *c,
                 Source::Plan { plan, robot, id, name, notes } => {
-                    let from = plan.provenance.get(&robot).and_then(|p| p.case_id.clone());
-                    let source_case = from.and_then(|c| store.get(&c).ok());
-                    case_from_plan(&plan, &robot, &id, &name, &notes, source_case.as_ref())?
+                    let save = SaveAs { id, name, notes, saved_by: "armada serve".into(), now: system_now() };
+                    case_from_plan_in(&*store, &plan, &robot, &save)
+                        .map_err(|e| ApiError::invalid("robot", format!("robot: {e}")))?
                 }
             };
             store.insert(case.clone())?;
