@@ -1,6 +1,7 @@
 //! `armada cases` run as a user runs it, on a case library in a temporary directory: exact
-//! output, messages and exit statuses of list, show, add, remove, import (TOML and MissionLab
-//! .cbl), export, query and rate, and how the library's path is chosen.
+//! output, messages and exit statuses of list, show, add (a case file, or a plan's robot FSA
+//! with --from-plan), remove, import (TOML and MissionLab .cbl), export, query and rate, and how
+//! the library's path is chosen.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
 
@@ -388,4 +389,187 @@ fn the_library_path_comes_from_db_then_armada_db_then_xdg_data_home() {
         run(&["cases", "list", "--db", &flag_db], &[("ARMADA_DB", &env_db), ("XDG_DATA_HOME", &xdg)]);
     assert_eq!(count(&out), builtin_count() + 1);
     assert!(Path::new(&flag_db).exists());
+}
+
+const FIG8: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/fig8.feature.data");
+const TEAM: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/team.toml");
+
+/// The fig8 plan (uav1 intercepts, from case intercept-air), planned on the library `db`, edited
+/// by `edit` and written as `name` into the directory.
+fn fig8_plan(d: &Dir, db: &str, name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> String {
+    let plan = d.path("fig8.json");
+    if !Path::new(&plan).exists() {
+        let (code, _, err) = run(&["plan", FIG8, "--team", TEAM, "-o", &plan, "--db", db], &[]);
+        assert_eq!((code, err.as_str()), (0, ""));
+    }
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    edit(&mut v);
+    let path = d.path(name);
+    std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    path
+}
+
+#[test]
+fn a_plans_fsa_is_added_as_a_case_and_retrieved_like_any() {
+    let d = Dir::new();
+    let db = d.path("cases.db");
+    let plan = fig8_plan(&d, &db, "plan.json", |_| {});
+    assert_eq!(
+        cases(&db, &["add", "--from-plan", &plan, "--robot", "uav1"]),
+        (0, "added intercept-air-uav1: uav1's FSA from plan \"plan for shore_ovl\"\n".into(), String::new())
+    );
+    let (code, out, _) = cases(&db, &["show", "intercept-air-uav1", "--json"]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["case_kind"], "task");
+    assert_eq!(v["author"], "armada cases add");
+    assert_eq!(v["index"]["Task"], "InterceptTask");
+    assert_eq!(v["index"]["ENVIRONMENT"], "AIR");
+    assert_eq!(
+        v["notes"],
+        "Saved from plan \"plan for shore_ovl\", robot uav1, adapted from case intercept-air, by armada cases add."
+    );
+    assert_eq!(v["mission"]["robot"][0]["id"], "uav1");
+    assert!(!v["slot"].as_array().unwrap().is_empty(), "intercept-air's slots fit: {v}");
+    // Retrieved as the planner would retrieve it.
+    let (code, out, _) = cases(&db, &["query", "Task=InterceptTask", "ENVIRONMENT=AIR", "-n", "2"]);
+    assert_eq!(code, 0);
+    assert_eq!(
+        out.lines().filter(|l| l.starts_with(|c: char| c.is_ascii_digit())).collect::<Vec<_>>(),
+        [
+            "1. intercept-air  score 0.900  similarity 1.000  rating 0.50 (0 good, 0 bad)  exact branch",
+            "2. intercept-air-uav1  score 0.900  similarity 1.000  rating 0.50 (0 good, 0 bad)  exact branch",
+        ]
+    );
+    // Every option of the server's save, and the JSON answer.
+    let (code, out, err) = cases(
+        &db,
+        &[
+            "add",
+            "--from-plan",
+            &plan,
+            "--robot",
+            "uav1",
+            "--id",
+            "intercept-fig8",
+            "--name",
+            "Intercept off the shore, from the air",
+            "--notes",
+            "Flown in the fig8 rehearsal.",
+            "--json",
+        ],
+    );
+    assert_eq!((code, err.as_str()), (0, ""));
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v, serde_json::json!({ "added": ["intercept-fig8"], "diagnostics": [] }));
+    let (_, out, _) = cases(&db, &["show", "intercept-fig8", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["name"], "Intercept off the shore, from the air");
+    assert_eq!(
+        v["notes"],
+        "Flown in the fig8 rehearsal.\nSaved from plan \"plan for shore_ovl\", robot uav1, adapted from case intercept-air, by armada cases add."
+    );
+    // The same id twice is refused.
+    assert_eq!(
+        cases(&db, &["add", "--from-plan", &plan, "--robot", "uav1"]),
+        (
+            2,
+            String::new(),
+            "armada: a case \"intercept-air-uav1\" is already in the library; remove it first, or give the new case another id\n"
+                .into()
+        )
+    );
+}
+
+#[test]
+fn a_plan_naming_no_such_robot_is_refused_with_the_robots_it_has() {
+    let d = Dir::new();
+    let db = d.path("cases.db");
+    let plan = fig8_plan(&d, &db, "plan.json", |_| {});
+    assert_eq!(
+        cases(&db, &["add", "--from-plan", &plan, "--robot", "boat"]),
+        (
+            2,
+            String::new(),
+            format!(
+                "armada: {plan}: --robot: expected a robot with an FSA in the plan (uav1), found \"boat\"\n"
+            )
+        )
+    );
+    // usv1 is in the team but idle: the plan has no FSA for it.
+    let (code, _, err) = cases(&db, &["add", "--from-plan", &plan, "--robot", "usv1"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("found \"usv1\"; did you mean \"uav1\"?"), "{err}");
+    let (_, out, _) = cases(&db, &["list"]);
+    assert_eq!(out.lines().count(), builtin_count() + 1, "nothing added");
+}
+
+#[test]
+fn a_plan_with_validation_errors_is_refused() {
+    let d = Dir::new();
+    let db = d.path("cases.db");
+    let plan =
+        fig8_plan(&d, &db, "bad.json", |v| v["robots"]["uav1"]["state"][1]["behavior"] = "GoToo".into());
+    assert_eq!(
+        cases(&db, &["add", "--from-plan", &plan, "--robot", "uav1"]),
+        (
+            2,
+            String::new(),
+            format!(
+                "armada: {plan}: error: robot \"uav1\", state \"Approach\" (GoToo): unknown behaviour \"GoToo\"; did you mean \"GoTo\"?\n\
+                 armada: {plan}: not valid: 1 error; a case is saved only from a valid plan\n"
+            )
+        )
+    );
+    let (_, out, _) = cases(&db, &["list"]);
+    assert_eq!(out.lines().count(), builtin_count() + 1, "nothing added");
+}
+
+#[test]
+fn a_case_with_a_warning_is_added_and_the_warning_said_on_stderr() {
+    let d = Dir::new();
+    let db = d.path("cases.db");
+    let plan = fig8_plan(&d, &db, "spare.json", |v| {
+        v["robots"]["uav1"]["state"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!({ "id": "Spare", "behavior": "Stop" }));
+    });
+    let (code, out, err) =
+        cases(&db, &["add", "--from-plan", &plan, "--robot", "uav1", "--id", "spare", "--json"]);
+    assert_eq!(
+        (code, err),
+        (
+            0,
+            format!(
+                "armada: {plan}: case \"spare\": warning: field \"mission\", robot \"uav1\", state \"Spare\" (Stop): cannot be reached from the start state \"Start\"\n"
+            )
+        )
+    );
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["added"], serde_json::json!(["spare"]));
+    assert_eq!(v["diagnostics"][0]["severity"], "warning");
+    assert_eq!(cases(&db, &["show", "spare"]).0, 0);
+}
+
+#[test]
+fn from_plan_options_go_with_from_plan_only() {
+    let d = Dir::new();
+    let db = d.path("cases.db");
+    let plan = fig8_plan(&d, &db, "plan.json", |_| {});
+    let (code, _, err) = cases(&db, &["add", "--from-plan", &plan]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--robot <R>"), "{err}");
+    let (code, _, err) = cases(&db, &["add", &plan, "--robot", "uav1"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("cannot be used with") && err.contains("--robot <R>"), "{err}");
+    assert_eq!(
+        cases(&db, &["add", "--from-plan", &plan, "--robot", "uav1", "--id", "no spaces"]),
+        (
+            2,
+            String::new(),
+            "armada: --id: expected an id of letters, digits, '.', '_' and '-' starting with a letter or digit, at most 64 characters, found \"no spaces\"\n"
+                .into()
+        )
+    );
 }

@@ -1,17 +1,24 @@
-//! `armada cases list | show ID | add FILE | remove ID | import FILE.(toml|cbl) | export DIR |
-//! query KEY=VALUE ... | rate ID good|bad [--db PATH] [--json]`: the CBR case library.
+//! `armada cases list | show ID | add FILE | add --from-plan PLAN --robot R | remove ID |
+//! import FILE.(toml|cbl) | export DIR | query KEY=VALUE ... | rate ID good|bad [--db PATH]
+//! [--json]`: the CBR case library.
 //!
 //! The library is an SQLite file: `--db PATH`, else `$ARMADA_DB`, else
 //! `$XDG_DATA_HOME/armada/cases.db`, else `~/.local/share/armada/cases.db`. A new file is
 //! seeded with the built-in expert cases. Bad input (an unknown case, a malformed file, a file
 //! that is not a case library) exits 2 with a message naming it.
 
+use super::validate::{counts, diagnostic_lines, load};
 use crate::failure::Failure;
 use crate::io::{read_input, write_output};
+use armada_cbr::case::check_id;
+use armada_cbr::from_plan::source_case_id;
 use armada_cbr::store::sqlite::{SqliteStore, system_now};
-use armada_cbr::{Case, CaseKind, CaseStore, Query, StoreError, Verdict, cbl, features, render};
+use armada_cbr::{
+    Case, CaseKind, CaseStore, Query, SaveAs, StoreError, Verdict, case_from_plan_in, cbl, features, render,
+};
+use armada_mission::document::Document;
 use armada_mission::suggest::did_you_mean;
-use armada_mission::validate::Severity;
+use armada_mission::validate::{Diagnostic, Severity};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -41,10 +48,32 @@ pub enum Action {
         /// The case's id.
         id: String,
     },
-    /// Add a case from its TOML (or JSON) document.
+    /// Add a case from its TOML (or JSON) document; or, with --from-plan PLAN --robot R, save a
+    /// plan's robot FSA as a new case, found by what its task asked (as the planner retrieves).
+    /// A case with errors is refused; its warnings are printed on stderr.
     Add {
         /// The case file.
-        file: String,
+        #[arg(required_unless_present = "from_plan", conflicts_with = "from_plan")]
+        file: Option<String>,
+        /// A valid plan (from `armada plan -o` or `armada assemble -o`) whose robot's FSA becomes
+        /// the case.
+        #[arg(long, value_name = "PLAN", requires = "robot")]
+        from_plan: Option<String>,
+        /// With --from-plan: the robot whose FSA it is (one with a task, or a runtime leader or
+        /// bidder).
+        #[arg(long, value_name = "R", requires = "from_plan", conflicts_with = "file")]
+        robot: Option<String>,
+        /// With --from-plan: the new case's id (default: the id of the case the FSA was
+        /// adapted from, then the robot's: intercept-air-uav1).
+        #[arg(long, requires = "from_plan")]
+        id: Option<String>,
+        /// With --from-plan: the new case's name, what it does in a line (default: R's FSA from
+        /// plan "NAME").
+        #[arg(long, requires = "from_plan")]
+        name: Option<String>,
+        /// With --from-plan: notes for whoever retrieves the case.
+        #[arg(long, requires = "from_plan")]
+        notes: Option<String>,
     },
     /// Remove a case.
     Remove {
@@ -163,7 +192,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
             let case = store.get(&id).map_err(failure)?;
             if args.json { json_text(&case.to_json_value()) } else { case.to_toml() }
         }
-        Action::Add { file } => {
+        Action::Add { file: Some(file), .. } => {
             let case = read_case(&file)?;
             let (id, name) = (case.id.clone(), case.name.clone());
             let warnings = insert(&mut store, &file, vec![case])?;
@@ -172,6 +201,14 @@ pub fn run(args: Args) -> Result<(), Failure> {
             } else {
                 format!("added {id}: {name}\n{warnings}")
             }
+        }
+        Action::Add { file: None, from_plan, robot, id, name, notes } => {
+            // clap requires a FILE or --from-plan, and --robot with --from-plan.
+            let (Some(plan), Some(robot)) = (from_plan, robot) else {
+                return Err(Failure::bad_input("cases add: give a case FILE, or --from-plan PLAN --robot R"));
+            };
+            let saving = FromPlan { plan, robot, id, name, notes: notes.unwrap_or_default() };
+            add_from_plan(&mut store, saving, args.json)?
         }
         Action::Remove { id } => {
             let case = store.remove(&id).map_err(failure)?;
@@ -234,6 +271,65 @@ pub fn run(args: Args) -> Result<(), Failure> {
         }
     };
     write_output(None, &out)
+}
+
+/// What `cases add --from-plan` was given.
+struct FromPlan {
+    /// The plan file.
+    plan: String,
+    robot: String,
+    /// The new case's id, if given.
+    id: Option<String>,
+    /// The new case's name, if given.
+    name: Option<String>,
+    /// Blank for none.
+    notes: String,
+}
+
+/// Saves a plan's robot FSA as a new case; its warnings go to stderr, naming the plan file.
+#[allow(clippy::print_stderr)] // the case's warnings are reported, not printed as the result
+fn add_from_plan(store: &mut SqliteStore, from: FromPlan, json_out: bool) -> Result<String, Failure> {
+    let (input, _, doc) = load(&from.plan)?;
+    let Document::Plan(plan) = doc else {
+        return Err(Failure::bad_input(format!("{}: expected a plan, found a {}", input.name, doc.kind())));
+    };
+    let errors: Vec<Diagnostic> =
+        plan.validate().into_iter().filter(|d| d.severity == Severity::Error).collect();
+    if !errors.is_empty() {
+        return Err(Failure::bad_input(format!(
+            "{}{}: not valid: {}; a case is saved only from a valid plan",
+            diagnostic_lines(&input.name, &errors),
+            input.name,
+            counts(&errors)
+        )));
+    }
+    let id = match from.id {
+        Some(id) => {
+            check_id(&id).map_err(|e| Failure::bad_input(format!("--id: {e}")))?;
+            id
+        }
+        None => {
+            let id = format!("{}-{}", source_case_id(&plan, &from.robot).unwrap_or("plan"), from.robot);
+            check_id(&id)
+                .map_err(|e| Failure::bad_input(format!("the id made for the case: {e}; give --id ID")))?;
+            id
+        }
+    };
+    let name = from.name.unwrap_or_else(|| format!("{}'s FSA from plan \"{}\"", from.robot, plan.name));
+    let save = SaveAs { id, name, notes: from.notes, saved_by: "armada cases add".into(), now: system_now() };
+    let case = case_from_plan_in(&*store, &plan, &from.robot, &save)
+        .map_err(|e| Failure::bad_input(format!("{}: --robot: {e}", input.name)))?;
+    let (id, name) = (case.id.clone(), case.name.clone());
+    let diagnostics = case.validate();
+    let warnings = insert(store, &input.name, vec![case])?;
+    for line in warnings.lines() {
+        eprintln!("armada: {line}");
+    }
+    Ok(if json_out {
+        json_text(&json!({ "added": [id], "diagnostics": diagnostics }))
+    } else {
+        format!("added {id}: {name}\n")
+    })
 }
 
 /// A feature neither armada's vocabulary nor any case knows is probably a typo.
