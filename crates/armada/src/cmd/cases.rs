@@ -48,9 +48,10 @@ pub enum Action {
         /// The case's id.
         id: String,
     },
-    /// Add a case from its TOML (or JSON) document; or, with --from-plan PLAN --robot R, save a
-    /// plan's robot FSA as a new case, found by what its task asked (as the planner retrieves).
-    /// A case with errors is refused; its warnings are printed on stderr.
+    /// Add a case from its TOML (or JSON) document, or a plan's FSA (--from-plan PLAN --robot R).
+    ///
+    /// With --from-plan, the robot's FSA becomes a new case, found by what its task asked (as
+    /// the planner retrieves). A case with errors is refused; its warnings are printed on stderr.
     Add {
         /// The case file.
         #[arg(required_unless_present = "from_plan", conflicts_with = "from_plan")]
