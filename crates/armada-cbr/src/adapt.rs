@@ -61,15 +61,17 @@ impl RobotSlot {
 pub struct Adaptation {
     /// The adapted mission's name (default: the case's mission name).
     pub mission_name: Option<String>,
-    /// The task's map location.
+    /// The task's map location (none: the case's task-location slots keep their values, noted).
     pub task_location: Option<Point>,
     /// The task's via points (none: the case's are kept).
     pub waypoints: Vec<Point>,
     /// The object class of the target (`Vessels`, `Mines` ...).
     pub target: Option<String>,
-    /// The MaxVelocity global.
+    /// The MaxVelocity global (map units per second): each robot's drive cap; none leaves the
+    /// case's speeds.
     pub max_velocity: Option<f64>,
-    /// The Aggressiveness global.
+    /// The Aggressiveness global, from 0.1 to 1, against the value the case was written for;
+    /// none leaves its gains.
     pub aggressiveness: Option<f64>,
     /// The robots, in order (none: the case's robots, ids kept).
     pub robots: Vec<RobotSlot>,
@@ -103,13 +105,13 @@ impl Adaptation {
 /// One change adaptation made.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Change {
-    /// Where.
+    /// Where: the mission's field, robot, sub-FSA, state or transition and parameter, or global.
     pub place: Place,
     /// The value before (none when there was none, or for a robot added).
     pub from: Option<String>,
     /// The value after (none for something dropped).
     pub to: Option<String>,
-    /// Why.
+    /// Why, in words: what it was set to follow (`the task's location`, `MaxVelocity 10` ...).
     pub reason: String,
 }
 
@@ -128,12 +130,13 @@ impl fmt::Display for Change {
     }
 }
 
-/// An adapted case.
+/// An adapted case: the mission to run and how it came from the case.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Adapted {
     /// The case it came from.
     pub case_id: String,
-    /// The adapted mission.
+    /// The adapted mission: the case's template with the slots filled, the globals applied and
+    /// the robots set.
     pub mission: Mission,
     /// Every change made, in order.
     pub changes: Vec<Change>,
@@ -148,7 +151,7 @@ pub enum AdaptError {
     /// A value of the adaptation is wrong.
     #[error("{field}: {message}")]
     BadInput {
-        /// Which value.
+        /// Which value of the adaptation: `task_location`, `robots`, a global's name ...
         field: String,
         /// What was expected and found.
         message: String,

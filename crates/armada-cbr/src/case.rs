@@ -103,7 +103,7 @@ pub enum IndexValue {
 }
 
 impl IndexValue {
-    /// A symbol value.
+    /// A symbol value (compared for equality, case and all).
     pub fn symbol(s: impl Into<String>) -> IndexValue {
         IndexValue::Symbol(s.into())
     }
@@ -289,7 +289,7 @@ impl SlotKind {
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Slot {
-    /// What goes there.
+    /// What adaptation puts there.
     pub fill: SlotKind,
     /// The robot whose FSA holds it (default: the first robot's), unless `sub_fsa` is given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -351,7 +351,7 @@ pub enum SlotError {
     /// The robot named is not in the mission.
     #[error("names the robot \"{robot}\", which the mission does not have{suggestion}")]
     NoSuchRobot {
-        /// The robot named.
+        /// The robot id as the slot gives it.
         robot: String,
         /// `; did you mean "X"?`, or empty when no id is close.
         suggestion: String,
@@ -368,7 +368,7 @@ pub enum SlotError {
     /// The state named is not in the FSA.
     #[error("names the state \"{state}\", which the FSA does not have{suggestion}")]
     NoSuchState {
-        /// The state named.
+        /// The state id as the slot gives it.
         state: String,
         /// `; did you mean "X"?`, or empty when no id is close.
         suggestion: String,
@@ -384,7 +384,7 @@ pub enum SlotError {
     /// The element's primitive takes no parameter of that name.
     #[error("names the parameter \"{param}\", which {element} does not take")]
     UnknownParam {
-        /// The parameter named.
+        /// The parameter's name as the slot gives it.
         param: String,
         /// The element in words: `the state "Go" (GoTo)` or `transition 2 ("Go" -AtGoal-> "Done")`.
         element: String,
@@ -394,7 +394,7 @@ pub enum SlotError {
     WrongType {
         /// The slot's kind.
         fill: SlotKind,
-        /// The parameter named.
+        /// The parameter's name as the slot gives it.
         param: String,
         /// The parameter's type, by the catalogue's name (`number`, `point` ...).
         found: String,
@@ -402,7 +402,7 @@ pub enum SlotError {
     /// The template leaves the parameter out, so it has no example value.
     #[error("the parameter \"{param}\" of {element} must be given in the template, with an example value")]
     NoExample {
-        /// The parameter named.
+        /// The parameter's name as the slot gives it.
         param: String,
         /// The element in words, as for [`SlotError::UnknownParam`].
         element: String,
@@ -503,7 +503,7 @@ pub struct Case {
     pub id: String,
     /// What it does, in a line.
     pub name: String,
-    /// What it is for.
+    /// What it is for: a task, or the runtime bidder or leader role.
     pub kind: CaseKind,
     /// The features it is found by.
     pub index: BTreeMap<String, IndexValue>,
@@ -512,13 +512,14 @@ pub struct Case {
     pub weights: BTreeMap<String, f64>,
     /// The parameters adaptation fills in.
     pub slots: Vec<Slot>,
-    /// The mission template.
+    /// The mission template: robot FSAs (ids are examples, replaced by the robots adapted for), sub-FSAs
+    /// and globals, with an example value in every slot.
     pub mission: Mission,
-    /// Who made it.
+    /// Who made it (a person, `armada`, or the program that saved it: `armada serve`).
     pub author: String,
     /// Anything the author wants a user to know.
     pub notes: String,
-    /// The operator's feedback.
+    /// The operator's good and bad verdicts, which move its score.
     pub rating: Rating,
     /// When it entered the library.
     pub created: Timestamp,

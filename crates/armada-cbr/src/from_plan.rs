@@ -45,7 +45,7 @@ pub enum FromPlanError {
         .known.join(", ")
     )]
     NoSuchRobot {
-        /// The robot named.
+        /// The robot id as given.
         robot: String,
         /// The robots the plan has FSAs for, in id order.
         known: Vec<String>,
@@ -57,7 +57,7 @@ pub enum FromPlanError {
         "\"{robot}\" has no task in the plan (its part is \"{role}\"), so the case would not say what it is for; save the FSA of a robot with a task"
     )]
     NoTask {
-        /// The robot named.
+        /// The robot id as given.
         robot: String,
         /// Its part in the plan's provenance (`idle` ...; empty when the plan does not say).
         role: String,
@@ -347,7 +347,11 @@ mod tests {
         let fits = Slot { robot: None, ..slot("Go") };
         source.slots = vec![slot("Go"), slot("Gone")];
         let copy = case_from_plan(&p, "r", &save("copy"), Some(&source)).unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(copy.slots, [fits.clone()], "the robot dropped, the slot naming no state gone");
+        assert_eq!(
+            copy.slots,
+            std::slice::from_ref(&fits),
+            "the robot dropped, the slot naming no state gone"
+        );
         assert_eq!(copy.notes, "Saved from plan \"t\", robot r, adapted from case src, by a test.");
         // Looked up in a store: found, its slots kept; not found, none.
         let mut store = MemoryStore::new();

@@ -77,15 +77,15 @@ pub const ANY_SIMILARITY: f64 = 0.95;
 pub struct IndexEntry {
     /// The case's id.
     pub id: String,
-    /// Its name.
+    /// What the case does, in a line (the case's name).
     pub name: String,
-    /// Its kind.
+    /// What the case is for: retrieval asks for one kind or any.
     pub kind: CaseKind,
-    /// Its index features.
+    /// The features the tree files the case under, feature name to value.
     pub index: BTreeMap<String, IndexValue>,
     /// Its own feature weights.
     pub weights: BTreeMap<String, f64>,
-    /// Its rating.
+    /// The operator's rating, whose factor scales the case's score.
     pub rating: Rating,
 }
 
@@ -107,9 +107,9 @@ impl From<&Case> for IndexEntry {
 pub(crate) enum ValueRef<'a> {
     /// `*`.
     Any,
-    /// A symbol.
+    /// A symbol, compared for equality.
     Symbol(&'a str),
-    /// A number.
+    /// A number, compared by distance.
     Number(f64),
 }
 
@@ -127,7 +127,7 @@ impl<'a> ValueRef<'a> {
 /// A feature of a result: what was asked, what the case has, how similar they are.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FeatureMatch {
-    /// The feature.
+    /// The feature's name, as the vocabulary spells it (`ENVIRONMENT`).
     pub feature: String,
     /// The value asked for.
     pub asked: String,
@@ -148,7 +148,7 @@ pub enum Branch {
     /// The walk left the query's values at this feature (the first, in the tree's priority
     /// order, that did not match) and took the nearest branch.
     Nearest {
-        /// The feature.
+        /// The feature at which the walk first took a branch other than the value asked.
         at: String,
     },
 }
@@ -160,9 +160,9 @@ pub struct Match {
     pub rank: usize,
     /// The case's id.
     pub case_id: String,
-    /// Its name.
+    /// What the case does, in a line.
     pub name: String,
-    /// Its kind.
+    /// What the case is for (task, runtime bidder or leader).
     pub kind: CaseKind,
     /// Similarity times the rating's factor: what the ranking orders by.
     pub score: f64,
@@ -516,7 +516,7 @@ pub enum IndexError {
 }
 
 impl CaseIndex {
-    /// An empty index.
+    /// An index of no cases: every retrieval finds nothing until cases are inserted.
     pub fn new() -> CaseIndex {
         CaseIndex::default()
     }
@@ -995,7 +995,7 @@ impl CaseIndex {
 /// A found case: ordered best first (higher score, then lower id rank).
 #[derive(Debug, Clone, Copy)]
 struct Cand {
-    /// In quanta.
+    /// Its score in units of [`SCORE_QUANTUM`], so that equal scores compare equal.
     score: u64,
     rank: u32,
     pos: u32,

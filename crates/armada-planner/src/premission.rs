@@ -47,7 +47,7 @@ pub enum PlanError {
     UnknownFeature {
         /// Where: `task 2 "InterceptTask"` or `the globals`.
         place: String,
-        /// The feature.
+        /// The feature's name as the request spells it.
         feature: String,
         /// `; did you mean "X"?` or nothing.
         suggestion: String,
@@ -65,7 +65,7 @@ pub enum PlanError {
     NoCase {
         /// The task's id.
         task_id: u32,
-        /// Its type.
+        /// The task's type (`InterceptTask` ...), which no case of the library is for.
         task: String,
     },
     /// The runtime design was asked for a mission type the vocabulary does not have.
@@ -82,7 +82,7 @@ pub enum PlanError {
     /// A robot named (by --deploy) is not in the team.
     #[error("the team has no robot \"{robot}\" (it has {known})")]
     UnknownRobot {
-        /// The robot named.
+        /// The robot id as given.
         robot: String,
         /// The team's robots.
         known: String,
@@ -94,7 +94,7 @@ pub enum PlanError {
     NoRuntimeCase {
         /// `leader` or `bidder`.
         role: String,
-        /// The mission type.
+        /// The mission type by its vocabulary name (`NMC` ...), or the design that asked.
         mission_type: String,
     },
     /// The runtime design needs bidders besides the leader.
@@ -102,7 +102,7 @@ pub enum PlanError {
         "the team has only its leader \"{leader}\": the runtime design needs robots to bid for the tasks"
     )]
     NoBidders {
-        /// The leader.
+        /// The leader's id: the robot marked leader, or the notional UAV added.
         leader: String,
     },
     /// The runtime cases could not be adapted.
@@ -110,7 +110,7 @@ pub enum PlanError {
     AdaptRuntime {
         /// The leader and bidder cases.
         case_id: String,
-        /// Why.
+        /// Why, in adaptation's words (the value or the case at fault).
         message: String,
     },
     /// A retrieved case could not be adapted.
@@ -118,11 +118,11 @@ pub enum PlanError {
     Adapt {
         /// The task's id.
         task_id: u32,
-        /// Its type.
+        /// The task's type (`InterceptTask` ...).
         task: String,
-        /// The case.
+        /// The retrieved case's id.
         case_id: String,
-        /// Why.
+        /// Why, in adaptation's words.
         message: String,
     },
 }
@@ -267,9 +267,9 @@ pub fn plan_premission(
 
 /// A task's case, found.
 pub struct Retrieved {
-    /// The ranking entry.
+    /// How the case ranked for the task: its similarity and the features it matched.
     pub found: Match,
-    /// The case.
+    /// The case itself, to adapt.
     pub case: armada_cbr::Case,
 }
 

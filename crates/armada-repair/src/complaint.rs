@@ -10,34 +10,34 @@ use std::fmt;
 pub enum Complaint {
     /// `task:N`: task N went wrong (even if the rehearsal counts it done).
     Task {
-        /// The task.
+        /// The task's id in the plan.
         task_id: u32,
     },
     /// `robot:ID`: the robot does the wrong thing.
     Robot {
-        /// The robot.
+        /// The robot's id.
         robot: String,
     },
     /// `zone:X,Y;X,Y;X,Y...`: the robots must keep out of this polygon.
     Zone {
-        /// Its corners.
+        /// Its corners in map coordinates, in order (three or more).
         corners: Vec<[f64; 2]>,
     },
     /// `point:ROBOT:X,Y` (the robot's waypoint nearest X,Y is wrong) or
     /// `point:ROBOT:X,Y=X2,Y2` (it belongs at X2,Y2).
     Point {
-        /// The robot.
+        /// The robot whose waypoint it is.
         robot: String,
-        /// Near where.
+        /// A point near the waypoint meant: the robot's nearest waypoint is the one.
         near: [f64; 2],
         /// Where it should be, if the operator says.
         to: Option<[f64; 2]>,
     },
     /// `behavior:ROBOT:STATE`: a behaviour of that state should be switched on or off.
     Behavior {
-        /// The robot.
+        /// The robot's id.
         robot: String,
-        /// The state.
+        /// The state's id (in the robot's FSA or a sub-FSA it runs).
         state: String,
     },
 }
@@ -83,7 +83,7 @@ pub enum ComplaintMismatch {
     /// The plan has no FSA for the robot named.
     #[error("the plan has no FSA for robot \"{robot}\" (it has {})", .known.join(", "))]
     NoRobot {
-        /// The robot named.
+        /// The robot id as given.
         robot: String,
         /// The robots the plan has FSAs for, in id order.
         known: Vec<String>,
@@ -91,7 +91,7 @@ pub enum ComplaintMismatch {
     /// No robot of the plan has the task named.
     #[error("the plan gives no robot task {task_id} (its tasks: {})", .known.join(", "))]
     NoTask {
-        /// The task named.
+        /// The task id as given.
         task_id: u32,
         /// The ids of the plan's assigned tasks, in assignment order.
         known: Vec<String>,
@@ -99,9 +99,9 @@ pub enum ComplaintMismatch {
     /// None of the FSAs the robot runs has the state named.
     #[error("robot \"{robot}\" has no state \"{state}\"")]
     NoState {
-        /// The robot named.
+        /// The robot id as given.
         robot: String,
-        /// The state named.
+        /// The state id as given.
         state: String,
     },
 }

@@ -15,14 +15,14 @@ use std::fmt;
 pub enum Edit {
     /// Move a point (the state's, and the transitions' that wait for it).
     MovePoint {
-        /// The point.
+        /// The point as it is, and where it is held.
         point: PointRef,
-        /// Where to.
+        /// Where it goes, in map coordinates (rounded to a tenth when applied).
         to: [f64; 2],
     },
     /// Delete a point of a list of waypoints.
     DeletePoint {
-        /// The point.
+        /// The point, in its list (a lone point is not deleted).
         point: PointRef,
     },
     /// Go by points first: before a GoTo state, a new GoTo state to each; in a list of
@@ -35,36 +35,36 @@ pub enum Edit {
     },
     /// Change a state's parameter.
     SetParam {
-        /// The robot.
+        /// The robot whose FSA (or a sub-FSA it runs) holds the state.
         robot: String,
         /// The sub-FSA, or none for the robot's own.
         #[serde(skip_serializing_if = "Option::is_none")]
         fsa: Option<String>,
-        /// The state.
+        /// The state's id.
         state: String,
-        /// The parameter.
+        /// The parameter's name (`avoid_obstacle_gain`, `Area` ...).
         param: String,
         /// Its value before, if it had one.
         #[serde(skip_serializing_if = "Option::is_none")]
         from: Option<Value>,
-        /// Its value after.
+        /// Its value after: what the edited plan gives the state.
         to: Value,
     },
     /// Change a global parameter of the mission.
     SetGlobal {
-        /// The parameter.
+        /// The global's name (`MaxVelocity` ...).
         name: String,
         /// Its value before, if it had one.
         #[serde(skip_serializing_if = "Option::is_none")]
         from: Option<Value>,
-        /// Its value after.
+        /// The global's value in the edited plan.
         to: Value,
     },
     /// Give a task to another robot (its FSA with it).
     SwapRobot {
-        /// The task.
+        /// The task's id in the plan.
         task_id: u32,
-        /// Its robot now.
+        /// The robot that has it now (its FSA goes to the other).
         from: String,
         /// The robot it goes to.
         to: String,
@@ -73,9 +73,9 @@ pub enum Edit {
     },
     /// Build a task's FSA from another case of the library.
     UseCase {
-        /// The task.
+        /// The task's id in the plan.
         task_id: u32,
-        /// Its robot.
+        /// The robot that has the task, whose FSA is rebuilt.
         robot: String,
         /// The case it was built from.
         #[serde(skip_serializing_if = "Option::is_none")]

@@ -66,13 +66,13 @@ pub enum RepairError {
 pub struct Summary {
     /// Whether every task was done.
     pub success: bool,
-    /// Tasks done.
+    /// Tasks done by the end, of [`Summary::tasks_total`].
     pub tasks_done: usize,
     /// Tasks in all.
     pub tasks_total: usize,
     /// Simulated seconds to the end.
     pub time: f64,
-    /// Problems found.
+    /// Problems the finder found in the rehearsal (the operator's complaints not counted).
     pub problems: usize,
 }
 
@@ -95,7 +95,7 @@ pub struct Repair {
     pub number: usize,
     /// The problem it repairs (its index in the report's problems).
     pub problem: usize,
-    /// The edit.
+    /// The edit, as the plan's JSON names it (its fields flattened beside the repair's).
     #[serde(flatten)]
     pub edit: Edit,
     /// The edit in words.
@@ -121,15 +121,16 @@ pub struct Report {
 
 /// A rehearsal with everything the finder reads.
 pub struct Rehearsal {
-    /// The outcome.
+    /// The rehearsal's outcome: tasks, robots, auctions, time.
     pub metrics: Metrics,
     /// The trace, with poses.
     pub trace: Vec<TraceRecord>,
-    /// The map.
+    /// The map it ran on: the built-in map of the plan's overlay, else open sea round the
+    /// robots and tasks.
     pub map: Map,
     /// The zones robots must keep out of.
     pub zones: Vec<Zone>,
-    /// What it shows.
+    /// What it shows: the finder's problems, in [`problems::find`]'s order.
     pub problems: Vec<Problem>,
 }
 

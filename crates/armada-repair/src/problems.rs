@@ -33,14 +33,14 @@ pub struct PointRef {
     /// The sub-FSA, or none for the robot's own FSA.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fsa: Option<String>,
-    /// The state.
+    /// The state whose parameter holds it.
     pub state: String,
     /// The parameter (`Goal_Location`, `Waypoints` ...).
     pub param: String,
     /// The point's place in a list of points.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub index: Option<usize>,
-    /// The point.
+    /// The point, in map coordinates.
     pub at: [f64; 2],
 }
 
@@ -52,14 +52,14 @@ pub enum ProblemKind {
     TaskNotDone {
         /// The task's id.
         task_id: u32,
-        /// Why it was not.
+        /// Why it was not, in the simulator's words.
         reason: String,
     },
     /// A robot that ran out of fuel.
     OutOfFuel,
     /// A robot that stayed put for a minute in a state that should move it.
     NoProgress {
-        /// Where it stayed.
+        /// Where it stayed, in map coordinates.
         at: [f64; 2],
     },
     /// A robot that entered a zone it must keep out of.
@@ -73,19 +73,19 @@ pub enum ProblemKind {
     },
     /// A waypoint on terrain the robot's vehicle cannot be on.
     WaypointOnLand {
-        /// The point.
+        /// The point, and the state parameter that holds it.
         point: PointRef,
     },
     /// A task no robot could take (at planning, or at a runtime auction).
     AuctionFailed {
         /// The task's id.
         task_id: u32,
-        /// Why.
+        /// Why no robot could take it: the planner's reason, or the auction's detail.
         reason: String,
     },
     /// What the operator said.
     Complaint {
-        /// The complaint.
+        /// The complaint, as the operator gave it.
         complaint: crate::complaint::Complaint,
     },
     /// A task whose contract was reneged on more than once.
@@ -100,7 +100,8 @@ pub enum ProblemKind {
 /// A problem, where it shows.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Problem {
-    /// What.
+    /// What kind of problem, with what it needs to be repaired (its fields go in the JSON beside
+    /// the problem's own).
     #[serde(flatten)]
     pub kind: ProblemKind,
     /// The robot it concerns.
@@ -112,7 +113,7 @@ pub struct Problem {
     /// When (simulated seconds).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub time: Option<f64>,
-    /// In words.
+    /// The problem in words, for the operator: it names the robot, task, state or place.
     pub message: String,
 }
 
@@ -141,13 +142,13 @@ impl Problem {
 
 /// What a finder reads.
 pub struct Rehearsed<'a> {
-    /// The plan rehearsed.
+    /// The plan as rehearsed (before any repair).
     pub plan: &'a Plan,
     /// The map it was rehearsed on.
     pub map: &'a Map,
     /// The zones robots must keep out of.
     pub zones: &'a [Zone],
-    /// The outcome.
+    /// The rehearsal's outcome: tasks, robots, auctions, time.
     pub metrics: &'a Metrics,
     /// The trace, with poses.
     pub trace: &'a [TraceRecord],
@@ -309,7 +310,7 @@ pub fn points_of(robot: &str, fsa_name: Option<&str>, fsa: &Fsa) -> Vec<PointRef
 pub struct RobotFsa<'p> {
     /// The sub-FSA's name; none for the robot's own FSA.
     pub name: Option<&'p str>,
-    /// The FSA.
+    /// The FSA, borrowed from the plan.
     pub fsa: &'p Fsa,
 }
 
@@ -374,7 +375,7 @@ fn waypoints_on_land(r: &Rehearsed<'_>, out: &mut Vec<Problem>) {
 /// Where a robot was at a time of its trace.
 #[derive(Debug, Clone, Copy)]
 struct Pose {
-    /// Simulated seconds.
+    /// Simulated seconds since the rehearsal began.
     t: f64,
     /// Its position on the map.
     at: Vec2,

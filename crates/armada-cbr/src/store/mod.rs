@@ -21,15 +21,15 @@ use std::fmt;
 /// A line about a case, for listings.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CaseSummary {
-    /// Its id.
+    /// The case's id, unique in the library.
     pub id: String,
-    /// Its name.
+    /// What the case does, in a line.
     pub name: String,
-    /// Its kind.
+    /// What the case is for (task, runtime bidder or leader).
     pub kind: CaseKind,
     /// What it is for: its task type, or a runtime case's mission type.
     pub key: Option<String>,
-    /// Its rating.
+    /// The operator's good and bad verdicts so far.
     pub rating: Rating,
     /// When it last changed.
     pub updated: Timestamp,
@@ -63,7 +63,7 @@ pub enum StoreError {
     /// A case of that id is there already.
     #[error("a case \"{id}\" is already in the library; remove it first, or give the new case another id")]
     Duplicate {
-        /// The id.
+        /// The id asked to be added, which a case in the library already has.
         id: String,
     },
     /// The case has errors.
@@ -77,17 +77,17 @@ pub enum StoreError {
     /// The file is not a case library this armada can open; it was not touched.
     #[error("{path}: {message}")]
     Refused {
-        /// The file.
+        /// The file, as given.
         path: String,
         /// Why, and what to do.
         message: String,
     },
-    /// The database failed.
+    /// The database failed: it could not be opened, read or written (not a problem of the input).
     #[error("{path}: {message}")]
     Database {
-        /// The file.
+        /// The file, as given.
         path: String,
-        /// What failed.
+        /// SQLite's words for what failed.
         message: String,
     },
     /// The index is full.
@@ -113,7 +113,8 @@ pub fn not_found(index: &CaseIndex, id: &str) -> StoreError {
     StoreError::NotFound { id: id.to_string(), suggestion: did_you_mean(id, index.ids()) }
 }
 
-/// A case library.
+/// A case library: cases by id, with the index that retrieves them. Reads take `&self`, writes
+/// `&mut self`; a batch insert is all or nothing.
 pub trait CaseStore {
     /// The index of the cases, for retrieval.
     fn index(&self) -> &CaseIndex;
@@ -184,7 +185,7 @@ pub struct MemoryStore {
 }
 
 impl MemoryStore {
-    /// An empty store.
+    /// A store of no cases (not even the built-in ones: [`MemoryStore::with_builtin`] has those).
     pub fn new() -> MemoryStore {
         MemoryStore::default()
     }

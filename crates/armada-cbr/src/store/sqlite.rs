@@ -180,7 +180,7 @@ impl SqliteStore {
         Ok(store)
     }
 
-    /// The file.
+    /// The library's database file, as it was opened (not made absolute).
     pub fn path(&self) -> &Path {
         &self.path
     }
