@@ -693,9 +693,9 @@ mod tests {
     use super::*;
     use crate::time::Timestamp;
 
-    /// Two robot FSAs, each going to its own point; robot "a"'s point is the task-location slot
-    /// (a slot names the first robot's FSA when it names none).
-    const TWO_ROBOTS: &str = r#"
+    /// Robot "a"'s FSA going to a point, the task-location slot (a slot names the first robot's
+    /// FSA when it names none); [`case`] adds robot "b" going to another.
+    const ONE_ROBOT: &str = r#"
 kind = "case"
 id = "pair"
 name = "Two robots go to points"
@@ -724,26 +724,16 @@ params = { Goal_Location = [10.0, 10.0], move_to_location_gain = 8.0 }
 from = "Start"
 to = "Go"
 trigger = "Immediate"
-
-[[mission.robot]]
-id = "b"
-[mission.robot.fsa]
-start = "Start"
-[[mission.robot.fsa.state]]
-id = "Start"
-behavior = "Stop"
-[[mission.robot.fsa.state]]
-id = "Go"
-behavior = "GoTo"
-params = { Goal_Location = [20.0, 20.0] }
-[[mission.robot.fsa.transition]]
-from = "Start"
-to = "Go"
-trigger = "Immediate"
 "#;
 
+    /// Two robot FSAs, each going to its own point, the first's point the slot.
     fn case() -> Case {
-        Case::from_toml(TWO_ROBOTS, Timestamp(0)).unwrap_or_else(|e| panic!("{e}"))
+        let mut case = Case::from_toml(ONE_ROBOT, Timestamp(0)).unwrap_or_else(|e| panic!("{e}"));
+        let mut b = case.mission.robots[0].clone();
+        b.id = "b".into();
+        b.fsa.states[1].params = [("Goal_Location".to_string(), Value::point([20.0, 20.0]))].into();
+        case.mission.robots.push(b);
+        case
     }
 
     fn robots(ids: &[&str]) -> Adaptation {

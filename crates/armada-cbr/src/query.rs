@@ -77,18 +77,17 @@ impl Query {
     /// The query for the runtime bidder case of a mission type (`NMC` or its command-line
     /// name `nmc` ...).
     pub fn runtime_bidder(mission_type: &str) -> Query {
-        Query::new(Some(CaseKind::RuntimeBidder)).with(
-            features::MISSION,
-            IndexValue::symbol(features::canonical_symbol(features::MISSION, mission_type)),
-        )
+        Query::runtime(CaseKind::RuntimeBidder, mission_type)
     }
 
     /// The query for the runtime leader case of a mission type.
     pub fn runtime_leader(mission_type: &str) -> Query {
-        Query::new(Some(CaseKind::RuntimeLeader)).with(
-            features::MISSION,
-            IndexValue::symbol(features::canonical_symbol(features::MISSION, mission_type)),
-        )
+        Query::runtime(CaseKind::RuntimeLeader, mission_type)
+    }
+
+    fn runtime(kind: CaseKind, mission_type: &str) -> Query {
+        let mission = features::canonical_symbol(features::MISSION, mission_type);
+        Query::new(Some(kind)).with(features::MISSION, IndexValue::symbol(mission))
     }
 
     /// A query from `KEY=VALUE` words: names and toggle options are matched to the

@@ -1,32 +1,27 @@
 //! A plan as a person reads it: who does what and why, each robot's FSA, what failed and how
 //! to fix it.
 
-use armada_mission::fsa::Fsa;
+use armada_mission::fsa::{Fsa, Params};
 use armada_mission::plan::{Plan, PlanStatus};
 use armada_mission::value::fmt_number;
 use std::fmt::Write as _;
 
+/// ` {k=v, k=v}`, or nothing for no parameters.
+fn braced(params: &Params) -> String {
+    if params.is_empty() {
+        return String::new();
+    }
+    let pairs: Vec<String> = params.iter().map(|(k, v)| format!("{k}={v}")).collect();
+    format!(" {{{}}}", pairs.join(", "))
+}
+
 fn fsa_lines(out: &mut String, fsa: &Fsa, indent: &str) {
     for s in &fsa.states {
         let start = if s.id == fsa.start { " (start)" } else { "" };
-        let params = s.params.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(", ");
         let run = s.run.as_ref().map(|r| format!(", runs {r}")).unwrap_or_default();
-        let _ = writeln!(
-            out,
-            "{indent}{}{start}: {}{}{run}",
-            s.id,
-            s.behavior,
-            if params.is_empty() { String::new() } else { format!(" {{{params}}}") }
-        );
+        let _ = writeln!(out, "{indent}{}{start}: {}{}{run}", s.id, s.behavior, braced(&s.params));
         for t in fsa.outgoing(&s.id) {
-            let params = t.params.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(", ");
-            let _ = writeln!(
-                out,
-                "{indent}  -> {} when {}{}",
-                t.to,
-                t.trigger,
-                if params.is_empty() { String::new() } else { format!(" {{{params}}}") }
-            );
+            let _ = writeln!(out, "{indent}  -> {} when {}{}", t.to, t.trigger, braced(&t.params));
         }
     }
 }
