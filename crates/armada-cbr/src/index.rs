@@ -153,6 +153,15 @@ pub enum Branch {
     },
 }
 
+/// How big the decision tree is, both forests together.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TreeSize {
+    /// Every node, inner and leaf.
+    pub nodes: usize,
+    /// The nodes without children, which hold the cases.
+    pub leaves: usize,
+}
+
 /// One retrieved case.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Match {
@@ -298,9 +307,17 @@ fn similarity(q: &QFeature, v: Val) -> f64 {
     }
 }
 
-/// Similarity and score (in quanta) of an entry: the one function both the tree and the scan
-/// use.
-fn score(q: &CQuery, e: &Entry) -> (f64, u64) {
+/// How a case scores against a query.
+#[derive(Debug, Clone, Copy)]
+struct Scored {
+    /// The weighted similarity, from 0 to 1.
+    similarity: f64,
+    /// Similarity times the rating's factor, in units of [`SCORE_QUANTUM`]: what ranks.
+    quanta: u64,
+}
+
+/// Similarity and score of an entry: the one function both the tree and the scan use.
+fn score(q: &CQuery, e: &Entry) -> Scored {
     let (mut num, mut den) = (0.0, 0.0);
     for f in &q.features {
         let (w, s) = match f.fid {
@@ -310,8 +327,8 @@ fn score(q: &CQuery, e: &Entry) -> (f64, u64) {
         num += w * s;
         den += w;
     }
-    let sim = if den > 0.0 { num / den } else { 1.0 };
-    (sim, quantize(sim * e.factor))
+    let similarity = if den > 0.0 { num / den } else { 1.0 };
+    Scored { similarity, quanta: quantize(similarity * e.factor) }
 }
 
 /// [`score`]'s score of a case with no weights of its own, from its values of the tree's
@@ -764,7 +781,7 @@ impl CaseIndex {
     fn build_node(
         &self,
         tree: &mut Tree,
-        scratch: &mut Vec<(u128, u32)>,
+        scratch: &mut Vec<Keyed>,
         at: u32,
         cases: &mut [u32],
         level: usize,
@@ -814,20 +831,20 @@ impl CaseIndex {
         scratch.clear();
         scratch.extend(cases.iter().map(|&p| {
             let v = fid.map_or(Val::Absent, |f| self.entry(p).val(f));
-            (v.order_key() << 32 | u128::from(tree.rank[p as usize]), p)
+            Keyed { key: v.order_key() << 32 | u128::from(tree.rank[p as usize]), pos: p }
         }));
         // Ranks are distinct, so the keys are: an unstable sort gives the one order.
-        scratch.sort_unstable_by_key(|(k, _)| *k);
-        let mut groups: Vec<(usize, usize)> = Vec::new();
+        scratch.sort_unstable_by_key(|k| k.key);
+        let mut groups: Vec<std::ops::Range<usize>> = Vec::new();
         let mut start = 0;
         for i in 1..=scratch.len() {
-            if i == scratch.len() || scratch[i].0 >> 32 != scratch[start].0 >> 32 {
-                groups.push((start, i));
+            if i == scratch.len() || scratch[i].key >> 32 != scratch[start].key >> 32 {
+                groups.push(start..i);
                 start = i;
             }
         }
-        for (slot, (_, p)) in cases.iter_mut().zip(scratch.iter()) {
-            *slot = *p;
+        for (slot, k) in cases.iter_mut().zip(scratch.iter()) {
+            *slot = k.pos;
         }
         let first_child = tree.nodes.len() as u32;
         for _ in &groups {
@@ -839,10 +856,10 @@ impl CaseIndex {
             node.first_child = first_child;
             node.n_children = groups.len() as u32;
         }
-        for (i, (s, e)) in groups.iter().enumerate() {
+        for (i, group) in groups.iter().enumerate() {
             tree.branches[first_child as usize + i] =
-                fid.map_or(Val::Absent, |f| self.entry(cases[*s]).val(f));
-            self.build_node(tree, scratch, first_child + i as u32, &mut cases[*s..*e], level + 1);
+                fid.map_or(Val::Absent, |f| self.entry(cases[group.start]).val(f));
+            self.build_node(tree, scratch, first_child + i as u32, &mut cases[group.clone()], level + 1);
         }
         let (mut max_excess, mut max_factor, mut min_rank) = (0.0f64, 0.0f64, u32::MAX);
         let mut own_weights = false;
@@ -926,7 +943,7 @@ impl CaseIndex {
             .filter_map(|(rank, pos)| {
                 let e = self.entry(*pos);
                 q.kind.is_none_or(|k| k == e.kind).then(|| Cand {
-                    score: score(&q, e).1,
+                    score: score(&q, e).quanta,
                     rank: rank as u32,
                     pos: *pos,
                 })
@@ -946,15 +963,15 @@ impl CaseIndex {
         search.visited
     }
 
-    /// The tree's size, both forests together: (nodes, leaves).
-    pub fn tree_size(&self) -> (usize, usize) {
+    /// The tree's size, both forests together.
+    pub fn tree_size(&self) -> TreeSize {
         let t = self.tree();
-        (t.nodes.len(), t.nodes.iter().filter(|n| n.n_children == 0).count())
+        TreeSize { nodes: t.nodes.len(), leaves: t.nodes.iter().filter(|n| n.n_children == 0).count() }
     }
 
     fn explain(&self, q: &CQuery, pos: u32, rank: usize) -> Match {
         let e = self.entry(pos);
-        let (sim, quanta) = score(q, e);
+        let Scored { similarity: sim, quanta } = score(q, e);
         let mut order: Vec<&QFeature> = q.features.iter().collect();
         order.sort_by(|a, b| a.order.cmp(&b.order).then(a.name.cmp(&b.name)));
         let (mut matched, mut unmatched) = (Vec::new(), Vec::new());
@@ -990,6 +1007,15 @@ impl CaseIndex {
             unmatched,
         }
     }
+}
+
+/// A case's place in the sort that groups a node's cases by a level's value.
+#[derive(Debug, Clone, Copy)]
+struct Keyed {
+    /// The value's [`Val::order_key`] in the high bits, the case's id rank in the low 32.
+    key: u128,
+    /// The case's slab position.
+    pos: u32,
 }
 
 /// A found case: ordered best first (higher score, then lower id rank).
@@ -1191,7 +1217,7 @@ impl<'a> Search<'a> {
                     let vals = &self.tree.leaf_vals[j * n_levels..(j + 1) * n_levels];
                     score_levels(self.q, vals, self.tree.leaf_factor[j])
                 } else {
-                    score(self.q, self.index.entry(pos)).1
+                    score(self.q, self.index.entry(pos)).quanta
                 };
                 self.offer(Cand { score, rank: self.tree.rank[pos as usize], pos });
             }
