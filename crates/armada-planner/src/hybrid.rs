@@ -170,10 +170,8 @@ pub fn plan_hybrid(
     for r in team_led.robots.iter().filter(|r| r.id != leader_id) {
         let adaptation =
             Adaptation { robots: vec![RobotSlot::at(&r.id, r.position)], ..Adaptation::default() };
-        let adapted = adapt(&bidder_case, &adaptation).map_err(|e| PlanError::AdaptRuntime {
-            case_id: bidder_case.id.clone(),
-            message: e.to_string(),
-        })?;
+        let adapted = adapt(&bidder_case, &adaptation)
+            .map_err(|e| PlanError::AdaptRuntime { case_id: bidder_case.id.clone(), source: e })?;
         let Some(rm) = adapted.mission.robots.first() else { continue };
         plan.robots.insert(r.id.clone(), rm.fsa.clone());
         for (name, sub) in adapted.mission.sub_fsas {

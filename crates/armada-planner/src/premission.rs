@@ -4,6 +4,7 @@
 //! one FSA per robot, the robot-to-task map with the bids and why, where every FSA came from,
 //! and for each task no robot could take, the reason and what would fix it.
 
+use armada_cbr::adapt::AdaptError;
 use armada_cbr::{Adaptation, CaseStore, Match, Query, RobotSlot, StoreError, adapt};
 use armada_cnp::{
     Allocator, BidTerms, SpecError, TeamAllocation, TeamAssignment, TeamFailure, Terms, allocate_request,
@@ -106,15 +107,15 @@ pub enum PlanError {
         leader: String,
     },
     /// The runtime cases could not be adapted.
-    #[error("cases {case_id} cannot be adapted: {message}")]
+    #[error("cases {case_id} cannot be adapted: {source}")]
     AdaptRuntime {
-        /// The leader and bidder cases.
+        /// The leader and bidder cases (`leader+bidder`), or the bidder case alone.
         case_id: String,
-        /// Why, in adaptation's words (the value or the case at fault).
-        message: String,
+        /// Why: the value or the case at fault.
+        source: AdaptError,
     },
     /// A retrieved case could not be adapted.
-    #[error("task {task_id} \"{task}\": case \"{case_id}\" cannot be adapted: {message}")]
+    #[error("task {task_id} \"{task}\": case \"{case_id}\" cannot be adapted: {reason}")]
     Adapt {
         /// The task's id.
         task_id: u32,
@@ -122,9 +123,21 @@ pub enum PlanError {
         task: String,
         /// The retrieved case's id.
         case_id: String,
-        /// Why, in adaptation's words.
-        message: String,
+        /// Why.
+        #[source]
+        reason: AdaptFailure,
     },
+}
+
+/// Why a task's case gave no FSA for its robot.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AdaptFailure {
+    /// Adaptation refused the case or the values given it.
+    #[error(transparent)]
+    Adapt(#[from] AdaptError),
+    /// The adapted mission has no robot FSA to give the robot.
+    #[error("the adapted case has no robot FSA")]
+    NoRobotFsa,
 }
 
 /// Checks that every feature the request uses is one the planner can interpret.
@@ -339,18 +352,18 @@ fn add_task(
     found: &Retrieved,
 ) -> Result<(), PlanError> {
     let case = &found.case;
-    let cannot_adapt = |message: String| PlanError::Adapt {
+    let cannot_adapt = |reason: AdaptFailure| PlanError::Adapt {
         task_id: task.id,
         task: task.name.clone(),
         case_id: case.id.clone(),
-        message,
+        reason,
     };
     let adaptation = Adaptation::for_task(request, task, vec![RobotSlot::at(&robot.id, robot.position)]);
-    let adapted = adapt(case, &adaptation).map_err(|e| cannot_adapt(e.to_string()))?;
+    let adapted = adapt(case, &adaptation).map_err(|e| cannot_adapt(e.into()))?;
     let Some(rm) =
         adapted.mission.robots.iter().find(|m| m.id == robot.id).or(adapted.mission.robots.first())
     else {
-        return Err(cannot_adapt("the adapted case has no robot FSA".into()));
+        return Err(cannot_adapt(AdaptFailure::NoRobotFsa));
     };
     let fsa = merge_sub_fsas(plan, rm.fsa.clone(), adapted.mission.sub_fsas.clone());
     plan.robots.insert(robot.id.clone(), fsa);

@@ -136,11 +136,9 @@ pub fn assemble_runtime(
     let mut adaptation = Adaptation { robots: slots, ..Adaptation::default() };
     adaptation.max_velocity = request.globals.get("MaxVelocity").and_then(|v| v.as_f64());
     adaptation.aggressiveness = request.globals.get("Aggressiveness").and_then(|v| v.as_f64());
-    let adapted =
-        adapt_runtime(&leader_case, &bidder_case, &adaptation).map_err(|e| PlanError::AdaptRuntime {
-            case_id: format!("{}+{}", leader_case.id, bidder_case.id),
-            message: e.to_string(),
-        })?;
+    let adapted = adapt_runtime(&leader_case, &bidder_case, &adaptation).map_err(|e| {
+        PlanError::AdaptRuntime { case_id: format!("{}+{}", leader_case.id, bidder_case.id), source: e }
+    })?;
     let mut plan =
         Plan::new(format!("{} runtime mission", request.mission_type), Design::Runtime, team.clone());
     plan.mission_type = Some(request.mission_type.to_ascii_lowercase());
@@ -239,7 +237,7 @@ pub(crate) fn build_task_fsas(
             task_id: 0,
             task: task.clone(),
             case_id: case.id.clone(),
-            message: e.to_string(),
+            reason: e.into(),
         })?;
         let Some(rm) = adapted.mission.robots.first() else { continue };
         let mut fsa = rm.fsa.clone();
