@@ -77,15 +77,15 @@ pub const ANY_SIMILARITY: f64 = 0.95;
 pub struct IndexEntry {
     /// The case's id.
     pub id: String,
-    /// Its name.
+    /// What the case does, in a line (the case's name).
     pub name: String,
-    /// Its kind.
+    /// What the case is for: retrieval asks for one kind or any.
     pub kind: CaseKind,
-    /// Its index features.
+    /// The features the tree files the case under, feature name to value.
     pub index: BTreeMap<String, IndexValue>,
     /// Its own feature weights.
     pub weights: BTreeMap<String, f64>,
-    /// Its rating.
+    /// The operator's rating, whose factor scales the case's score.
     pub rating: Rating,
 }
 
@@ -107,9 +107,9 @@ impl From<&Case> for IndexEntry {
 pub(crate) enum ValueRef<'a> {
     /// `*`.
     Any,
-    /// A symbol.
+    /// A symbol, compared for equality.
     Symbol(&'a str),
-    /// A number.
+    /// A number, compared by distance.
     Number(f64),
 }
 
@@ -127,7 +127,7 @@ impl<'a> ValueRef<'a> {
 /// A feature of a result: what was asked, what the case has, how similar they are.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FeatureMatch {
-    /// The feature.
+    /// The feature's name, as the vocabulary spells it (`ENVIRONMENT`).
     pub feature: String,
     /// The value asked for.
     pub asked: String,
@@ -148,9 +148,18 @@ pub enum Branch {
     /// The walk left the query's values at this feature (the first, in the tree's priority
     /// order, that did not match) and took the nearest branch.
     Nearest {
-        /// The feature.
+        /// The feature at which the walk first took a branch other than the value asked.
         at: String,
     },
+}
+
+/// How big the decision tree is, both forests together.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TreeSize {
+    /// Every node, inner and leaf.
+    pub nodes: usize,
+    /// The nodes without children, which hold the cases.
+    pub leaves: usize,
 }
 
 /// One retrieved case.
@@ -160,9 +169,9 @@ pub struct Match {
     pub rank: usize,
     /// The case's id.
     pub case_id: String,
-    /// Its name.
+    /// What the case does, in a line.
     pub name: String,
-    /// Its kind.
+    /// What the case is for (task, runtime bidder or leader).
     pub kind: CaseKind,
     /// Similarity times the rating's factor: what the ranking orders by.
     pub score: f64,
@@ -298,9 +307,17 @@ fn similarity(q: &QFeature, v: Val) -> f64 {
     }
 }
 
-/// Similarity and score (in quanta) of an entry: the one function both the tree and the scan
-/// use.
-fn score(q: &CQuery, e: &Entry) -> (f64, u64) {
+/// How a case scores against a query.
+#[derive(Debug, Clone, Copy)]
+struct Scored {
+    /// The weighted similarity, from 0 to 1.
+    similarity: f64,
+    /// Similarity times the rating's factor, in units of [`SCORE_QUANTUM`]: what ranks.
+    quanta: u64,
+}
+
+/// Similarity and score of an entry: the one function both the tree and the scan use.
+fn score(q: &CQuery, e: &Entry) -> Scored {
     let (mut num, mut den) = (0.0, 0.0);
     for f in &q.features {
         let (w, s) = match f.fid {
@@ -310,8 +327,8 @@ fn score(q: &CQuery, e: &Entry) -> (f64, u64) {
         num += w * s;
         den += w;
     }
-    let sim = if den > 0.0 { num / den } else { 1.0 };
-    (sim, quantize(sim * e.factor))
+    let similarity = if den > 0.0 { num / den } else { 1.0 };
+    Scored { similarity, quanta: quantize(similarity * e.factor) }
 }
 
 /// [`score`]'s score of a case with no weights of its own, from its values of the tree's
@@ -516,7 +533,7 @@ pub enum IndexError {
 }
 
 impl CaseIndex {
-    /// An empty index.
+    /// An index of no cases: every retrieval finds nothing until cases are inserted.
     pub fn new() -> CaseIndex {
         CaseIndex::default()
     }
@@ -764,7 +781,7 @@ impl CaseIndex {
     fn build_node(
         &self,
         tree: &mut Tree,
-        scratch: &mut Vec<(u128, u32)>,
+        scratch: &mut Vec<Keyed>,
         at: u32,
         cases: &mut [u32],
         level: usize,
@@ -814,20 +831,20 @@ impl CaseIndex {
         scratch.clear();
         scratch.extend(cases.iter().map(|&p| {
             let v = fid.map_or(Val::Absent, |f| self.entry(p).val(f));
-            (v.order_key() << 32 | u128::from(tree.rank[p as usize]), p)
+            Keyed { key: v.order_key() << 32 | u128::from(tree.rank[p as usize]), pos: p }
         }));
         // Ranks are distinct, so the keys are: an unstable sort gives the one order.
-        scratch.sort_unstable_by_key(|(k, _)| *k);
-        let mut groups: Vec<(usize, usize)> = Vec::new();
+        scratch.sort_unstable_by_key(|k| k.key);
+        let mut groups: Vec<std::ops::Range<usize>> = Vec::new();
         let mut start = 0;
         for i in 1..=scratch.len() {
-            if i == scratch.len() || scratch[i].0 >> 32 != scratch[start].0 >> 32 {
-                groups.push((start, i));
+            if i == scratch.len() || scratch[i].key >> 32 != scratch[start].key >> 32 {
+                groups.push(start..i);
                 start = i;
             }
         }
-        for (slot, (_, p)) in cases.iter_mut().zip(scratch.iter()) {
-            *slot = *p;
+        for (slot, k) in cases.iter_mut().zip(scratch.iter()) {
+            *slot = k.pos;
         }
         let first_child = tree.nodes.len() as u32;
         for _ in &groups {
@@ -839,10 +856,10 @@ impl CaseIndex {
             node.first_child = first_child;
             node.n_children = groups.len() as u32;
         }
-        for (i, (s, e)) in groups.iter().enumerate() {
+        for (i, group) in groups.iter().enumerate() {
             tree.branches[first_child as usize + i] =
-                fid.map_or(Val::Absent, |f| self.entry(cases[*s]).val(f));
-            self.build_node(tree, scratch, first_child + i as u32, &mut cases[*s..*e], level + 1);
+                fid.map_or(Val::Absent, |f| self.entry(cases[group.start]).val(f));
+            self.build_node(tree, scratch, first_child + i as u32, &mut cases[group.clone()], level + 1);
         }
         let (mut max_excess, mut max_factor, mut min_rank) = (0.0f64, 0.0f64, u32::MAX);
         let mut own_weights = false;
@@ -926,7 +943,7 @@ impl CaseIndex {
             .filter_map(|(rank, pos)| {
                 let e = self.entry(*pos);
                 q.kind.is_none_or(|k| k == e.kind).then(|| Cand {
-                    score: score(&q, e).1,
+                    score: score(&q, e).quanta,
                     rank: rank as u32,
                     pos: *pos,
                 })
@@ -946,15 +963,15 @@ impl CaseIndex {
         search.visited
     }
 
-    /// The tree's size, both forests together: (nodes, leaves).
-    pub fn tree_size(&self) -> (usize, usize) {
+    /// The tree's size, both forests together.
+    pub fn tree_size(&self) -> TreeSize {
         let t = self.tree();
-        (t.nodes.len(), t.nodes.iter().filter(|n| n.n_children == 0).count())
+        TreeSize { nodes: t.nodes.len(), leaves: t.nodes.iter().filter(|n| n.n_children == 0).count() }
     }
 
     fn explain(&self, q: &CQuery, pos: u32, rank: usize) -> Match {
         let e = self.entry(pos);
-        let (sim, quanta) = score(q, e);
+        let Scored { similarity: sim, quanta } = score(q, e);
         let mut order: Vec<&QFeature> = q.features.iter().collect();
         order.sort_by(|a, b| a.order.cmp(&b.order).then(a.name.cmp(&b.name)));
         let (mut matched, mut unmatched) = (Vec::new(), Vec::new());
@@ -992,10 +1009,19 @@ impl CaseIndex {
     }
 }
 
+/// A case's place in the sort that groups a node's cases by a level's value.
+#[derive(Debug, Clone, Copy)]
+struct Keyed {
+    /// The value's [`Val::order_key`] in the high bits, the case's id rank in the low 32.
+    key: u128,
+    /// The case's slab position.
+    pos: u32,
+}
+
 /// A found case: ordered best first (higher score, then lower id rank).
 #[derive(Debug, Clone, Copy)]
 struct Cand {
-    /// In quanta.
+    /// Its score in units of [`SCORE_QUANTUM`], so that equal scores compare equal.
     score: u64,
     rank: u32,
     pos: u32,
@@ -1191,7 +1217,7 @@ impl<'a> Search<'a> {
                     let vals = &self.tree.leaf_vals[j * n_levels..(j + 1) * n_levels];
                     score_levels(self.q, vals, self.tree.leaf_factor[j])
                 } else {
-                    score(self.q, self.index.entry(pos)).1
+                    score(self.q, self.index.entry(pos)).quanta
                 };
                 self.offer(Cand { score, rank: self.tree.rank[pos as usize], pos });
             }
