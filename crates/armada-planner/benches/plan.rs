@@ -433,29 +433,55 @@ fn main() {
         "armada plan benchmark: {} tasks, {} robots, {} generated cases (+ the built-in library); best of {runs} runs",
         sizes.tasks, sizes.robots, sizes.cases
     );
+    prepare(&dir, sizes);
+    let reference = reference_plan(&dir);
+    let reference_json = reference.to_json() + "\n";
+    let best_total = in_process(&dir, runs, &reference, &reference_json);
+    // The binary, end to end: the figure issue 5 asks for.
+    let binary: PathBuf = arg("--armada").unwrap_or_else(default_binary);
+    println!();
+    if binary.exists() {
+        through_the_binary(&dir, &binary, runs, &reference_json);
+    } else {
+        println!(
+            "no binary at {}: build it (cargo build --release -p armada) or pass --armada PATH",
+            binary.display()
+        );
+        println!(
+            "goal: under {} in all: in process {} ({:.2}x the goal)",
+            ms(GOAL),
+            if best_total < GOAL { "met" } else { "NOT met" },
+            best_total.as_secs_f64() / GOAL.as_secs_f64()
+        );
+    }
+    if keep.is_none() {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+/// The generated request, team and store, made again unless `dir` holds those of `sizes`.
+fn prepare(dir: &Path, sizes: Sizes) {
     let fresh = std::fs::read_to_string(dir.join("stamp")).ok() != Some(sizes.stamp());
     if fresh {
-        let took = generate(&dir, sizes);
+        let took = generate(dir, sizes);
         println!("generated the request, the team and the store in {} ({})", ms(took), dir.display());
     } else {
         println!("reusing the generated files in {}", dir.display());
     }
-    let db = dir.join("cases.db");
-    let size = std::fs::metadata(&db).map(|m| m.len()).unwrap_or(0);
+    let size = std::fs::metadata(dir.join("cases.db")).map(|m| m.len()).unwrap_or(0);
     println!("store: {:.0} MB", size as f64 / 1e6);
+}
 
-    // The whole pipeline once, for the reference plan.
-    let reference = {
-        let text = std::fs::read_to_string(dir.join("request.toml")).unwrap();
-        let Document::Request(request) = document::parse(document::Format::Toml, "request", &text).unwrap()
-        else {
-            panic!("the generated request is not read as a request")
-        };
-        let team = Team::from_toml(&std::fs::read_to_string(dir.join("team.toml")).unwrap()).unwrap();
-        let store = SqliteStore::open(&db).unwrap();
-        plan_premission(&request, &team, &store, &Options::default()).unwrap()
+/// The whole pipeline once, for the plan every timed run must give again.
+fn reference_plan(dir: &Path) -> Plan {
+    let text = std::fs::read_to_string(dir.join("request.toml")).unwrap();
+    let Document::Request(request) = document::parse(document::Format::Toml, "request", &text).unwrap()
+    else {
+        panic!("the generated request is not read as a request")
     };
-    let reference_json = reference.to_json() + "\n";
+    let team = Team::from_toml(&std::fs::read_to_string(dir.join("team.toml")).unwrap()).unwrap();
+    let store = SqliteStore::open(dir.join("cases.db")).unwrap();
+    let reference = plan_premission(&request, &team, &store, &Options::default()).unwrap();
     let partial = reference.warnings.iter().filter(|w| w.contains("matches only in part")).count();
     println!(
         "plan: {} tasks allocated, {} failed, {} robots idle, {partial} cases matched only in part ({})",
@@ -467,12 +493,17 @@ fn main() {
             PlanStatus::Failed => "not every task has a robot",
         }
     );
+    reference
+}
 
+/// The phases in process, `runs` times, each run's plan checked against the reference; prints
+/// the best of each phase and returns the best whole run.
+fn in_process(dir: &Path, runs: usize, reference: &Plan, reference_json: &str) -> Duration {
     let out = dir.join("plan.json");
     let mut all: Vec<Phases> = Vec::new();
     for _ in 0..runs {
-        let (p, plan) = run_phases(&dir, &out);
-        assert_eq!(plan, reference, "the phases gave another plan than plan_premission");
+        let (p, plan) = run_phases(dir, &out);
+        assert_eq!(plan, *reference, "the phases gave another plan than plan_premission");
         assert_eq!(std::fs::read_to_string(&out).unwrap(), reference_json);
         all.push(p);
     }
@@ -499,65 +530,47 @@ fn main() {
     }
     println!("  {:<42} {:>10}", "sum of the best phases", ms(best_phases.total()));
     println!("  {:<42} {:>10}", "best whole run", ms(best_total));
+    best_total
+}
 
-    // The binary, end to end: the figure issue 5 asks for.
-    let binary: PathBuf = arg("--armada").unwrap_or_else(default_binary);
-    println!();
-    if binary.exists() {
-        let bin_out = dir.join("plan-bin.json");
-        let mut times = Vec::new();
-        for _ in 0..runs {
-            let t = Instant::now();
-            let status = Command::new(&binary)
-                .arg("plan")
-                .arg(dir.join("request.toml"))
-                .arg("--team")
-                .arg(dir.join("team.toml"))
-                .arg("--db")
-                .arg(&db)
-                .arg("-o")
-                .arg(&bin_out)
-                .stdout(Stdio::null())
-                .stderr(Stdio::null())
-                .status()
-                .unwrap();
-            times.push(t.elapsed());
-            assert!(status.code() == Some(0) || status.code() == Some(3), "armada plan failed: {status}");
-        }
-        assert_eq!(
-            std::fs::read_to_string(&bin_out).unwrap(),
-            reference_json,
-            "the binary wrote another plan"
-        );
-        let best_bin = times.iter().min().copied().unwrap_or_default();
-        println!(
-            "{} plan request.toml --team team.toml --db cases.db -o plan.json > /dev/null",
-            binary.display()
-        );
-        println!(
-            "  wall time, best of {runs}: {}  (worst {}); the plan it wrote is the one above",
-            ms(best_bin),
-            ms(times.iter().max().copied().unwrap_or_default())
-        );
-        println!(
-            "goal: under {} in all: {} ({:.2}x the goal)",
-            ms(GOAL),
-            if best_bin < GOAL { "met" } else { "NOT met" },
-            best_bin.as_secs_f64() / GOAL.as_secs_f64()
-        );
-    } else {
-        println!(
-            "no binary at {}: build it (cargo build --release -p armada) or pass --armada PATH",
-            binary.display()
-        );
-        println!(
-            "goal: under {} in all: in process {} ({:.2}x the goal)",
-            ms(GOAL),
-            if best_total < GOAL { "met" } else { "NOT met" },
-            best_total.as_secs_f64() / GOAL.as_secs_f64()
-        );
+/// `armada plan` end to end, `runs` times, against the goal; the plan it writes must be the
+/// reference.
+fn through_the_binary(dir: &Path, binary: &Path, runs: usize, reference_json: &str) {
+    let bin_out = dir.join("plan-bin.json");
+    let mut times = Vec::new();
+    for _ in 0..runs {
+        let t = Instant::now();
+        let status = Command::new(binary)
+            .arg("plan")
+            .arg(dir.join("request.toml"))
+            .arg("--team")
+            .arg(dir.join("team.toml"))
+            .arg("--db")
+            .arg(dir.join("cases.db"))
+            .arg("-o")
+            .arg(&bin_out)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status()
+            .unwrap();
+        times.push(t.elapsed());
+        assert!(status.code() == Some(0) || status.code() == Some(3), "armada plan failed: {status}");
     }
-    if keep.is_none() {
-        let _ = std::fs::remove_dir_all(&dir);
-    }
+    assert_eq!(std::fs::read_to_string(&bin_out).unwrap(), reference_json, "the binary wrote another plan");
+    let best_bin = times.iter().min().copied().unwrap_or_default();
+    println!(
+        "{} plan request.toml --team team.toml --db cases.db -o plan.json > /dev/null",
+        binary.display()
+    );
+    println!(
+        "  wall time, best of {runs}: {}  (worst {}); the plan it wrote is the one above",
+        ms(best_bin),
+        ms(times.iter().max().copied().unwrap_or_default())
+    );
+    println!(
+        "goal: under {} in all: {} ({:.2}x the goal)",
+        ms(GOAL),
+        if best_bin < GOAL { "met" } else { "NOT met" },
+        best_bin.as_secs_f64() / GOAL.as_secs_f64()
+    );
 }
