@@ -246,6 +246,34 @@ fn ms(x: f64) -> String {
     if x < 0.1 { format!("{x:.4}") } else { format!("{x:.2}") }
 }
 
+/// One family and size summarised over its instances: a row of the first table, a point of
+/// each chart, and an element of the JSON summary's `random` (the field names are its keys).
+#[derive(Serialize)]
+struct SizeSummary {
+    family: &'static str,
+    n: usize,
+    ratio: stats::Summary,
+    worst_ratio: f64,
+    cnp_allocated: stats::Summary,
+    optimal_allocated: stats::Summary,
+    cnp_ms_median: f64,
+    optimal_ms_median: f64,
+}
+
+fn summarise(family: Family, n: usize, xs: &[Instance]) -> SizeSummary {
+    let col = |g: &dyn Fn(&Instance) -> f64| xs.iter().map(g).collect::<Vec<f64>>();
+    SizeSummary {
+        family: family.name(),
+        n,
+        ratio: stats::mean_ci(&col(&|x| x.ratio)),
+        worst_ratio: col(&|x| x.ratio).into_iter().fold(f64::INFINITY, f64::min),
+        cnp_allocated: stats::mean_ci(&col(&|x| x.cnp_allocated as f64)),
+        optimal_allocated: stats::mean_ci(&col(&|x| x.optimal_allocated as f64)),
+        cnp_ms_median: stats::median(&col(&|x| x.cnp_ms)),
+        optimal_ms_median: stats::median(&col(&|x| x.optimal_ms)),
+    }
+}
+
 fn report(
     config: &Config,
     conditions: &[(Family, usize)],
@@ -253,6 +281,27 @@ fn report(
     examples: &[Instance],
 ) -> Report {
     let k = config.instances;
+    let rows: Vec<SizeSummary> =
+        conditions.iter().zip(random.chunks(k)).map(|((family, n), xs)| summarise(*family, *n, xs)).collect();
+    Report {
+        experiment: "allocation-quality".into(),
+        title: "Allocation quality: the sequential auction against the optimum".into(),
+        notes: notes(config),
+        tables: vec![random_table(k, &rows), examples_table(examples)],
+        runs: runs_table(random, examples),
+        charts: vec![ratio_chart(k, &rows), allocated_chart(k, &rows), time_chart(&rows)],
+        json: serde_json::json!({
+            "experiment": "allocation-quality",
+            "seed": config.seed,
+            "instances": k,
+            "sizes": config.sizes,
+            "random": rows,
+            "examples": examples,
+        }),
+    }
+}
+
+fn random_table(k: usize, rows: &[SizeSummary]) -> Table {
     let mut table = Table::new(
         "Random instances (n tasks, n robots): mean ± 95% half-width (Student's t); times are medians",
         &[
@@ -268,49 +317,25 @@ fn report(
             "cnp / optimal time",
         ],
     );
-    #[derive(Serialize)]
-    struct Row {
-        family: &'static str,
-        n: usize,
-        ratio: stats::Summary,
-        worst_ratio: f64,
-        cnp_allocated: stats::Summary,
-        optimal_allocated: stats::Summary,
-        cnp_ms_median: f64,
-        optimal_ms_median: f64,
-    }
-    let mut rows = Vec::new();
-    for (i, (family, n)) in conditions.iter().enumerate() {
-        let xs = &random[i * k..(i + 1) * k];
-        let col = |g: &dyn Fn(&Instance) -> f64| xs.iter().map(g).collect::<Vec<f64>>();
-        let r = stats::mean_ci(&col(&|x| x.ratio));
-        let worst = col(&|x| x.ratio).into_iter().fold(f64::INFINITY, f64::min);
-        let ca = stats::mean_ci(&col(&|x| x.cnp_allocated as f64));
-        let oa = stats::mean_ci(&col(&|x| x.optimal_allocated as f64));
-        let (cm, om) = (stats::median(&col(&|x| x.cnp_ms)), stats::median(&col(&|x| x.optimal_ms)));
+    for r in rows {
+        let (cm, om) = (r.cnp_ms_median, r.optimal_ms_median);
         table.push(vec![
-            family.name().to_string(),
-            n.to_string(),
+            r.family.to_string(),
+            r.n.to_string(),
             k.to_string(),
-            r.display(4),
-            format!("{worst:.4}"),
-            ca.display(2),
-            oa.display(2),
+            r.ratio.display(4),
+            format!("{:.4}", r.worst_ratio),
+            r.cnp_allocated.display(2),
+            r.optimal_allocated.display(2),
             ms(cm),
             ms(om),
             if om > 0.0 { format!("{:.2}", cm / om) } else { "-".into() },
         ]);
-        rows.push(Row {
-            family: family.name(),
-            n: *n,
-            ratio: r,
-            worst_ratio: worst,
-            cnp_allocated: ca,
-            optimal_allocated: oa,
-            cnp_ms_median: cm,
-            optimal_ms_median: om,
-        });
     }
+    table
+}
+
+fn examples_table(examples: &[Instance]) -> Table {
     let mut ex = Table::new(
         "The example requests over examples/team.toml",
         &[
@@ -340,6 +365,11 @@ fn report(
             ms(e.optimal_ms),
         ]);
     }
+    ex
+}
+
+/// Every instance, random then examples, one CSV line each.
+fn runs_table(random: &[Instance], examples: &[Instance]) -> Table {
     let mut runs = Table::new(
         "runs",
         &[
@@ -373,18 +403,30 @@ fn report(
             format!("{:.6}", x.optimal_ms),
         ]);
     }
-    let series = |f: &dyn Fn(&Row) -> Point, style: Style, name: &dyn Fn(&str) -> String| -> Vec<Series> {
-        Family::ALL
-            .iter()
-            .map(|fam| Series {
-                name: name(fam.name()),
-                points: rows.iter().filter(|r| r.family == fam.name()).map(f).collect(),
-                style,
-                colour: Some(if fam == &Family::Uniform { 0 } else { 1 }),
-            })
-            .collect()
-    };
-    let ratio_chart = Chart {
+    runs
+}
+
+/// One series per family (uniform in the palette's first colour, heterogeneous in its
+/// second), a point per size.
+fn family_series(
+    rows: &[SizeSummary],
+    point: &dyn Fn(&SizeSummary) -> Point,
+    style: Style,
+    name: &dyn Fn(&str) -> String,
+) -> Vec<Series> {
+    Family::ALL
+        .iter()
+        .map(|fam| Series {
+            name: name(fam.name()),
+            points: rows.iter().filter(|r| r.family == fam.name()).map(point).collect(),
+            style,
+            colour: Some(if fam == &Family::Uniform { 0 } else { 1 }),
+        })
+        .collect()
+}
+
+fn ratio_chart(k: usize, rows: &[SizeSummary]) -> Chart {
+    Chart {
         name: "ratio".into(),
         title: "cnp total bid over optimal total bid".into(),
         subtitle: Some(format!("{k} random instances per point; mean and 95% CI")),
@@ -392,23 +434,29 @@ fn report(
         y_label: "cnp / optimal".into(),
         x_log2: true,
         y_range: None,
-        series: series(
+        series: family_series(
+            rows,
             &|r| Point { x: r.n as f64, y: r.ratio.mean, ci: Some((r.ratio.low, r.ratio.high)) },
             Style::Line,
             &|f| f.to_string(),
         ),
-    };
-    let mut alloc_series = series(
+    }
+}
+
+fn allocated_chart(k: usize, rows: &[SizeSummary]) -> Chart {
+    let mut series = family_series(
+        rows,
         &|r| Point { x: r.n as f64, y: r.cnp_allocated.mean / r.n as f64, ci: None },
         Style::Line,
         &|f| format!("cnp, {f}"),
     );
-    alloc_series.extend(series(
+    series.extend(family_series(
+        rows,
         &|r| Point { x: r.n as f64, y: r.optimal_allocated.mean / r.n as f64, ci: None },
         Style::Dashed,
         &|f| format!("optimal, {f}"),
     ));
-    let allocated_chart = Chart {
+    Chart {
         name: "allocated".into(),
         title: "share of tasks allocated".into(),
         subtitle: Some(format!("{k} random instances per point; mean")),
@@ -416,14 +464,21 @@ fn report(
         y_label: "tasks allocated / n".into(),
         x_log2: true,
         y_range: Some((0.0, 1.05)),
-        series: alloc_series,
-    };
-    let mut time_series =
-        series(&|r| Point::at(r.n as f64, r.cnp_ms_median), Style::Line, &|f| format!("cnp, {f}"));
-    time_series.extend(series(&|r| Point::at(r.n as f64, r.optimal_ms_median), Style::Dashed, &|f| {
-        format!("optimal, {f}")
-    }));
-    let time_chart = Chart {
+        series,
+    }
+}
+
+fn time_chart(rows: &[SizeSummary]) -> Chart {
+    let mut series = family_series(rows, &|r| Point::at(r.n as f64, r.cnp_ms_median), Style::Line, &|f| {
+        format!("cnp, {f}")
+    });
+    series.extend(family_series(
+        rows,
+        &|r| Point::at(r.n as f64, r.optimal_ms_median),
+        Style::Dashed,
+        &|f| format!("optimal, {f}"),
+    ));
+    Chart {
         name: "time".into(),
         title: "allocation time (median, best of 3 per instance)".into(),
         subtitle: Some("wall clock on this machine: figures vary from run to run".into()),
@@ -431,30 +486,17 @@ fn report(
         y_label: "milliseconds".into(),
         x_log2: true,
         y_range: None,
-        series: time_series,
-    };
-    let notes = vec![format!(
-        "{k} random instances per family and size, seed {}; sizes {}. `cnp` is the paper's sequential auction through the protocol machines (one auction per task in order, highest bid wins, a robot holds one task); `optimal` allocates the most tasks, then the largest total bid. Ratios are cnp's total over optimal's (1 where both are 0). Times are the wall clock (best of three runs per instance, median over instances) and vary between runs; every other figure is a function of the seed.",
+        series,
+    }
+}
+
+fn notes(config: &Config) -> Vec<String> {
+    vec![format!(
+        "{} random instances per family and size, seed {}; sizes {}. `cnp` is the paper's sequential auction through the protocol machines (one auction per task in order, highest bid wins, a robot holds one task); `optimal` allocates the most tasks, then the largest total bid. Ratios are cnp's total over optimal's (1 where both are 0). Times are the wall clock (best of three runs per instance, median over instances) and vary between runs; every other figure is a function of the seed.",
+        config.instances,
         config.seed,
         config.sizes.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ")
-    )];
-    let json = serde_json::json!({
-        "experiment": "allocation-quality",
-        "seed": config.seed,
-        "instances": k,
-        "sizes": config.sizes,
-        "random": rows,
-        "examples": examples,
-    });
-    Report {
-        experiment: "allocation-quality".into(),
-        title: "Allocation quality: the sequential auction against the optimum".into(),
-        notes,
-        tables: vec![table, ex],
-        runs,
-        charts: vec![ratio_chart, allocated_chart, time_chart],
-        json,
-    }
+    )]
 }
 
 #[cfg(test)]

@@ -470,12 +470,37 @@ fn minutes(s: f64) -> String {
 /// Runs the model over the sweep.
 pub fn run() -> Result<(Vec<Row>, Report), String> {
     let cases = task_cases()?;
+    let rows = sweep(&cases);
+    let report = Report {
+        experiment: "goms".into(),
+        title: "GOMS (keystroke-level) model: building a mission by hand against the wizard".into(),
+        notes: notes(cases.len()),
+        tables: vec![time_table(&rows), steps_table(), per_case_table(&cases)],
+        runs: runs_table(&rows),
+        charts: vec![time_chart(&rows), ratio_chart(&rows)],
+        json: serde_json::json!({
+            "experiment": "goms",
+            "operator_times": CMN,
+            "constraints_per_task": CONSTRAINTS_PER_TASK,
+            "cases": cases.iter().map(|(id, _)| id.clone()).collect::<Vec<_>>(),
+            "rows": rows,
+        }),
+    };
+    Ok((rows, report))
+}
+
+/// Every mission size of the sweep: [`TASKS`] x [`ROBOTS_PER_TASK`], tasks first.
+fn sweep(cases: &[(String, RobotMission)]) -> Vec<Row> {
     let mut rows = Vec::new();
     for &t in &TASKS {
         for &k in &ROBOTS_PER_TASK {
-            rows.push(row(&cases, t, t * k));
+            rows.push(row(cases, t, t * k));
         }
     }
+    rows
+}
+
+fn time_table(rows: &[Row]) -> Table {
     let mut table = Table::new(
         "Time to build the mission (minutes), editor against wizard",
         &[
@@ -488,7 +513,7 @@ pub fn run() -> Result<(Vec<Row>, Report), String> {
             "editor / wizard",
         ],
     );
-    for r in &rows {
+    for r in rows {
         table.push(vec![
             r.tasks.to_string(),
             r.robots.to_string(),
@@ -499,19 +524,27 @@ pub fn run() -> Result<(Vec<Row>, Report), String> {
             format!("{:.1}", r.editor_s / r.wizard_s),
         ]);
     }
-    // The model itself: the steps, as a reader can check them.
+    table
+}
+
+/// The model itself: the steps, as a reader can check them.
+fn steps_table() -> Table {
     let mut steps = Table::new("The steps and their operators", &["method", "step", "operators", "when"]);
     for (method, list) in [("editor", &EDITOR_STEPS[..]), ("wizard", &WIZARD_STEPS[..])] {
         for s in list {
             steps.push(vec![method.into(), s.name.into(), format!("`{}`", s.klm), s.when.into()]);
         }
     }
-    // Each case built by hand, alone (one task, one robot).
+    steps
+}
+
+/// Each case built by hand, alone (one task, one robot).
+fn per_case_table(cases: &[(String, RobotMission)]) -> Table {
     let mut per_case = Table::new(
         "Each task case built by hand (one task, one robot)",
         &["case", "states", "transitions", "parameters", "editor operators", "editor (s)"],
     );
-    for (id, r) in &cases {
+    for (id, r) in cases {
         let e = editor(&[r], 1);
         let params = r.fsa.states.iter().map(|s| s.params.len()).sum::<usize>()
             + r.fsa.transitions.iter().map(|t| t.params.len()).sum::<usize>()
@@ -525,6 +558,10 @@ pub fn run() -> Result<(Vec<Row>, Report), String> {
             format!("{:.0}", e.seconds(&CMN)),
         ]);
     }
+    per_case
+}
+
+fn runs_table(rows: &[Row]) -> Table {
     let mut csv = Table::new(
         "runs",
         &[
@@ -547,7 +584,7 @@ pub fn run() -> Result<(Vec<Row>, Report), String> {
             "wizard_s",
         ],
     );
-    for r in &rows {
+    for r in rows {
         csv.push(vec![
             r.tasks.to_string(),
             r.robots.to_string(),
@@ -568,17 +605,32 @@ pub fn run() -> Result<(Vec<Row>, Report), String> {
             format!("{:.2}", r.wizard_s),
         ]);
     }
-    let series_for = |k: usize, f: &dyn Fn(&Row) -> f64, name: String, style: Style, colour: usize| Series {
+    csv
+}
+
+/// The series of the sweep's sizes with `k` robots per task: `y` of each, against tasks.
+fn series_for(
+    rows: &[Row],
+    k: usize,
+    y: &dyn Fn(&Row) -> f64,
+    name: String,
+    style: Style,
+    colour: usize,
+) -> Series {
+    Series {
         name,
         points: rows
             .iter()
             .filter(|r| r.robots == r.tasks * k)
-            .map(|r| Point::at(r.tasks as f64, f(r)))
+            .map(|r| Point::at(r.tasks as f64, y(r)))
             .collect(),
         style,
         colour: Some(colour),
-    };
-    let time_chart = Chart {
+    }
+}
+
+fn time_chart(rows: &[Row]) -> Chart {
+    Chart {
         name: "time".into(),
         title: "Time to build the mission: editor by hand against the wizard".into(),
         subtitle: Some("keystroke-level model, Card, Moran and Newell's operator times".into()),
@@ -587,13 +639,30 @@ pub fn run() -> Result<(Vec<Row>, Report), String> {
         x_log2: true,
         y_range: None,
         series: vec![
-            series_for(1, &|r| r.editor_s / 60.0, "editor, robots = tasks".into(), Style::Line, 1),
-            series_for(4, &|r| r.editor_s / 60.0, "editor, robots = 4 x tasks".into(), Style::Dashed, 1),
-            series_for(1, &|r| r.wizard_s / 60.0, "wizard, robots = tasks".into(), Style::Line, 0),
-            series_for(4, &|r| r.wizard_s / 60.0, "wizard, robots = 4 x tasks".into(), Style::Dashed, 0),
+            series_for(rows, 1, &|r| r.editor_s / 60.0, "editor, robots = tasks".into(), Style::Line, 1),
+            series_for(
+                rows,
+                4,
+                &|r| r.editor_s / 60.0,
+                "editor, robots = 4 x tasks".into(),
+                Style::Dashed,
+                1,
+            ),
+            series_for(rows, 1, &|r| r.wizard_s / 60.0, "wizard, robots = tasks".into(), Style::Line, 0),
+            series_for(
+                rows,
+                4,
+                &|r| r.wizard_s / 60.0,
+                "wizard, robots = 4 x tasks".into(),
+                Style::Dashed,
+                0,
+            ),
         ],
-    };
-    let ratio_chart = Chart {
+    }
+}
+
+fn ratio_chart(rows: &[Row]) -> Chart {
+    Chart {
         name: "ratio".into(),
         title: "How many times longer the editor takes than the wizard".into(),
         subtitle: Some("keystroke-level model".into()),
@@ -607,39 +676,20 @@ pub fn run() -> Result<(Vec<Row>, Report), String> {
                 let name =
                     if k == 1 { "robots = tasks".to_string() } else { format!("robots = {k} x tasks") };
                 let style = if k == 1 { Style::Line } else { Style::Dashed };
-                series_for(k, &|r| r.editor_s / r.wizard_s, name, style, k.trailing_zeros() as usize)
+                series_for(rows, k, &|r| r.editor_s / r.wizard_s, name, style, k.trailing_zeros() as usize)
             })
             .collect(),
-    };
-    let notes = vec![
+    }
+}
+
+fn notes(cases: usize) -> Vec<String> {
+    vec![
         format!(
             "A keystroke-level model (Card, Moran and Newell 1980): K = {} s, P = {} s, B = {} s, H = {} s, M = {} s; system response not counted. Task i of a mission is built with the i-th of the {} built-in task cases (sorted by id, cycling), one robot per task.",
-            CMN.k,
-            CMN.p,
-            CMN.b,
-            CMN.h,
-            CMN.m,
-            cases.len()
+            CMN.k, CMN.p, CMN.b, CMN.h, CMN.m, cases
         ),
         "The editor's time includes weighing every robot of the team for every task (one M each): the mapping the wizard's Contract Net makes. Its share is shown, so a reader who would not count it can take it off.".into(),
-    ];
-    let json = serde_json::json!({
-        "experiment": "goms",
-        "operator_times": CMN,
-        "constraints_per_task": CONSTRAINTS_PER_TASK,
-        "cases": cases.iter().map(|(id, _)| id.clone()).collect::<Vec<_>>(),
-        "rows": rows,
-    });
-    let report = Report {
-        experiment: "goms".into(),
-        title: "GOMS (keystroke-level) model: building a mission by hand against the wizard".into(),
-        notes,
-        tables: vec![table, steps, per_case],
-        runs: csv,
-        charts: vec![time_chart, ratio_chart],
-        json,
-    };
-    Ok((rows, report))
+    ]
 }
 
 #[cfg(test)]

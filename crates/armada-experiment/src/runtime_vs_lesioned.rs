@@ -408,11 +408,35 @@ fn rate_text(r: f64) -> String {
     if s.contains('e') { format!("{r:.6}") } else { s }
 }
 
+/// The runs of condition `index` (each condition's trials stand together, in trial order).
+fn trials_of(all: &[Run], index: usize, runs: usize) -> &[Run] {
+    &all[index * runs..(index + 1) * runs]
+}
+
 /// The report of the runs of these conditions.
 pub fn report(config: &Config, conditions: &[Condition], all: &[Run]) -> Report {
     let runs = config.runs;
     let summaries: Vec<ConditionSummary> =
-        conditions.iter().enumerate().map(|(i, c)| summarise(c, &all[i * runs..(i + 1) * runs])).collect();
+        conditions.iter().enumerate().map(|(i, c)| summarise(c, trials_of(all, i, runs))).collect();
+    Report {
+        experiment: "runtime-vs-lesioned".into(),
+        title: "Runtime CNP against the lesioned baseline".into(),
+        notes: notes(config),
+        tables: vec![conditions_table(&summaries), differences_table(conditions, all, runs)],
+        runs: runs_table(all),
+        charts: charts(config, conditions, all, &summaries),
+        json: serde_json::json!({
+            "experiment": "runtime-vs-lesioned",
+            "seed": config.seed,
+            "runs": runs,
+            "fault_rates": config.fault_rates,
+            "scenarios": config.scenarios,
+            "conditions": summaries,
+        }),
+    }
+}
+
+fn conditions_table(summaries: &[ConditionSummary]) -> Table {
     let mut table = Table::new(
         "Per condition: mean ± 95% confidence half-width",
         &[
@@ -431,7 +455,7 @@ pub fn report(config: &Config, conditions: &[Condition], all: &[Run]) -> Report 
             "robots lost",
         ],
     );
-    for s in &summaries {
+    for s in summaries {
         table.push(vec![
             s.scenario.to_string(),
             rate_text(s.fault_rate),
@@ -457,7 +481,12 @@ pub fn report(config: &Config, conditions: &[Condition], all: &[Run]) -> Report 
             s.robots_lost.display(2),
         ]);
     }
-    // Paired differences, runtime minus lesioned, trial by trial.
+    table
+}
+
+/// Paired differences, runtime minus lesioned, trial by trial: one row per runtime condition
+/// followed by its lesioned twin (as [`conditions`] orders them).
+fn differences_table(conditions: &[Condition], all: &[Run], runs: usize) -> Table {
     let mut diff = Table::new(
         "Runtime minus lesioned, paired by trial: mean difference ± 95% half-width (Student's t)",
         &["scenario", "fault rate (/robot/s)", "pairs", "success (points of %)", "tasks done", "time (s)"],
@@ -466,8 +495,7 @@ pub fn report(config: &Config, conditions: &[Condition], all: &[Run]) -> Report 
     while i + 1 < conditions.len() {
         let (a, b) = (&conditions[i], &conditions[i + 1]);
         if a.design == Design::Runtime && b.design == Design::Lesioned && a.scenario == b.scenario {
-            let ra = &all[i * runs..(i + 1) * runs];
-            let rb = &all[(i + 1) * runs..(i + 2) * runs];
+            let (ra, rb) = (trials_of(all, i, runs), trials_of(all, i + 1, runs));
             let d = |g: &dyn Fn(&Run) -> f64| {
                 stats::mean_ci(&ra.iter().zip(rb).map(|(x, y)| g(x) - g(y)).collect::<Vec<_>>())
             };
@@ -483,6 +511,10 @@ pub fn report(config: &Config, conditions: &[Condition], all: &[Run]) -> Report 
         }
         i += 2;
     }
+    diff
+}
+
+fn runs_table(all: &[Run]) -> Table {
     let mut runs_table = Table::new(
         "runs",
         &[
@@ -524,96 +556,108 @@ pub fn report(config: &Config, conditions: &[Condition], all: &[Run]) -> Report 
             format!("{:.6}", r.fuel),
         ]);
     }
+    runs_table
+}
+
+/// Two charts per scenario run, in the order the configuration names them: the success rate
+/// against the fault rate, and the completion times.
+fn charts(
+    config: &Config,
+    conditions: &[Condition],
+    all: &[Run],
+    summaries: &[ConditionSummary],
+) -> Vec<Chart> {
     let mut charts = Vec::new();
     for name in &config.scenarios {
         let Some(choice) = SCENARIOS.iter().find(|s| s.name == name.as_str()) else { continue };
-        let of = |d: Design| summaries.iter().filter(move |s| s.scenario == choice.name && s.design == d);
-        charts.push(Chart {
-            name: format!("success-{}", choice.name),
-            title: format!("{}: mission success rate against fault rate", choice.name),
-            subtitle: None,
-            x_label: "fault rate (per robot per second)".into(),
-            y_label: "success rate (95% Wilson CI)".into(),
-            x_log2: false,
-            y_range: Some((0.0, 1.05)),
-            series: Design::ALL
-                .iter()
-                .map(|&d| Series {
-                    name: d.name().into(),
-                    points: of(d)
-                        .map(|s| Point {
-                            x: s.fault_rate,
-                            y: s.success.mean,
-                            ci: Some((s.success.low, s.success.high)),
-                        })
-                        .collect(),
-                    style: if d == Design::Runtime { Style::Line } else { Style::Dashed },
-                    colour: None,
-                })
-                .collect(),
-        });
-        // Completion-time distributions: the share of runs done by each time (an empirical
-        // CDF; a run that failed never reaches 1).
-        let mut series = Vec::new();
-        for (ci, c) in conditions.iter().enumerate() {
-            if c.scenario != choice.name {
-                continue;
-            }
-            // One colour per fault rate; the lesioned design dashed.
-            let rate_index = config.fault_rates.iter().position(|r| *r == c.fault_rate).unwrap_or(0);
-            let rs = &all[ci * runs..(ci + 1) * runs];
-            let mut times: Vec<f64> = rs.iter().filter(|r| r.success).map(|r| r.time).collect();
-            times.sort_by(f64::total_cmp);
-            let n = rs.len() as f64;
-            let mut points = vec![Point::at(0.0, 0.0)];
-            for (k, t) in times.iter().enumerate() {
-                points.push(Point::at(*t, k as f64 / n));
-                points.push(Point::at(*t, (k + 1) as f64 / n));
-            }
-            let end = c.world.time_limit;
-            points.push(Point::at(end, times.len() as f64 / n));
-            series.push(Series {
-                name: format!("{}, rate {}", c.design.name(), rate_text(c.fault_rate)),
-                points,
-                style: if c.design == Design::Runtime { Style::Plain } else { Style::PlainDashed },
-                colour: Some(rate_index),
-            });
+        charts.push(success_chart(choice, summaries));
+        charts.push(completion_chart(choice, config, conditions, all));
+    }
+    charts
+}
+
+fn success_chart(choice: &ScenarioChoice, summaries: &[ConditionSummary]) -> Chart {
+    let of = |d: Design| summaries.iter().filter(move |s| s.scenario == choice.name && s.design == d);
+    Chart {
+        name: format!("success-{}", choice.name),
+        title: format!("{}: mission success rate against fault rate", choice.name),
+        subtitle: None,
+        x_label: "fault rate (per robot per second)".into(),
+        y_label: "success rate (95% Wilson CI)".into(),
+        x_log2: false,
+        y_range: Some((0.0, 1.05)),
+        series: Design::ALL
+            .iter()
+            .map(|&d| Series {
+                name: d.name().into(),
+                points: of(d)
+                    .map(|s| Point {
+                        x: s.fault_rate,
+                        y: s.success.mean,
+                        ci: Some((s.success.low, s.success.high)),
+                    })
+                    .collect(),
+                style: if d == Design::Runtime { Style::Line } else { Style::Dashed },
+                colour: None,
+            })
+            .collect(),
+    }
+}
+
+/// Completion-time distributions: the share of runs done by each time (an empirical CDF; a
+/// run that failed never reaches 1), one series per fault rate and design.
+fn completion_chart(
+    choice: &ScenarioChoice,
+    config: &Config,
+    conditions: &[Condition],
+    all: &[Run],
+) -> Chart {
+    let runs = config.runs;
+    let mut series = Vec::new();
+    for (ci, c) in conditions.iter().enumerate() {
+        if c.scenario != choice.name {
+            continue;
         }
-        charts.push(Chart {
-            name: format!("completion-{}", choice.name),
-            title: format!("{}: share of runs complete by each time", choice.name),
-            subtitle: None,
-            x_label: "simulated time (s)".into(),
-            y_label: "share of runs with every task done".into(),
-            x_log2: false,
-            y_range: Some((0.0, 1.05)),
-            series,
+        // One colour per fault rate; the lesioned design dashed.
+        let rate_index = config.fault_rates.iter().position(|r| *r == c.fault_rate).unwrap_or(0);
+        let rs = trials_of(all, ci, runs);
+        let mut times: Vec<f64> = rs.iter().filter(|r| r.success).map(|r| r.time).collect();
+        times.sort_by(f64::total_cmp);
+        let n = rs.len() as f64;
+        let mut points = vec![Point::at(0.0, 0.0)];
+        for (k, t) in times.iter().enumerate() {
+            points.push(Point::at(*t, k as f64 / n));
+            points.push(Point::at(*t, (k + 1) as f64 / n));
+        }
+        let end = c.world.time_limit;
+        points.push(Point::at(end, times.len() as f64 / n));
+        series.push(Series {
+            name: format!("{}, rate {}", c.design.name(), rate_text(c.fault_rate)),
+            points,
+            style: if c.design == Design::Runtime { Style::Plain } else { Style::PlainDashed },
+            colour: Some(rate_index),
         });
     }
-    let notes = vec![format!(
+    Chart {
+        name: format!("completion-{}", choice.name),
+        title: format!("{}: share of runs complete by each time", choice.name),
+        subtitle: None,
+        x_label: "simulated time (s)".into(),
+        y_label: "share of runs with every task done".into(),
+        x_log2: false,
+        y_range: Some((0.0, 1.05)),
+        series,
+    }
+}
+
+fn notes(config: &Config) -> Vec<String> {
+    vec![format!(
         "{} trials per condition; seed {}; fault rates {} per robot per second; scenarios {}. Every bidder starts at a random point of the map where its vehicle may be (off land for boats, submarines and aircraft); the leader and the survey boat keep their places. Success rates carry 95% Wilson score intervals; the other figures a mean ± the 95% half-width by Student's t (n - 1 degrees of freedom). Trial t of a scenario has the same seed under every fault rate and design (common random numbers).",
-        runs,
+        config.runs,
         config.seed,
         config.fault_rates.iter().map(|r| rate_text(*r)).collect::<Vec<_>>().join(", "),
         config.scenarios.join(", ")
-    )];
-    let json = serde_json::json!({
-        "experiment": "runtime-vs-lesioned",
-        "seed": config.seed,
-        "runs": runs,
-        "fault_rates": config.fault_rates,
-        "scenarios": config.scenarios,
-        "conditions": summaries,
-    });
-    Report {
-        experiment: "runtime-vs-lesioned".into(),
-        title: "Runtime CNP against the lesioned baseline".into(),
-        notes,
-        tables: vec![table, diff],
-        runs: runs_table,
-        charts,
-        json,
-    }
+    )]
 }
 
 #[cfg(test)]
