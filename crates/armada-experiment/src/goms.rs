@@ -396,10 +396,21 @@ pub fn wizard(tasks: u64, team: u64) -> Breakdown {
     b
 }
 
+/// Why the model has no missions to build.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GomsError {
+    /// A built-in case file does not read (the library compiled into armada-cbr is broken).
+    #[error("{0}")]
+    Library(#[from] armada_cbr::builtin::BuiltinError),
+    /// The built-in library has cases but none of them a task case.
+    #[error("the built-in case library has no task case")]
+    NoTaskCase,
+}
+
 /// The built-in task cases (sorted by id) whose FSAs the editor's missions are built from:
 /// (case id, its robot's mission).
-pub fn task_cases() -> Result<Vec<(String, RobotMission)>, String> {
-    let cases = armada_cbr::builtin::cases(armada_cbr::time::Timestamp(0)).map_err(|e| e.to_string())?;
+pub fn task_cases() -> Result<Vec<(String, RobotMission)>, GomsError> {
+    let cases = armada_cbr::builtin::cases(armada_cbr::time::Timestamp(0))?;
     let mut out: Vec<(String, RobotMission)> = cases
         .into_iter()
         .filter(|c| c.kind == armada_cbr::case::CaseKind::Task)
@@ -407,7 +418,7 @@ pub fn task_cases() -> Result<Vec<(String, RobotMission)>, String> {
         .collect();
     out.sort_by(|a, b| a.0.cmp(&b.0));
     if out.is_empty() {
-        return Err("the built-in case library has no task case".into());
+        return Err(GomsError::NoTaskCase);
     }
     Ok(out)
 }
@@ -468,7 +479,7 @@ fn minutes(s: f64) -> String {
 }
 
 /// Runs the model over the sweep.
-pub fn run() -> Result<(Vec<Row>, Report), String> {
+pub fn run() -> Result<(Vec<Row>, Report), GomsError> {
     let cases = task_cases()?;
     let rows = sweep(&cases);
     let report = Report {

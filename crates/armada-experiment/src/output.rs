@@ -22,20 +22,23 @@ pub struct Written {
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
     /// The directory or a file cannot be written.
-    #[error("{path}: cannot write: {reason}")]
+    #[error("{path}: cannot write: {}", reason(.source))]
     Write {
-        /// The path.
+        /// The directory or file, as given (joined with the file's name).
         path: String,
-        /// Why.
-        reason: String,
+        /// What the system said.
+        source: std::io::Error,
     },
     /// A chart cannot be drawn.
     #[error("{0}")]
-    Chart(String),
+    Chart(#[from] plot::PlotError),
+    /// The summary cannot be written as JSON.
+    #[error("{0}")]
+    Summary(#[source] serde_json::Error),
 }
 
 fn write_whole(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
-    let err = |e: std::io::Error| OutputError::Write { path: path.display().to_string(), reason: reason(&e) };
+    let err = |source| OutputError::Write { path: path.display().to_string(), source };
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = dir.join(format!(".{name}.armada-tmp-{}", std::process::id()));
@@ -88,7 +91,7 @@ pub fn write_report_with(
     font: &plot::FontStatus,
 ) -> Result<Written, OutputError> {
     std::fs::create_dir_all(dir)
-        .map_err(|e| OutputError::Write { path: dir.display().to_string(), reason: reason(&e) })?;
+        .map_err(|source| OutputError::Write { path: dir.display().to_string(), source })?;
     let mut written = Written { files: Vec::new(), warnings: Vec::new() };
     let put = |name: &str, bytes: &[u8], written: &mut Written| -> Result<(), OutputError> {
         let p = dir.join(name);
@@ -98,7 +101,7 @@ pub fn write_report_with(
     };
     put("table.md", report.to_markdown().as_bytes(), &mut written)?;
     put("runs.csv", report.runs.to_csv().as_bytes(), &mut written)?;
-    let json = serde_json::to_string_pretty(&report.json).map_err(|e| OutputError::Chart(e.to_string()))?;
+    let json = serde_json::to_string_pretty(&report.json).map_err(OutputError::Summary)?;
     put("summary.json", (json + "\n").as_bytes(), &mut written)?;
     let png_ok = formats.png
         && match font {
@@ -112,11 +115,11 @@ pub fn write_report_with(
         };
     for chart in &report.charts {
         if formats.svg || !png_ok {
-            let svg = plot::to_svg(chart).map_err(OutputError::Chart)?;
+            let svg = plot::to_svg(chart)?;
             put(&format!("{}.svg", chart.name), svg.as_bytes(), &mut written)?;
         }
         if png_ok {
-            let png = plot::to_png(chart).map_err(OutputError::Chart)?;
+            let png = plot::to_png(chart)?;
             put(&format!("{}.png", chart.name), &png, &mut written)?;
         }
     }

@@ -132,9 +132,44 @@ impl Chart {
     }
 }
 
+/// Why a chart cannot be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// The backend failed to draw (plotters' error, kept as the source).
+    #[error("chart {chart}: {source}")]
+    Draw {
+        /// The chart's [`Chart::name`].
+        chart: String,
+        /// What plotters said.
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    /// A PNG was asked for and no TrueType font is registered to draw its text.
+    #[error("chart {chart}: no TrueType font to draw text in a PNG (searched {searched})")]
+    NoFont {
+        /// The chart's [`Chart::name`].
+        chart: String,
+        /// Where [`font`] looked.
+        searched: String,
+    },
+    /// The PNG encoder failed.
+    #[error("chart {chart}: PNG: {source}")]
+    Png {
+        /// The chart's [`Chart::name`].
+        chart: String,
+        /// What the encoder said.
+        source: png::EncodingError,
+    },
+}
+
 /// Draws a chart on a drawing area of any plotters backend.
-pub fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, chart: &Chart) -> Result<(), String> {
-    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| format!("chart {}: {e}", chart.name);
+pub fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, chart: &Chart) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| PlotError::Draw {
+        chart: chart.name.clone(),
+        source: Box::new(e),
+    };
     root.fill(&WHITE).map_err(e)?;
     let (w, _h) = root.dim_in_pixel();
     let (plot_area, legend_area) = root.split_horizontally(w.saturating_sub(LEGEND_WIDTH));
@@ -248,7 +283,7 @@ fn tidy(v: f64) -> String {
 }
 
 /// The chart as an SVG document. Needs no font.
-pub fn to_svg(chart: &Chart) -> Result<String, String> {
+pub fn to_svg(chart: &Chart) -> Result<String, PlotError> {
     let mut out = String::new();
     {
         let root = SVGBackend::with_string(&mut out, SIZE).into_drawing_area();
@@ -258,12 +293,9 @@ pub fn to_svg(chart: &Chart) -> Result<String, String> {
 }
 
 /// The chart as a PNG image. Needs a registered font ([`font`]); without one it says so.
-pub fn to_png(chart: &Chart) -> Result<Vec<u8>, String> {
+pub fn to_png(chart: &Chart) -> Result<Vec<u8>, PlotError> {
     if let FontStatus::Missing { searched } = font() {
-        return Err(format!(
-            "chart {}: no TrueType font to draw text in a PNG (searched {searched})",
-            chart.name
-        ));
+        return Err(PlotError::NoFont { chart: chart.name.clone(), searched: searched.clone() });
     }
     let (w, h) = SIZE;
     let mut rgb = vec![255u8; (w * h * 3) as usize];
@@ -276,8 +308,9 @@ pub fn to_png(chart: &Chart) -> Result<Vec<u8>, String> {
         let mut enc = png::Encoder::new(&mut png, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        let mut writer = enc.write_header().map_err(|e| format!("chart {}: PNG: {e}", chart.name))?;
-        writer.write_image_data(&rgb).map_err(|e| format!("chart {}: PNG: {e}", chart.name))?;
+        let png_error = |source| PlotError::Png { chart: chart.name.clone(), source };
+        let mut writer = enc.write_header().map_err(png_error)?;
+        writer.write_image_data(&rgb).map_err(png_error)?;
     }
     Ok(png)
 }

@@ -20,6 +20,7 @@ use crate::harness::{self, RunId};
 use crate::plot::{Chart, Point, Series, Style};
 use crate::report::{Report, Table};
 use crate::stats::{self, Summary};
+use armada_mission::team::VehicleType;
 use armada_runtime::Vec2;
 use armada_sim::{Metrics, Scenario};
 use rand_chacha::ChaCha8Rng;
@@ -57,12 +58,25 @@ pub const SCENARIOS: [ScenarioChoice; 3] = [
     },
 ];
 
-/// The scenario of that name, or why not (naming the ones there are).
-pub fn scenario_choice(name: &str) -> Result<ScenarioChoice, String> {
-    SCENARIOS.iter().copied().find(|s| s.name == name).ok_or_else(|| {
-        let names: Vec<&str> = SCENARIOS.iter().map(|s| s.name).collect();
-        format!("expected a scenario {} or all, found \"{name}\"", names.join(", "))
-    })
+/// A scenario name that is not one of [`SCENARIOS`]; the message names the ones there are.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected a scenario {} or all, found \"{name}\"", scenario_names())]
+pub struct UnknownScenario {
+    /// The name given.
+    pub name: String,
+}
+
+fn scenario_names() -> String {
+    SCENARIOS.iter().map(|s| s.name).collect::<Vec<_>>().join(", ")
+}
+
+/// The scenario of that name, or why not.
+pub fn scenario_choice(name: &str) -> Result<ScenarioChoice, UnknownScenario> {
+    SCENARIOS
+        .iter()
+        .copied()
+        .find(|s| s.name == name)
+        .ok_or_else(|| UnknownScenario { name: name.to_string() })
 }
 
 /// The design a run rehearses.
@@ -135,7 +149,7 @@ pub enum ExperimentError {
     #[error(transparent)]
     Example(#[from] crate::examples::ExampleError),
     /// A run cannot be made.
-    #[error("scenario {scenario}, fault rate {fault_rate}, {design}, trial {trial} (seed {seed}): {message}")]
+    #[error("scenario {scenario}, fault rate {fault_rate}, {design}, trial {trial} (seed {seed}): {source}")]
     Run {
         /// The scenario.
         scenario: String,
@@ -147,9 +161,59 @@ pub enum ExperimentError {
         trial: usize,
         /// The run's seed.
         seed: u64,
-        /// What went wrong.
-        message: String,
+        /// What went wrong (boxed: a simulator error is large, and rare).
+        source: Box<RunError>,
     },
+}
+
+/// Why one run cannot be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunError {
+    /// A bidder finds no room on the map.
+    #[error(transparent)]
+    Placement(#[from] NoRoom),
+    /// The placed scenario does not rehearse (a robot's FSA cannot run).
+    #[error(transparent)]
+    Simulation(#[from] armada_sim::world::SimError),
+}
+
+/// Where a robot may start: the land boxes and polygons of its map, or anywhere off them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ground {
+    /// On land (a ground robot).
+    Land,
+    /// Off land (a boat, a submarine or an aircraft).
+    Water,
+}
+
+impl std::fmt::Display for Ground {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Ground::Land => "on land",
+            Ground::Water => "off land",
+        })
+    }
+}
+
+/// A robot for which [`PLACEMENT_TRIES`] uniform draws found no point of its ground on the
+/// map (a map all land for a boat, or without land for a ground robot).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "robot \"{robot}\" (a {vehicle}) finds no point {ground} on the {width} x {height} map \"{map}\" in {PLACEMENT_TRIES} draws"
+)]
+pub struct NoRoom {
+    /// The robot's id.
+    pub robot: String,
+    /// Its vehicle, which decides its ground.
+    pub vehicle: VehicleType,
+    /// Where it had to be.
+    pub ground: Ground,
+    /// The map's width, map units.
+    pub width: f64,
+    /// The map's height, map units.
+    pub height: f64,
+    /// The map's name.
+    pub map: String,
 }
 
 /// How many points a robot's random start may be drawn from before the map is declared to
@@ -161,7 +225,7 @@ const PLACEMENT_TRIES: usize = 100_000;
 /// submarine or an aircraft, on land for a ground robot; uniform over the map, by rejection.
 /// The leader and the robots that do not bid keep their places. The generator is seeded by the
 /// caller.
-pub fn place_at_random(scenario: &mut Scenario, rng: &mut ChaCha8Rng) -> Result<(), String> {
+pub fn place_at_random(scenario: &mut Scenario, rng: &mut ChaCha8Rng) -> Result<(), NoRoom> {
     let map = &scenario.map;
     let unit = |rng: &mut ChaCha8Rng| (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
     let mission = &scenario.mission;
@@ -169,7 +233,9 @@ pub fn place_at_random(scenario: &mut Scenario, rng: &mut ChaCha8Rng) -> Result<
         mission.robot(id).is_some_and(|r| r.fsa.states.iter().any(|s| s.behavior == "CNP_BidOnTask"))
     };
     for robot in scenario.team.robots.iter_mut().filter(|r| bids(&r.id)) {
-        let on_land = !armada_sim::sensors::allowed_on_water(robot.vehicle);
+        let ground =
+            if armada_sim::sensors::allowed_on_water(robot.vehicle) { Ground::Water } else { Ground::Land };
+        let on_land = ground == Ground::Land;
         let mut placed = None;
         for _ in 0..PLACEMENT_TRIES {
             let p = Vec2::new(map.origin.x + unit(rng) * map.width, map.origin.y + unit(rng) * map.height);
@@ -179,15 +245,14 @@ pub fn place_at_random(scenario: &mut Scenario, rng: &mut ChaCha8Rng) -> Result<
             }
         }
         let Some(p) = placed else {
-            return Err(format!(
-                "robot \"{}\" (a {}) finds no point {} on the {} x {} map \"{}\" in {PLACEMENT_TRIES} draws",
-                robot.id,
-                robot.vehicle,
-                if on_land { "on land" } else { "off land" },
-                map.width,
-                map.height,
-                map.name
-            ));
+            return Err(NoRoom {
+                robot: robot.id.clone(),
+                vehicle: robot.vehicle,
+                ground,
+                width: map.width,
+                height: map.height,
+                map: map.name.clone(),
+            });
         };
         robot.position = [p.x, p.y];
     }
@@ -201,12 +266,12 @@ const PLACEMENT_SALT: u64 = 0x504C_4143_454D_454E; // "PLACEMEN"
 /// robots placed at random ([`place_at_random`], from `seed`), rehearsed with `seed`.
 ///
 /// `lesion` switches reneging and reallocation off (the scenario's lesion switch).
-pub fn run_condition(scenario: &Scenario, seed: u64, lesion: bool) -> Result<Metrics, String> {
+pub fn run_condition(scenario: &Scenario, seed: u64, lesion: bool) -> Result<Metrics, RunError> {
     let mut scenario = scenario.clone();
     scenario.lesion = lesion;
     let mut rng = ChaCha8Rng::seed_from_u64(harness::mix(seed ^ PLACEMENT_SALT));
     place_at_random(&mut scenario, &mut rng)?;
-    armada_sim::run(scenario, seed, false, None).map(|(m, _)| m).map_err(|e| e.to_string())
+    Ok(armada_sim::run(scenario, seed, false, None).map(|(m, _)| m)?)
 }
 
 /// A condition: a scenario at a fault rate under a design.
@@ -387,14 +452,14 @@ pub fn run(config: &Config, progress: &(dyn Fn() + Sync)) -> Result<(Vec<Run>, R
     let runs = config.runs;
     let stream = |c: usize, t: usize| (conditions[c].scenario_index * runs + t) as u64;
     let results = harness::run_all(&conditions, runs, config.seed, &stream, progress, |c, id| {
-        run_condition(&c.world, id.seed, c.design.lesion()).map(|m| Run::of(c, id, &m)).map_err(|message| {
+        run_condition(&c.world, id.seed, c.design.lesion()).map(|m| Run::of(c, id, &m)).map_err(|source| {
             ExperimentError::Run {
                 scenario: c.scenario.to_string(),
                 fault_rate: c.fault_rate,
                 design: c.design.name(),
                 trial: id.trial,
                 seed: id.seed,
-                message,
+                source: Box::new(source),
             }
         })
     });
@@ -679,6 +744,33 @@ mod tests {
     }
 
     #[test]
+    fn a_ground_robot_on_a_map_without_land_says_it_finds_no_room() {
+        let mut s = crate::examples::scenario(SCENARIOS[0].file).unwrap();
+        s.map.land.clear();
+        let bidder = s
+            .team
+            .robots
+            .iter_mut()
+            .find(|r| {
+                s.mission
+                    .robot(&r.id)
+                    .is_some_and(|m| m.fsa.states.iter().any(|st| st.behavior == "CNP_BidOnTask"))
+            })
+            .unwrap();
+        bidder.vehicle = VehicleType::Ugv;
+        let id = bidder.id.clone();
+        let e = place_at_random(&mut s, &mut ChaCha8Rng::seed_from_u64(1)).unwrap_err();
+        assert_eq!(e.ground, Ground::Land);
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "robot \"{id}\" (a UGV) finds no point on land on the {} x {} map \"{}\" in 100000 draws",
+                s.map.width, s.map.height, s.map.name
+            )
+        );
+    }
+
+    #[test]
     fn a_scenario_run_alone_gives_the_runs_it_gives_with_the_others() {
         let alone = Config { scenarios: vec!["track".into()], runs: 2, fault_rates: vec![0.0], seed: 3 };
         let all = Config { scenarios: vec!["intercept".into(), "track".into()], ..alone.clone() };
@@ -689,7 +781,7 @@ mod tests {
 
     #[test]
     fn an_unknown_scenario_names_the_known_ones() {
-        let e = scenario_choice("mines").unwrap_err();
+        let e = scenario_choice("mines").unwrap_err().to_string();
         assert_eq!(e, "expected a scenario nmc, intercept, track or all, found \"mines\"");
     }
 

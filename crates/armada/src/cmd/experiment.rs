@@ -158,7 +158,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
             (report, all.len())
         }
         _ => {
-            let (rows, report) = goms::run().map_err(Failure::Internal)?;
+            let (rows, report) = goms::run().map_err(|e| Failure::Internal(e.to_string()))?;
             (report, rows.len())
         }
     };
