@@ -89,8 +89,16 @@ pub fn heterogeneous(n: usize, seed: u64) -> BidMatrix {
     BidMatrix::new(n, n, bids).expect("n x n bids in [0, 1]")
 }
 
-/// The best of three timings of `f`, in milliseconds, and its result.
-fn timed<R>(mut f: impl FnMut() -> R) -> (f64, R) {
+/// A result and the time it took.
+struct Timed<R> {
+    /// The best of three runs, milliseconds of wall clock.
+    ms: f64,
+    /// The last run's result (every run gives the same).
+    result: R,
+}
+
+/// The best of three timings of `f`, and its result.
+fn timed<R>(mut f: impl FnMut() -> R) -> Timed<R> {
     let mut best = f64::INFINITY;
     let mut out = None;
     for _ in 0..3 {
@@ -100,9 +108,20 @@ fn timed<R>(mut f: impl FnMut() -> R) -> (f64, R) {
         out = Some(r);
     }
     match out {
-        Some(r) => (best, r),
-        None => (best, f()),
+        Some(result) => Timed { ms: best, result },
+        None => Timed { ms: best, result: f() },
     }
+}
+
+/// What one allocator made of an instance.
+#[derive(Debug, Clone, Copy)]
+struct Outcome {
+    /// The sum of the winning bids.
+    total: f64,
+    /// How many tasks got a robot.
+    allocated: usize,
+    /// Its time ([`Timed::ms`]).
+    ms: f64,
 }
 
 /// One instance's figures.
@@ -138,23 +157,34 @@ fn ratio(cnp: f64, optimal: f64) -> f64 {
     if optimal > 0.0 { cnp / optimal } else { 1.0 }
 }
 
-fn compare(family: &str, instance: usize, seed: u64, m: &BidMatrix) -> Instance {
-    let (cnp_ms, c) = timed(|| allocate_matrix(m, Allocator::Cnp));
-    let (optimal_ms, o) = timed(|| allocate_matrix(m, Allocator::Optimal));
-    Instance {
-        family: family.to_string(),
-        tasks: m.tasks(),
-        robots: m.robots(),
-        instance,
-        seed,
-        cnp_total: c.total,
-        optimal_total: o.total,
-        ratio: ratio(c.total, o.total),
-        cnp_allocated: c.assignments.len(),
-        optimal_allocated: o.assignments.len(),
-        cnp_ms,
-        optimal_ms,
+impl Instance {
+    /// The figures of both allocators on one instance, numbered 0 with seed 0 (as an example
+    /// is; a random instance sets its own).
+    fn of(family: String, tasks: usize, robots: usize, cnp: Outcome, optimal: Outcome) -> Instance {
+        Instance {
+            family,
+            tasks,
+            robots,
+            instance: 0,
+            seed: 0,
+            cnp_total: cnp.total,
+            optimal_total: optimal.total,
+            ratio: ratio(cnp.total, optimal.total),
+            cnp_allocated: cnp.allocated,
+            optimal_allocated: optimal.allocated,
+            cnp_ms: cnp.ms,
+            optimal_ms: optimal.ms,
+        }
     }
+}
+
+fn compare(family: &str, instance: usize, seed: u64, m: &BidMatrix) -> Instance {
+    let outcome = |allocator| {
+        let t = timed(|| allocate_matrix(m, allocator));
+        Outcome { total: t.result.total, allocated: t.result.assignments.len(), ms: t.ms }
+    };
+    let (cnp, optimal) = (outcome(Allocator::Cnp), outcome(Allocator::Optimal));
+    Instance { instance, seed, ..Instance::of(family.to_string(), m.tasks(), m.robots(), cnp, optimal) }
 }
 
 /// Why the experiment cannot run.
@@ -167,12 +197,12 @@ pub enum AllocationError {
     #[error(transparent)]
     Example(#[from] crate::examples::ExampleError),
     /// An example's task constraints cannot be read.
-    #[error("examples/{file}: {message}")]
+    #[error("examples/{file}: {source}")]
     Spec {
-        /// The request.
+        /// The request's file under `examples/`.
         file: String,
-        /// What is wrong.
-        message: String,
+        /// The task and constraint, and what is wrong with it.
+        source: armada_cnp::SpecError,
     },
 }
 
@@ -182,29 +212,31 @@ pub fn example_instances() -> Result<Vec<Instance>, AllocationError> {
     let mut out = Vec::new();
     for path in crate::examples::request_paths() {
         let request = crate::examples::request(path)?;
-        let spec = |e: armada_cnp::SpecError| AllocationError::Spec {
-            file: path.to_string(),
-            message: e.to_string(),
+        let outcome = |allocator| -> Result<Outcome, AllocationError> {
+            let t = timed(|| allocate_request(&request, &team, allocator));
+            let a = t.result.map_err(|source| AllocationError::Spec { file: path.to_string(), source })?;
+            Ok(Outcome { total: a.total, allocated: a.assignments.len(), ms: t.ms })
         };
-        let (cnp_ms, c) = timed(|| allocate_request(&request, &team, Allocator::Cnp));
-        let (optimal_ms, o) = timed(|| allocate_request(&request, &team, Allocator::Optimal));
-        let (c, o) = (c.map_err(spec)?, o.map_err(spec)?);
-        out.push(Instance {
-            family: path.to_string(),
-            tasks: request.tasks.len(),
-            robots: team.robots.len(),
-            instance: 0,
-            seed: 0,
-            cnp_total: c.total,
-            optimal_total: o.total,
-            ratio: ratio(c.total, o.total),
-            cnp_allocated: c.assignments.len(),
-            optimal_allocated: o.assignments.len(),
-            cnp_ms,
-            optimal_ms,
-        });
+        let (cnp, optimal) = (outcome(Allocator::Cnp)?, outcome(Allocator::Optimal)?);
+        out.push(Instance::of(path.to_string(), request.tasks.len(), team.robots.len(), cnp, optimal));
     }
     Ok(out)
+}
+
+/// A condition of the random instances: a family at a size.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Condition {
+    family: Family,
+    /// Tasks, and robots: the instances are square.
+    n: usize,
+}
+
+/// The conditions in run order: each family, and within it each size as configured.
+fn conditions(config: &Config) -> Vec<Condition> {
+    Family::ALL
+        .iter()
+        .flat_map(|&family| config.sizes.iter().map(move |&n| Condition { family, n }))
+        .collect()
 }
 
 /// Runs the experiment (random instances in parallel on the current rayon pool; `progress`
@@ -219,18 +251,17 @@ pub fn run(
     if let Some(bad) = config.sizes.iter().find(|n| **n == 0 || **n > 2048) {
         return Err(AllocationError::Config(format!("expected instance sizes from 1 to 2048, found {bad}")));
     }
-    let conditions: Vec<(Family, usize)> =
-        Family::ALL.iter().flat_map(|f| config.sizes.iter().map(move |n| (*f, *n))).collect();
+    let conditions = conditions(config);
     let random = harness::run_all(
         &conditions,
         config.instances,
         config.seed,
         &harness::by_index(config.instances),
         progress,
-        |(family, n), id| {
+        |&Condition { family, n }, id| {
             let m = match family {
-                Family::Uniform => uniform(*n, id.seed),
-                Family::Heterogeneous => heterogeneous(*n, id.seed),
+                Family::Uniform => uniform(n, id.seed),
+                Family::Heterogeneous => heterogeneous(n, id.seed),
             };
             compare(family.name(), id.trial, id.seed, &m)
         },
@@ -260,11 +291,11 @@ struct SizeSummary {
     optimal_ms_median: f64,
 }
 
-fn summarise(family: Family, n: usize, xs: &[Instance]) -> SizeSummary {
+fn summarise(condition: &Condition, xs: &[Instance]) -> SizeSummary {
     let col = |g: &dyn Fn(&Instance) -> f64| xs.iter().map(g).collect::<Vec<f64>>();
     SizeSummary {
-        family: family.name(),
-        n,
+        family: condition.family.name(),
+        n: condition.n,
         ratio: stats::mean_ci(&col(&|x| x.ratio)),
         worst_ratio: col(&|x| x.ratio).into_iter().fold(f64::INFINITY, f64::min),
         cnp_allocated: stats::mean_ci(&col(&|x| x.cnp_allocated as f64)),
@@ -274,15 +305,10 @@ fn summarise(family: Family, n: usize, xs: &[Instance]) -> SizeSummary {
     }
 }
 
-fn report(
-    config: &Config,
-    conditions: &[(Family, usize)],
-    random: &[Instance],
-    examples: &[Instance],
-) -> Report {
+fn report(config: &Config, conditions: &[Condition], random: &[Instance], examples: &[Instance]) -> Report {
     let k = config.instances;
     let rows: Vec<SizeSummary> =
-        conditions.iter().zip(random.chunks(k)).map(|((family, n), xs)| summarise(*family, *n, xs)).collect();
+        conditions.iter().zip(random.chunks(k)).map(|(c, xs)| summarise(c, xs)).collect();
     Report {
         experiment: "allocation-quality".into(),
         title: "Allocation quality: the sequential auction against the optimum".into(),

@@ -237,11 +237,22 @@ fn step(steps: &[StepSpec], name: &str) -> Ops {
     steps.iter().find(|s| s.name == name).map_or_else(Ops::default, |s| Ops::of(s.klm))
 }
 
+/// One step of a method as done for a mission: how often, and its operators over all of them.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StepDone {
+    /// The step's [`StepSpec::name`].
+    pub name: String,
+    /// How many times it is done (never 0: a step not done is left out).
+    pub times: u64,
+    /// The operators of all of them together (a typed value's keystrokes included).
+    pub ops: Ops,
+}
+
 /// A method's operators, step by step.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct Breakdown {
-    /// Each step done: its name, how many times, and the operators of all of them.
-    pub steps: Vec<(String, u64, Ops)>,
+    /// Each step done, in the order first done.
+    pub steps: Vec<StepDone>,
 }
 
 impl Breakdown {
@@ -249,18 +260,18 @@ impl Breakdown {
         if n == 0 {
             return;
         }
-        match self.steps.iter_mut().find(|(s, _, _)| s == name) {
-            Some((_, count, total)) => {
-                *count += n;
-                *total += ops;
+        match self.steps.iter_mut().find(|s| s.name == name) {
+            Some(done) => {
+                done.times += n;
+                done.ops += ops;
             }
-            None => self.steps.push((name.to_string(), n, ops)),
+            None => self.steps.push(StepDone { name: name.to_string(), times: n, ops }),
         }
     }
 
     /// Every operator.
     pub fn total(&self) -> Ops {
-        self.steps.iter().fold(Ops::default(), |acc, (_, _, o)| acc + *o)
+        self.steps.iter().fold(Ops::default(), |acc, s| acc + s.ops)
     }
 
     /// The time, with these operator times.
@@ -407,16 +418,24 @@ pub enum GomsError {
     NoTaskCase,
 }
 
-/// The built-in task cases (sorted by id) whose FSAs the editor's missions are built from:
-/// (case id, its robot's mission).
-pub fn task_cases() -> Result<Vec<(String, RobotMission)>, GomsError> {
+/// A built-in task case as the editor builds it: the FSA of its (first) robot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskCase {
+    /// The case's id in the library.
+    pub id: String,
+    /// Its first robot's mission: the FSA and actuator settings built by hand.
+    pub robot: RobotMission,
+}
+
+/// The built-in task cases (sorted by id) whose FSAs the editor's missions are built from.
+pub fn task_cases() -> Result<Vec<TaskCase>, GomsError> {
     let cases = armada_cbr::builtin::cases(armada_cbr::time::Timestamp(0))?;
-    let mut out: Vec<(String, RobotMission)> = cases
+    let mut out: Vec<TaskCase> = cases
         .into_iter()
         .filter(|c| c.kind == armada_cbr::case::CaseKind::Task)
-        .filter_map(|c| c.mission.robots.first().cloned().map(|r| (c.id.clone(), r)))
+        .filter_map(|c| c.mission.robots.first().cloned().map(|robot| TaskCase { id: c.id.clone(), robot }))
         .collect();
-    out.sort_by(|a, b| a.0.cmp(&b.0));
+    out.sort_by(|a, b| a.id.cmp(&b.id));
     if out.is_empty() {
         return Err(GomsError::NoTaskCase);
     }
@@ -447,15 +466,12 @@ pub struct Row {
 }
 
 /// One mission size under both methods.
-pub fn row(cases: &[(String, RobotMission)], tasks: usize, robots: usize) -> Row {
-    let used: Vec<&RobotMission> = (0..tasks).map(|i| &cases[i % cases.len()].1).collect();
+pub fn row(cases: &[TaskCase], tasks: usize, robots: usize) -> Row {
+    let used: Vec<&RobotMission> = (0..tasks).map(|i| &cases[i % cases.len()].robot).collect();
     let e = editor(&used, robots);
     let w = wizard(tasks as u64, robots as u64);
-    let mapping = e
-        .steps
-        .iter()
-        .find(|(n, _, _)| n == "weigh a robot for a task")
-        .map_or(0.0, |(_, _, o)| o.seconds(&CMN));
+    let mapping =
+        e.steps.iter().find(|s| s.name == "weigh a robot for a task").map_or(0.0, |s| s.ops.seconds(&CMN));
     Row {
         tasks,
         robots,
@@ -493,7 +509,7 @@ pub fn run() -> Result<(Vec<Row>, Report), GomsError> {
             "experiment": "goms",
             "operator_times": CMN,
             "constraints_per_task": CONSTRAINTS_PER_TASK,
-            "cases": cases.iter().map(|(id, _)| id.clone()).collect::<Vec<_>>(),
+            "cases": cases.iter().map(|c| c.id.clone()).collect::<Vec<_>>(),
             "rows": rows,
         }),
     };
@@ -501,7 +517,7 @@ pub fn run() -> Result<(Vec<Row>, Report), GomsError> {
 }
 
 /// Every mission size of the sweep: [`TASKS`] x [`ROBOTS_PER_TASK`], tasks first.
-fn sweep(cases: &[(String, RobotMission)]) -> Vec<Row> {
+fn sweep(cases: &[TaskCase]) -> Vec<Row> {
     let mut rows = Vec::new();
     for &t in &TASKS {
         for &k in &ROBOTS_PER_TASK {
@@ -550,12 +566,12 @@ fn steps_table() -> Table {
 }
 
 /// Each case built by hand, alone (one task, one robot).
-fn per_case_table(cases: &[(String, RobotMission)]) -> Table {
+fn per_case_table(cases: &[TaskCase]) -> Table {
     let mut per_case = Table::new(
         "Each task case built by hand (one task, one robot)",
         &["case", "states", "transitions", "parameters", "editor operators", "editor (s)"],
     );
-    for (id, r) in cases {
+    for TaskCase { id, robot: r } in cases {
         let e = editor(&[r], 1);
         let params = r.fsa.states.iter().map(|s| s.params.len()).sum::<usize>()
             + r.fsa.transitions.iter().map(|t| t.params.len()).sum::<usize>()
@@ -801,12 +817,12 @@ trigger = "Immediate"
     #[test]
     fn every_step_the_methods_take_is_written_out() {
         let cases = task_cases().unwrap();
-        let used: Vec<&RobotMission> = cases.iter().map(|(_, r)| r).collect();
-        for (name, _, _) in editor(&used, used.len()).steps {
-            assert!(EDITOR_STEPS.iter().any(|s| s.name == name), "editor step {name}");
+        let used: Vec<&RobotMission> = cases.iter().map(|c| &c.robot).collect();
+        for done in editor(&used, used.len()).steps {
+            assert!(EDITOR_STEPS.iter().any(|s| s.name == done.name), "editor step {}", done.name);
         }
-        for (name, _, _) in wizard(3, 5).steps {
-            assert!(WIZARD_STEPS.iter().any(|s| s.name == name), "wizard step {name}");
+        for done in wizard(3, 5).steps {
+            assert!(WIZARD_STEPS.iter().any(|s| s.name == done.name), "wizard step {}", done.name);
         }
     }
 
