@@ -180,23 +180,15 @@ fn upper_gamma_half(x: f64) -> f64 {
         1.0 - sum * (-x + a * x.ln() - gln).exp()
     } else {
         // Continued fraction for Q(a, x) (modified Lentz).
-        let tiny = 1e-300;
         let mut b = x + 1.0 - a;
-        let mut c = 1.0 / tiny;
+        let mut c = 1.0 / TINY;
         let mut d = 1.0 / b;
         let mut h = d;
         for i in 1..500 {
             let an = -(i as f64) * (i as f64 - a);
             b += 2.0;
-            d = an * d + b;
-            if d.abs() < tiny {
-                d = tiny;
-            }
-            c = b + an / c;
-            if c.abs() < tiny {
-                c = tiny;
-            }
-            d = 1.0 / d;
+            d = 1.0 / not_tiny(an * d + b);
+            c = not_tiny(b + an / c);
             let del = d * c;
             h *= del;
             if (del - 1.0).abs() < 1e-16 {
@@ -247,44 +239,38 @@ fn incomplete_beta(x: f64, a: f64, b: f64) -> f64 {
     if x > (a + 1.0) / (a + b + 2.0) {
         return 1.0 - incomplete_beta(1.0 - x, b, a);
     }
-    let tiny = 1e-300;
     let mut c = 1.0;
-    let mut d = 1.0 - (a + b) * x / (a + 1.0);
-    if d.abs() < tiny {
-        d = tiny;
-    }
-    d = 1.0 / d;
+    let mut d = 1.0 / not_tiny(1.0 - (a + b) * x / (a + 1.0));
     let mut h = d;
     for m in 1..1000 {
         let m = m as f64;
-        let num = m * (b - m) * x / ((a + 2.0 * m - 1.0) * (a + 2.0 * m));
-        d = 1.0 + num * d;
-        if d.abs() < tiny {
-            d = tiny;
-        }
-        c = 1.0 + num / c;
-        if c.abs() < tiny {
-            c = tiny;
-        }
-        d = 1.0 / d;
-        h *= d * c;
-        let num = -(a + m) * (a + b + m) * x / ((a + 2.0 * m) * (a + 2.0 * m + 1.0));
-        d = 1.0 + num * d;
-        if d.abs() < tiny {
-            d = tiny;
-        }
-        c = 1.0 + num / c;
-        if c.abs() < tiny {
-            c = tiny;
-        }
-        d = 1.0 / d;
-        let del = d * c;
+        // Each m has an even and an odd term of the fraction.
+        h *= lentz_step(m * (b - m) * x / ((a + 2.0 * m - 1.0) * (a + 2.0 * m)), &mut c, &mut d);
+        let del =
+            lentz_step(-(a + m) * (a + b + m) * x / ((a + 2.0 * m) * (a + 2.0 * m + 1.0)), &mut c, &mut d);
         h *= del;
         if (del - 1.0).abs() < 1e-16 {
             break;
         }
     }
     front * h / a
+}
+
+/// The modified Lentz method's stand-in for 0.
+const TINY: f64 = 1e-300;
+
+/// Lentz's guard: a value closer to 0 than [`TINY`] is taken as `TINY`, so the next division
+/// stays finite.
+fn not_tiny(v: f64) -> f64 {
+    if v.abs() < TINY { TINY } else { v }
+}
+
+/// One term `num` of a continued fraction `1 + num / (1 + ...)` in the modified Lentz method:
+/// updates `c` and `d` and gives the factor the fraction's value is multiplied by.
+fn lentz_step(num: f64, c: &mut f64, d: &mut f64) -> f64 {
+    *d = 1.0 / not_tiny(1.0 + num * *d);
+    *c = not_tiny(1.0 + num / *c);
+    *d * *c
 }
 
 /// Student's t CDF with `df` degrees of freedom.
