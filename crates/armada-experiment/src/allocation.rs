@@ -40,10 +40,10 @@ pub enum Family {
 }
 
 impl Family {
-    /// Both.
+    /// Every family, in the order the tables and charts list them.
     pub const ALL: [Family; 2] = [Family::Uniform, Family::Heterogeneous];
 
-    /// Its name.
+    /// Its name in the tables, the CSV's `family` column and the JSON.
     pub fn name(self) -> &'static str {
         match self {
             Family::Uniform => "uniform",
@@ -57,9 +57,10 @@ impl Family {
 pub struct Config {
     /// Random instances per family and size.
     pub instances: usize,
-    /// The sizes.
+    /// The instance sizes n (n tasks, n robots), each from 1 to 2048.
     pub sizes: Vec<usize>,
-    /// The experiment's seed.
+    /// The experiment's seed: instance t of a condition has the seed of stream
+    /// `condition * instances + t` ([`harness::run_seed`]).
     pub seed: u64,
 }
 
@@ -129,23 +130,23 @@ struct Outcome {
 pub struct Instance {
     /// `uniform`, `heterogeneous`, or the example request's file.
     pub family: String,
-    /// Tasks.
+    /// Its tasks: n for a random instance, the request's for an example.
     pub tasks: usize,
-    /// Robots.
+    /// Its robots: n for a random instance, the example team's for an example.
     pub robots: usize,
-    /// Its number within its family and size.
+    /// Its number within its family and size, from 0 (0 for an example).
     pub instance: usize,
     /// Its seed (0 for an example).
     pub seed: u64,
-    /// cnp's total bid.
+    /// The sum of cnp's winning bids.
     pub cnp_total: f64,
-    /// optimal's total bid.
+    /// The sum of optimal's winning bids: at least cnp's when both allocate as many tasks.
     pub optimal_total: f64,
     /// cnp total over optimal total (1 where both are 0).
     pub ratio: f64,
-    /// Tasks cnp allocated.
+    /// How many tasks cnp gave a robot.
     pub cnp_allocated: usize,
-    /// Tasks optimal allocated.
+    /// How many tasks optimal gave a robot: never fewer than cnp.
     pub optimal_allocated: usize,
     /// cnp's time, ms (best of three).
     pub cnp_ms: f64,
@@ -190,10 +191,10 @@ fn compare(family: &str, instance: usize, seed: u64, m: &BidMatrix) -> Instance 
 /// Why the experiment cannot run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AllocationError {
-    /// The configuration is wrong.
+    /// The configuration is out of range; the message names the flag or the value.
     #[error("{0}")]
     Config(String),
-    /// An example does not read.
+    /// An example request or the example team does not read (a broken build).
     #[error(transparent)]
     Example(#[from] crate::examples::ExampleError),
     /// An example's task constraints cannot be read.

@@ -28,15 +28,16 @@ pub enum ExampleError {
     Missing {
         /// The path asked for.
         path: String,
-        /// The files there are.
+        /// Every example's path, comma-separated.
         known: String,
     },
     /// The file does not read.
     #[error("examples/{path}:{message}")]
     Invalid {
-        /// The file.
+        /// The file's path under `examples/`.
         path: String,
-        /// Where and what.
+        /// `LINE:COLUMN: what` from the parser; for a scenario, a space and the scenario's own
+        /// message (which names its file).
         message: String,
     },
 }

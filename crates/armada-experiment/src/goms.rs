@@ -39,15 +39,15 @@ use serde::Serialize;
 /// The operator times in seconds.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Times {
-    /// Keystroke.
+    /// K: one keystroke.
     pub k: f64,
-    /// Point.
+    /// P: pointing the mouse at a target on the screen.
     pub p: f64,
-    /// Button press or release.
+    /// B: pressing or releasing a mouse button (a click is two).
     pub b: f64,
-    /// Home the hands.
+    /// H: moving the hands between keyboard and mouse.
     pub h: f64,
-    /// Mental preparation.
+    /// M: preparing mentally for the next step.
     pub m: f64,
 }
 
@@ -57,15 +57,15 @@ pub const CMN: Times = Times { k: 0.28, p: 1.10, b: 0.10, h: 0.40, m: 1.35 };
 /// Counts of each operator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub struct Ops {
-    /// Keystrokes.
+    /// How many K (keystrokes).
     pub k: u64,
-    /// Points.
+    /// How many P (pointings).
     pub p: u64,
-    /// Button presses and releases.
+    /// How many B (button presses and releases, each one).
     pub b: u64,
-    /// Homings.
+    /// How many H (homings between keyboard and mouse).
     pub h: u64,
-    /// Mental preparations.
+    /// How many M (mental preparations).
     pub m: u64,
 }
 
@@ -102,7 +102,7 @@ impl Ops {
         Ops { k: self.k * n, p: self.p * n, b: self.b * n, h: self.h * n, m: self.m * n }
     }
 
-    /// The time they take.
+    /// The time they take at these operator times, in seconds.
     pub fn seconds(&self, t: &Times) -> f64 {
         self.k as f64 * t.k
             + self.p as f64 * t.p
@@ -134,11 +134,11 @@ impl std::ops::AddAssign for Ops {
 /// string's, as its note says) and when it is done.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StepSpec {
-    /// The step.
+    /// What the operator does, as the tables name it and [`Breakdown`] counts it.
     pub name: &'static str,
-    /// Its operators.
+    /// Its KLM string: one operator a letter; what a bracket says the caller adds.
     pub klm: &'static str,
-    /// When and how often.
+    /// When and how often it is done, for a reader checking the counts.
     pub when: &'static str,
 }
 
@@ -269,7 +269,7 @@ impl Breakdown {
         }
     }
 
-    /// Every operator.
+    /// The operators of every step together.
     pub fn total(&self) -> Ops {
         self.steps.iter().fold(Ops::default(), |acc, s| acc + s.ops)
     }
@@ -445,23 +445,23 @@ pub fn task_cases() -> Result<Vec<TaskCase>, GomsError> {
 /// One size of mission.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Row {
-    /// Tasks.
+    /// Tasks in the mission: one robot's FSA each in the editor.
     pub tasks: usize,
-    /// Robots in the team.
+    /// Robots in the team, at least one per task.
     pub robots: usize,
-    /// States the editor builds.
+    /// States built by hand in the editor: every task case's, summed.
     pub states: usize,
-    /// Transitions the editor builds.
+    /// Transitions built by hand in the editor: every task case's, summed.
     pub transitions: usize,
-    /// The editor's operators.
+    /// The editor's operators for the whole mission.
     pub editor: Ops,
-    /// The wizard's operators.
+    /// The wizard's operators for the whole mission.
     pub wizard: Ops,
-    /// The editor's time, s.
+    /// The editor's time at Card, Moran and Newell's operator times ([`CMN`]), seconds.
     pub editor_s: f64,
-    /// Of which the mapping by hand, s.
+    /// The part of `editor_s` spent weighing every robot for every task, seconds.
     pub editor_mapping_s: f64,
-    /// The wizard's time, s.
+    /// The wizard's time at [`CMN`]'s operator times, seconds.
     pub wizard_s: f64,
 }
 

@@ -27,13 +27,13 @@ pub fn run_seed(seed: u64, stream: u64) -> u64 {
 /// One run's place in the experiment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RunId {
-    /// Its index in run order.
+    /// Its index in run order: condition c, trial t is `c * trials + t`.
     pub index: usize,
-    /// Its condition's index.
+    /// Its condition's index in the slice given to [`run_all`].
     pub condition: usize,
     /// Its trial within the condition, from 0.
     pub trial: usize,
-    /// Its seed.
+    /// Its seed: [`run_seed`] of the experiment's seed and the run's stream.
     pub seed: u64,
 }
 

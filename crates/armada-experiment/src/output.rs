@@ -125,3 +125,79 @@ pub fn write_report_with(
     }
     Ok(written)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plot::{Chart, Point, Series, Style};
+    use crate::report::Table;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("armada-output-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        dir
+    }
+
+    fn report() -> Report {
+        let mut runs = Table::new("runs", &["trial", "value"]);
+        runs.push(vec!["0".into(), "1.5".into()]);
+        Report {
+            experiment: "t".into(),
+            title: "A test".into(),
+            notes: vec!["a note".into()],
+            tables: vec![runs.clone()],
+            runs,
+            charts: vec![Chart {
+                name: "c".into(),
+                title: "a chart".into(),
+                subtitle: None,
+                x_label: "x".into(),
+                y_label: "y".into(),
+                x_log2: false,
+                y_range: None,
+                series: vec![Series {
+                    name: "s".into(),
+                    points: vec![Point::at(0.0, 1.0), Point::at(1.0, 2.0)],
+                    style: Style::Line,
+                    colour: None,
+                }],
+            }],
+            json: serde_json::json!({ "experiment": "t" }),
+        }
+    }
+
+    #[test]
+    fn without_a_font_the_charts_are_written_as_svg_and_a_warning_says_why() {
+        let dir = scratch("nofont");
+        let missing = plot::FontStatus::Missing { searched: "nowhere".into() };
+        let w = write_report_with(&report(), &dir.join("out"), Formats { svg: false, png: true }, &missing)
+            .unwrap();
+        let names: Vec<String> =
+            w.files.iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
+        assert_eq!(names, ["table.md", "runs.csv", "summary.json", "c.svg"]);
+        assert_eq!(w.warnings.len(), 1);
+        assert!(w.warnings[0].contains("searched nowhere"), "{}", w.warnings[0]);
+        let read = |n: &str| std::fs::read_to_string(dir.join("out").join(n)).unwrap();
+        assert_eq!(read("runs.csv"), "trial,value\n0,1.5\n");
+        assert_eq!(read("summary.json"), "{\n  \"experiment\": \"t\"\n}\n");
+        assert!(read("table.md").starts_with("# A test\n\na note\n\n## runs\n"));
+        let left: Vec<_> = std::fs::read_dir(dir.join("out")).unwrap().collect();
+        assert_eq!(left.len(), 4, "no temporary file is left behind");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_directory_that_cannot_be_made_is_named_with_the_reason() {
+        let dir = scratch("blocked");
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("a-file");
+        std::fs::write(&file, "").unwrap();
+        let missing = plot::FontStatus::Missing { searched: String::new() };
+        let e = write_report_with(&report(), &file.join("out"), Formats::default(), &missing)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with(&format!("{}: cannot write: ", file.join("out").display())), "{e}");
+        assert!(!e.contains("os error"), "the reason without the OS's error number: {e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

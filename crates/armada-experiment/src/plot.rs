@@ -18,11 +18,11 @@ pub const FAMILY: &str = "sans-serif";
 /// A point, with its confidence interval if it has one.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Point {
-    /// x.
+    /// Where on the x axis, in the data's units (a log2 axis takes the logarithm itself).
     pub x: f64,
-    /// y.
+    /// Where on the y axis, in the data's units.
     pub y: f64,
-    /// The interval of y (low, high).
+    /// The confidence interval of y, (low, high), drawn as an error bar; none draws none.
     pub ci: Option<(f64, f64)>,
 }
 
@@ -47,7 +47,7 @@ pub enum Style {
     PlainDashed,
 }
 
-/// A named series.
+/// A series of points drawn as one line, named in the legend.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Series {
     /// Its name in the legend.
@@ -60,12 +60,12 @@ pub struct Series {
     pub colour: Option<usize>,
 }
 
-/// A chart.
+/// A chart, as data: [`draw`] lays it out (the title above, the legend at the right).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Chart {
     /// The file name without extension.
     pub name: String,
-    /// The title.
+    /// The title, drawn as plain text above the plot (plotters' captions need a font).
     pub title: String,
     /// A line under the title (a caveat), if any.
     pub subtitle: Option<String>,
@@ -77,11 +77,12 @@ pub struct Chart {
     pub x_log2: bool,
     /// The y range, if fixed (else from the data, from 0).
     pub y_range: Option<(f64, f64)>,
-    /// The series.
+    /// The series, listed in the legend in this order; solid ones are drawn first, so the
+    /// dashed ones show over them.
     pub series: Vec<Series>,
 }
 
-/// The chart's size in pixels.
+/// The chart's size in pixels, width and height (the legend takes the right 210).
 pub const SIZE: (u32, u32) = (860, 500);
 const LEGEND_WIDTH: u32 = 210;
 
@@ -320,12 +321,12 @@ pub fn to_png(chart: &Chart) -> Result<Vec<u8>, PlotError> {
 pub enum FontStatus {
     /// This TTF is registered as [`FAMILY`].
     Registered {
-        /// Its path.
+        /// The TTF file's path.
         path: String,
     },
-    /// None was found.
+    /// No file read as a TrueType font.
     Missing {
-        /// Where it looked.
+        /// Where it looked, for the warning that says PNGs are skipped.
         searched: String,
     },
 }

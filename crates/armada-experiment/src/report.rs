@@ -9,7 +9,7 @@ use std::fmt::Write as _;
 pub struct Table {
     /// Its title (a Markdown heading).
     pub title: String,
-    /// The column names.
+    /// The column names (the CSV's first line).
     pub header: Vec<String>,
     /// The rows, each as long as the header.
     pub rows: Vec<Vec<String>>,
@@ -25,7 +25,7 @@ impl Table {
         }
     }
 
-    /// Adds a row.
+    /// Adds a row, as long as the header.
     pub fn push(&mut self, row: Vec<String>) {
         self.rows.push(row);
     }
@@ -90,11 +90,11 @@ pub struct Report {
     pub notes: Vec<String>,
     /// The tables, in order.
     pub tables: Vec<Table>,
-    /// Every run, one line each.
+    /// Every run, one line each (`runs.csv`; its title is not written).
     pub runs: Table,
-    /// The charts.
+    /// The charts, each written as `NAME.svg` and `NAME.png`.
     pub charts: Vec<Chart>,
-    /// The summary as JSON.
+    /// The summary: `summary.json`, and what `--json` prints.
     pub json: serde_json::Value,
 }
 

@@ -120,11 +120,11 @@ pub const DEFAULT_RUNS: usize = 250;
 pub struct Config {
     /// The scenarios, by name ([`SCENARIOS`]).
     pub scenarios: Vec<String>,
-    /// Trials per condition.
+    /// Trials per condition, at least 1.
     pub runs: usize,
     /// Fault rates, per robot per second (each from 0 to 1).
     pub fault_rates: Vec<f64>,
-    /// The experiment's seed.
+    /// The experiment's seed: trial t of scenario s runs with the seed of stream `s * runs + t`.
     pub seed: u64,
 }
 
@@ -142,22 +142,22 @@ impl Default for Config {
 /// Why the experiment cannot run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ExperimentError {
-    /// The configuration is wrong.
+    /// The configuration is out of range; the message names the flag and the value.
     #[error("{0}")]
     Config(String),
-    /// A scenario does not read.
+    /// An example scenario does not read (a broken build).
     #[error(transparent)]
     Example(#[from] crate::examples::ExampleError),
     /// A run cannot be made.
     #[error("scenario {scenario}, fault rate {fault_rate}, {design}, trial {trial} (seed {seed}): {source}")]
     Run {
-        /// The scenario.
+        /// The scenario's name.
         scenario: String,
-        /// The fault rate.
+        /// The fault rate, per robot per second.
         fault_rate: f64,
-        /// The design.
+        /// The design's name ([`Design::name`]).
         design: &'static str,
-        /// The trial.
+        /// The trial, from 0.
         trial: usize,
         /// The run's seed.
         seed: u64,
@@ -195,7 +195,7 @@ impl std::fmt::Display for Ground {
     }
 }
 
-/// A robot for which [`PLACEMENT_TRIES`] uniform draws found no point of its ground on the
+/// A robot for which 100,000 uniform draws found no point of its ground on the
 /// map (a map all land for a boat, or without land for a ground robot).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error(
@@ -283,7 +283,7 @@ pub struct Condition {
     pub scenario_index: usize,
     /// The fault rate, per robot per second.
     pub fault_rate: f64,
-    /// The design.
+    /// Whether reneging and reallocation are alive, or lesioned.
     pub design: Design,
     /// The scenario with the fault rate set.
     pub world: Scenario,
@@ -292,33 +292,34 @@ pub struct Condition {
 /// One run's figures.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Run {
-    /// The scenario.
+    /// The scenario's name.
     pub scenario: &'static str,
-    /// The fault rate.
+    /// The fault rate, per robot per second.
     pub fault_rate: f64,
-    /// The design.
+    /// The design rehearsed.
     pub design: Design,
-    /// The trial.
+    /// The trial within its condition, from 0.
     pub trial: usize,
-    /// Its seed.
+    /// Its seed: the same for this trial under every fault rate and both designs.
     pub seed: u64,
-    /// Every task done.
+    /// Whether every task was done by the end.
     pub success: bool,
-    /// Simulated seconds to the end.
+    /// Simulated seconds until the mission ended or its time limit.
     pub time: f64,
     /// Tasks in the scenario.
     pub tasks_total: usize,
-    /// Tasks done.
+    /// Tasks done by the end.
     pub tasks_done: usize,
-    /// Tasks failed.
+    /// Tasks not done by the end: `tasks_total - tasks_done`.
     pub tasks_failed: usize,
-    /// Reallocations.
+    /// Tasks given to another robot during the mission (always 0 when lesioned).
     pub reallocations: usize,
-    /// Robots lost.
+    /// Robots lost by the end (out of fuel: a fault may leak it).
     pub robots_lost: usize,
-    /// Messages sent.
+    /// Radio transmissions, notices and Contract Net messages alike: one per receiver in
+    /// reach.
     pub messages_sent: usize,
-    /// Messages lost.
+    /// Of those, lost to the radio's loss rate.
     pub messages_lost: usize,
     /// The team's distance, map units.
     pub distance: f64,
@@ -352,35 +353,35 @@ impl Run {
 /// A condition's figures over its trials.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ConditionSummary {
-    /// The scenario.
+    /// The scenario's name.
     pub scenario: &'static str,
-    /// The fault rate.
+    /// The fault rate, per robot per second.
     pub fault_rate: f64,
-    /// The design.
+    /// The design rehearsed.
     pub design: Design,
-    /// Trials.
+    /// Its trials ([`Config::runs`]).
     pub runs: usize,
     /// Mission success rate (Wilson interval).
     pub success: Summary,
     /// Tasks done per run.
     pub tasks_done: Summary,
-    /// Tasks in the scenario.
+    /// Tasks in the scenario (as its first run counted them).
     pub tasks_total: usize,
     /// Simulated time to the end of every run (success or not).
     pub time: Summary,
     /// Time to completion of the successful runs.
     pub completion_time: Summary,
-    /// The team's distance.
+    /// The team's distance per run, map units.
     pub distance: Summary,
-    /// The team's fuel, in full tanks.
+    /// The team's fuel per run, in full tanks.
     pub fuel: Summary,
-    /// Reallocations.
+    /// Reallocations per run ([`Run::reallocations`]).
     pub reallocations: Summary,
-    /// Messages sent.
+    /// Radio transmissions per run ([`Run::messages_sent`]).
     pub messages_sent: Summary,
-    /// Messages lost.
+    /// Transmissions lost per run.
     pub messages_lost: Summary,
-    /// Robots lost.
+    /// Robots lost per run.
     pub robots_lost: Summary,
 }
 

@@ -12,15 +12,15 @@ pub const CONFIDENCE: f64 = 0.95;
 /// A sample's mean and the 95% confidence interval of it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Summary {
-    /// The number of values.
+    /// The number of values (for a proportion, of trials).
     pub n: usize,
     /// Their mean (0 for no values).
     pub mean: f64,
     /// Their sample standard deviation (n - 1 in the denominator; 0 below two values).
     pub sd: f64,
-    /// The interval's lower end.
+    /// The interval's lower end (a proportion's is never below 0).
     pub low: f64,
-    /// The interval's upper end.
+    /// The interval's upper end (a proportion's is never above 1).
     pub high: f64,
 }
 
