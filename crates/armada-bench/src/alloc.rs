@@ -5,6 +5,7 @@
 
 use crate::report::{Figure, Goal};
 use crate::timing::best_ms;
+use anyhow::{Context, bail};
 use armada_cnp::allocate::{AuctionResult, run_sequential_auctions};
 use armada_cnp::synthetic::{instance, uniform_matrix};
 use armada_cnp::{Allocator, BidMatrix, Instant, RobotProfile, TaskSpec, allocate_matrix};
@@ -16,20 +17,19 @@ const SECTION_CBAA: &str =
     "allocation: cnp against kefli's CBAA (consensus-based auction, one task per agent)";
 const SECTION_LAP: &str = "allocation: optimal against scipy.optimize.linear_sum_assignment";
 
-/// The sizes and repetitions of one run.
+/// The sizes and repetitions of one run. A size n is n tasks and n robots.
 pub struct Plan {
-    /// Team and task-list sizes for cnp against its floor.
+    /// For cnp against its floor.
     pub floor_sizes: Vec<usize>,
-    /// Sizes for cnp against CBAA.
+    /// For cnp against CBAA.
     pub cbaa_sizes: Vec<usize>,
-    /// Matrix sizes for optimal against scipy.
+    /// For optimal against scipy.
     pub lap_sizes: Vec<usize>,
-    /// Repetitions (the best is kept).
+    /// Repetitions of each timing (the best is kept).
     pub reps: usize,
 }
 
 impl Plan {
-    /// The full run, or the quick one.
     pub fn new(quick: bool) -> Plan {
         if quick {
             Plan { floor_sizes: vec![250, 1000], cbaa_sizes: vec![25, 50], lap_sizes: vec![1000], reps: 1 }
@@ -44,7 +44,6 @@ impl Plan {
     }
 }
 
-/// Every allocation figure.
 pub fn run(plan: &Plan) -> Vec<Figure> {
     let mut out = Vec::new();
     for &n in &plan.floor_sizes {
@@ -63,10 +62,19 @@ fn bid_value(robot: &RobotProfile, task: &TaskSpec) -> Option<f64> {
     robot.evaluate(task, Instant::ZERO).ok().map(|b| b.value)
 }
 
-fn cnp_total(results: &[AuctionResult]) -> (f64, usize) {
-    results.iter().fold((0.0, 0), |(sum, n), r| match r {
-        AuctionResult::Awarded(_, b) => (sum + b.value, n + 1),
-        AuctionResult::Failed(_) => (sum, n),
+/// What an allocator made of an instance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Utility {
+    /// The sum of the awarded bids.
+    total: f64,
+    /// How many tasks were awarded.
+    awarded: usize,
+}
+
+fn cnp_utility(results: &[AuctionResult]) -> Utility {
+    results.iter().fold(Utility { total: 0.0, awarded: 0 }, |u, r| match r {
+        AuctionResult::Awarded(_, b) => Utility { total: u.total + b.value, awarded: u.awarded + 1 },
+        AuctionResult::Failed(_) => u,
     })
 }
 
@@ -86,7 +94,7 @@ fn cnp_against_floor(n: usize, reps: usize) -> Figure {
         (sum, qualified)
     });
     let (cnp_ms, results) = best_ms(reps, || run_sequential_auctions(tasks.clone(), robots.clone()));
-    let (_, awarded) = cnp_total(&results);
+    let awarded = cnp_utility(&results).awarded;
     let fig = Figure::new(SECTION_FLOOR, format!("cnp, {n} tasks x {n} robots"), n, "ms")
         .measured(cnp_ms, "floor: the n^2 bids alone", Some(floor_ms))
         .note(format!("{awarded} tasks awarded; {qualified} of {} pairs qualify", n * n));
@@ -108,10 +116,20 @@ impl kefli::CostFunction<u32, u32> for Scores {
     }
 }
 
+/// What CBAA made of an instance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Cbaa {
+    /// Its assignments, a task held twice counted once.
+    utility: Utility,
+    /// Auction and consensus rounds until no assignment changed (or the loop's bound).
+    rounds: usize,
+    /// Whether no task was held by two agents.
+    conflict_free: bool,
+}
+
 /// CBAA on a fully connected team: every agent bids, every agent hears every other's winning
-/// bids, until no assignment changes. Returns the total of the assigned bids, the number of
-/// tasks assigned, the rounds taken and whether the result is free of conflicts.
-fn run_cbaa(bids: &Arc<Vec<f64>>, tasks: usize, agents: usize) -> (f64, usize, usize, bool) {
+/// bids, until no assignment changes.
+fn run_cbaa(bids: &Arc<Vec<f64>>, tasks: usize, agents: usize) -> Cbaa {
     let task_ids: Vec<u32> = (0..tasks as u32).collect();
     let mut team: Vec<kefli::CBAA<u32, u32, Scores>> = (0..agents as u32)
         .map(|a| {
@@ -161,7 +179,7 @@ fn run_cbaa(bids: &Arc<Vec<f64>>, tasks: usize, agents: usize) -> (f64, usize, u
             assigned += 1;
         }
     }
-    (total, assigned, rounds, conflict_free)
+    Cbaa { utility: Utility { total, awarded: assigned }, rounds, conflict_free }
 }
 
 /// Robot-major bids (`bids[robot * tasks + task]`, NaN where the robot does not qualify).
@@ -191,28 +209,41 @@ fn cnp_against_cbaa(n: usize, reps: usize) -> Vec<Figure> {
     let (tasks, robots) = instance(n, n, 11 + n as u64);
     let bids = robot_major_bids(&tasks, &robots);
     let (cnp_ms, results) = best_ms(reps, || run_sequential_auctions(tasks.clone(), robots.clone()));
-    let (cnp_sum, cnp_n) = cnp_total(&results);
-    let (kefli_ms, (k_sum, k_n, rounds, conflict_free)) = best_ms(reps, || run_cbaa(&bids, n, n));
+    let cnp = cnp_utility(&results);
+    let (kefli_ms, cbaa) = best_ms(reps, || run_cbaa(&bids, n, n));
     let optimum = optimum(&bids, n);
     vec![
         Figure::new(SECTION_CBAA, format!("cnp time, {n} tasks x {n} robots"), n, "ms")
             .measured(cnp_ms, "kefli CBAA, fully connected", Some(kefli_ms))
             .note(format!(
-                "CBAA took {rounds} rounds{}",
-                if conflict_free { "" } else { "; its result has conflicts" }
+                "CBAA took {} rounds{}",
+                cbaa.rounds,
+                if cbaa.conflict_free { "" } else { "; its result has conflicts" }
             )),
         Figure::new(SECTION_CBAA, format!("cnp utility, {n} tasks x {n} robots"), n, "sum of bids")
-            .measured(cnp_sum, "kefli CBAA's utility", Some(k_sum))
+            .measured(cnp.total, "kefli CBAA's utility", Some(cbaa.utility.total))
             .note(format!(
-                "tasks assigned: cnp {cnp_n}, CBAA {k_n}; optimum {optimum:.3} (cnp {:.1}%, CBAA {:.1}%)",
-                100.0 * cnp_sum / optimum,
-                100.0 * k_sum / optimum
+                "tasks assigned: cnp {}, CBAA {}; optimum {optimum:.3} (cnp {:.1}%, CBAA {:.1}%)",
+                cnp.awarded,
+                cbaa.utility.awarded,
+                100.0 * cnp.total / optimum,
+                100.0 * cbaa.utility.total / optimum
             )),
     ]
 }
 
-/// scipy's time (ms, best of `reps`) and optimum for the same matrix, or why it could not run.
-fn scipy(m: &BidMatrix, reps: usize) -> Result<(f64, f64), String> {
+/// What scipy's solver made of a matrix.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Scipy {
+    /// Its time, the best of the repetitions, as python3 measured it.
+    ms: f64,
+    /// The optimum's total.
+    total: f64,
+}
+
+/// scipy's time and optimum for the same matrix, or why it could not run (the reason and its
+/// causes, as `{:#}` prints them).
+fn scipy(m: &BidMatrix, reps: usize) -> anyhow::Result<Scipy> {
     let n = m.tasks();
     let path = std::env::temp_dir().join(format!("armada-bench-{}-{n}.f64", std::process::id()));
     let mut raw = Vec::with_capacity(n * n * 8);
@@ -221,7 +252,7 @@ fn scipy(m: &BidMatrix, reps: usize) -> Result<(f64, f64), String> {
             raw.extend_from_slice(&b.to_le_bytes());
         }
     }
-    std::fs::write(&path, raw).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    std::fs::write(&path, raw).with_context(|| format!("cannot write {}", path.display()))?;
     let script = format!(
         "import sys, time, numpy as np\n\
          from scipy.optimize import linear_sum_assignment\n\
@@ -240,17 +271,19 @@ fn scipy(m: &BidMatrix, reps: usize) -> Result<(f64, f64), String> {
         .env_remove("OPENBLAS_L2_SIZE")
         .output();
     let _ = std::fs::remove_file(&path);
-    let out = out.map_err(|e| format!("python3 did not start: {e}"))?;
+    let out = out.context("python3 did not start")?;
     if !out.status.success() {
         let err = String::from_utf8_lossy(&out.stderr);
         let last = err.lines().last().unwrap_or("").trim().to_string();
-        return Err(format!("python3 with scipy failed: {last}"));
+        bail!("python3 with scipy failed: {last}");
     }
     let text = String::from_utf8_lossy(&out.stdout);
     let mut it = text.split_whitespace();
     let ms = it.next().and_then(|v| v.parse().ok());
     let total = it.next().and_then(|v| v.parse().ok());
-    ms.zip(total).ok_or_else(|| format!("unexpected output from python3: {text}"))
+    ms.zip(total)
+        .map(|(ms, total)| Scipy { ms, total })
+        .with_context(|| format!("unexpected output from python3: {text}"))
 }
 
 fn optimal_against_scipy(n: usize, reps: usize) -> Vec<Figure> {
@@ -259,7 +292,7 @@ fn optimal_against_scipy(n: usize, reps: usize) -> Vec<Figure> {
     let (_, cnp) = best_ms(1, || allocate_matrix(&m, Allocator::Cnp));
     let name = format!("optimal, n = {n} (dense uniform bids)");
     let time = match scipy(&m, reps) {
-        Ok((sp_ms, sp_total)) => {
+        Ok(Scipy { ms: sp_ms, total: sp_total }) => {
             let diff = (sp_total - opt.total).abs();
             let agree = diff <= 1e-9 * sp_total.abs().max(1.0);
             Figure::new(SECTION_LAP, name, n, "ms")
@@ -274,7 +307,7 @@ fn optimal_against_scipy(n: usize, reps: usize) -> Vec<Figure> {
         Err(why) => Figure::new(SECTION_LAP, name, n, "ms")
             .measured(opt_ms, "scipy linear_sum_assignment", None)
             .goal(Goal::at_most(0.6))
-            .note(why),
+            .note(format!("{why:#}")),
     };
     let quality = Figure::new(SECTION_LAP, format!("cnp utility, n = {n}"), n, "sum of bids").measured(
         cnp.total,
@@ -293,12 +326,12 @@ mod tests {
         let n = 12;
         let (tasks, robots) = instance(n, n, 3);
         let bids = robot_major_bids(&tasks, &robots);
-        let (total, assigned, rounds, conflict_free) = run_cbaa(&bids, n, n);
-        assert!(conflict_free);
-        assert!(assigned > 0 && rounds > 0);
+        let cbaa = run_cbaa(&bids, n, n);
+        assert!(cbaa.conflict_free);
+        assert!(cbaa.utility.awarded > 0 && cbaa.rounds > 0);
         let best = optimum(&bids, n);
-        assert!(total <= best + 1e-9, "{total} > {best}");
-        let (cnp, _) = cnp_total(&run_sequential_auctions(tasks, robots));
+        assert!(cbaa.utility.total <= best + 1e-9, "{} > {best}", cbaa.utility.total);
+        let cnp = cnp_utility(&run_sequential_auctions(tasks, robots)).total;
         assert!(cnp <= best + 1e-9, "{cnp} > {best}");
         assert_eq!(cnp_against_cbaa(n, 1).len(), 2);
     }

@@ -8,6 +8,7 @@
 //! It reads the wall clock (that is its job) and nothing it measures does.
 
 #![allow(clippy::print_stdout, clippy::print_stderr)] // a report prints its figures
+#![allow(missing_docs)] // a binary no one links against: its docs say only what a reader could not guess
 
 mod alloc;
 mod net;

@@ -28,17 +28,29 @@ const SECTION: &str = "network: an auction round over zenoh on loopback, a proce
 const MISSION: &str = "bench";
 const KEY: &str = "the benchmark's mission key, long enough";
 
-/// The sizes of one run.
+/// One size of the network section.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Size {
+    /// Bidder processes, each with agent id 1..=bidders.
+    pub bidders: u32,
+    /// Timed auction rounds (a tenth as many more warm up first).
+    pub rounds: usize,
+}
+
+/// The sizes of one run, fewest bidders first (bidders are started once and kept).
 pub struct Plan {
-    /// (bidders, rounds) per size.
-    pub sizes: Vec<(u32, usize)>,
+    pub sizes: Vec<Size>,
 }
 
 impl Plan {
-    /// The full run, or the quick one.
+    /// The full run, or the quick one (a tenth of the rounds).
     pub fn new(quick: bool) -> Plan {
-        let sizes = vec![(10u32, 2000usize), (25, 1000), (50, 500)];
-        Plan { sizes: sizes.into_iter().map(|(n, r)| (n, if quick { r / 10 } else { r })).collect() }
+        let full = [(10, 2000), (25, 1000), (50, 500)];
+        let sizes = full
+            .into_iter()
+            .map(|(bidders, rounds)| Size { bidders, rounds: if quick { rounds / 10 } else { rounds } })
+            .collect();
+        Plan { sizes }
     }
 }
 
@@ -247,7 +259,6 @@ fn round(bus: &mut Bus, start: Instant, n: u32, task: u32) -> anyhow::Result<Dur
     }
 }
 
-/// Every network figure.
 pub fn run(plan: &Plan) -> anyhow::Result<Vec<Figure>> {
     let exe = std::env::current_exe().context("cannot find this program to start its bidders")?;
     let port = free_port()?;
@@ -279,7 +290,7 @@ fn measure(
     let start = Instant::now();
     let (mut task, mut spawned) = (0u32, 0u32);
     let mut out = Vec::new();
-    for &(n, rounds) in &plan.sizes {
+    for &Size { bidders: n, rounds } in &plan.sizes {
         for id in spawned + 1..=n {
             children.spawn(&format!("bidder{id}"), exe, &child_args("bidder", id), &[], None)?;
         }
@@ -336,4 +347,49 @@ fn measure(
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_quick_plan_times_a_tenth_of_the_rounds() {
+        let rounds = |quick| Plan::new(quick).sizes.iter().map(|s| (s.bidders, s.rounds)).collect::<Vec<_>>();
+        assert_eq!(rounds(false), [(10, 2000), (25, 1000), (50, 500)]);
+        assert_eq!(rounds(true), [(10, 200), (25, 100), (50, 50)]);
+    }
+
+    #[test]
+    fn a_fixed_bidder_bids_its_own_sound_value_every_time() {
+        let task = TaskSpec::new(TaskId(5), "InterceptTask");
+        let bid = |id| Fixed(id).bid(&task, CnpInstant(0)).unwrap().value;
+        assert_eq!(bid(3), bid(3));
+        assert_ne!(bid(3), bid(4), "bidders differ, so a round has one winner");
+        for id in 1..=50 {
+            assert!((0.1..=0.98).contains(&bid(id)), "bidder {id}: {}", bid(id));
+        }
+    }
+
+    #[test]
+    fn a_child_with_bad_arguments_says_what_it_expected() {
+        let err = |args: &[&str]| {
+            let args: Vec<String> = args.iter().map(|a| a.to_string()).collect();
+            child(&args).unwrap_err().to_string()
+        };
+        assert_eq!(err(&["bidder"]), "--child: expected ROLE PORT [ID]");
+        assert_eq!(err(&["bidder", "7447"]), "--child bidder: expected an ID");
+        assert_eq!(err(&["judge", "7447"]), "--child: expected bidder or echo, found Some(\"judge\")");
+    }
+
+    #[test]
+    fn the_leader_listens_on_the_port_and_the_children_connect_to_it() {
+        let world = config(Part::World, 7100).unwrap();
+        assert_eq!(world.listen, ["tcp/127.0.0.1:7100"]);
+        let robot = config(Part::Robot, 7100).unwrap();
+        assert_eq!(robot.connect, ["tcp/127.0.0.1:7100"]);
+        assert_eq!(robot.listen, ["tcp/127.0.0.1:0"]);
+        assert!(world.key.is_some() && robot.key.is_some(), "the envelopes are tagged, as a mission's are");
+        assert_eq!(robot.mission, MISSION);
+    }
 }

@@ -24,20 +24,27 @@ fn slug(s: &str) -> String {
     out.trim_matches('-').to_string()
 }
 
+/// The figures of one quantity of one section, in the order measured: one chart.
+struct Group<'f> {
+    section: &'static str,
+    quantity: String,
+    figures: Vec<&'f Figure>,
+}
+
 /// The charts: one per (section, quantity) measured at two sizes or more.
 pub fn charts(figures: &[Figure]) -> Vec<Chart> {
-    let mut groups: Vec<(&'static str, String, Vec<&Figure>)> = Vec::new();
+    let mut groups: Vec<Group> = Vec::new();
     for f in figures {
         let q = quantity(f).to_string();
-        match groups.iter_mut().find(|(s, g, _)| *s == f.section && *g == q) {
-            Some((_, _, v)) => v.push(f),
-            None => groups.push((f.section, q, vec![f])),
+        match groups.iter_mut().find(|g| g.section == f.section && g.quantity == q) {
+            Some(g) => g.figures.push(f),
+            None => groups.push(Group { section: f.section, quantity: q, figures: vec![f] }),
         }
     }
     groups
         .into_iter()
-        .filter(|(_, _, v)| v.len() >= 2)
-        .map(|(section, q, v)| {
+        .filter(|g| g.figures.len() >= 2)
+        .map(|Group { section, quantity: q, figures: v }| {
             let ours = v.iter().map(|f| Point::at(f.size as f64, f.value)).collect();
             let peers: Vec<Point> =
                 v.iter().filter_map(|f| f.peer_value.map(|p| Point::at(f.size as f64, p))).collect();
@@ -62,7 +69,7 @@ pub fn charts(figures: &[Figure]) -> Vec<Chart> {
         .collect()
 }
 
-/// Writes every chart as `DIR/NAME.svg`, giving the paths written.
+/// Writes every chart as `DIR/NAME.svg` (DIR made if missing), giving the paths written.
 pub fn write(figures: &[Figure], dir: &Path) -> anyhow::Result<Vec<String>> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut written = Vec::new();

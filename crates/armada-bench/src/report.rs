@@ -1,7 +1,7 @@
 //! The report: a figure is a value measured next to its peer (or floor) in the same run, and
 //! their ratio; the report prints them as a table or as one JSON object.
 
-use serde::Serialize;
+use serde::{Serialize, Serializer};
 use std::fmt::Write as _;
 
 /// Which way a ratio is good.
@@ -17,10 +17,29 @@ pub enum Better {
 /// A goal an earlier issue set for a ratio.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Goal {
-    /// The bound.
     pub bound: f64,
-    /// Which side of it is met.
+    /// Which side of the bound meets the goal (the bound itself does).
     pub better: Better,
+}
+
+/// Whether a figure meets its goal. In the JSON it is `met`: true, false, or null when
+/// there is no goal or no ratio to judge.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// No goal, or no ratio (the peer could not run).
+    Unjudged,
+    Met,
+    Missed,
+}
+
+impl Serialize for Verdict {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Verdict::Unjudged => s.serialize_none(),
+            Verdict::Met => s.serialize_some(&true),
+            Verdict::Missed => s.serialize_some(&false),
+        }
+    }
 }
 
 impl Goal {
@@ -53,29 +72,26 @@ impl Goal {
 /// One measured figure.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Figure {
-    /// The section it belongs to (allocation, retrieval, simulator, network).
+    /// The section's heading; figures of one section are listed together, in order.
     pub section: &'static str,
-    /// What was measured.
+    /// What was measured: the quantity, a comma, the size ("cnp time, 25 tasks ...").
     pub name: String,
-    /// The size measured at (tasks, cases, robots, agents).
+    /// The size measured at (tasks, cases, robots, agents), the plots' x.
     pub size: usize,
-    /// The value's unit.
     pub unit: &'static str,
-    /// armada's value.
+    /// armada's value; NaN until measured.
     pub value: f64,
-    /// What it is compared with.
     pub peer: String,
     /// The peer's value in the same run, in the same unit; none when the peer could not run
     /// (python3 without scipy): the note says why.
     pub peer_value: Option<f64>,
-    /// How the ratio is formed.
+    /// How the ratio is formed: "value / peer", or "peer / value" for a speed-up.
     pub ratio_of: &'static str,
-    /// The ratio.
+    /// None without a peer value, or when it would divide by 0.
     pub ratio: Option<f64>,
     /// The goal an earlier issue set, if any.
     pub goal: Option<Goal>,
-    /// Whether the goal is met (none without a goal or a ratio).
-    pub met: Option<bool>,
+    pub met: Verdict,
     /// Anything a reader needs to trust the figure (same optimum, rankings equal ...).
     pub note: String,
 }
@@ -95,7 +111,7 @@ impl Figure {
             ratio_of: "value / peer",
             ratio: None,
             goal: None,
-            met: None,
+            met: Verdict::Unjudged,
             note: String::new(),
         }
     }
@@ -118,14 +134,12 @@ impl Figure {
         self
     }
 
-    /// Sets the goal.
     pub fn goal(mut self, goal: Goal) -> Figure {
         self.goal = Some(goal);
         self.update_met();
         self
     }
 
-    /// Sets the note.
     pub fn note(mut self, note: impl Into<String>) -> Figure {
         self.note = note.into();
         self
@@ -133,16 +147,15 @@ impl Figure {
 
     fn update_met(&mut self) {
         self.met = match (self.goal, self.ratio) {
-            (Some(g), Some(r)) => Some(g.met(r)),
-            _ => None,
+            (Some(g), Some(r)) if g.met(r) => Verdict::Met,
+            (Some(_), Some(_)) => Verdict::Missed,
+            _ => Verdict::Unjudged,
         };
     }
 }
 
-/// The whole report.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
-    /// The machine it ran on.
     pub machine: Machine,
     /// Whether it ran in quick mode (smaller sizes, fewer repetitions).
     pub quick: bool,
@@ -157,16 +170,14 @@ pub struct Report {
 pub struct Machine {
     /// The CPU model, from /proc/cpuinfo where there is one.
     pub cpu: String,
-    /// Logical cores.
+    /// Logical cores, as the OS reports them.
     pub cores: usize,
-    /// The operating system and architecture.
     pub os: String,
     /// The load average when the run started (the machine is shared), where known.
     pub load: Option<f64>,
 }
 
 impl Machine {
-    /// Describes this machine.
     pub fn this() -> Machine {
         let cpuinfo = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
         let cpu = cpuinfo
@@ -186,6 +197,21 @@ impl Machine {
             os: format!("{} {}", std::env::consts::OS, std::env::consts::ARCH),
             load,
         }
+    }
+}
+
+/// The ratio's cell: two decimals, and an "x" for a speed-up (peer / value).
+fn ratio_cell(f: &Figure) -> Option<String> {
+    f.ratio.map(|r| format!("{r:.2}{}", if f.ratio_of == "peer / value" { "x" } else { "" }))
+}
+
+/// The goal's cell: the bound and the verdict, a miss written as `missed`.
+fn goal_cell(f: &Figure, missed: &str) -> String {
+    let Some(g) = f.goal else { return String::new() };
+    match f.met {
+        Verdict::Met => format!("{} met", g.describe()),
+        Verdict::Missed => format!("{} {missed}", g.describe()),
+        Verdict::Unjudged => format!("{} (no peer)", g.describe()),
     }
 }
 
@@ -228,14 +254,7 @@ impl Report {
                     "figure", "armada", "unit", "peer", "peer value", "ratio"
                 );
             }
-            let ratio =
-                f.ratio.map(|r| format!("{r:.2}{}", if f.ratio_of == "peer / value" { "x" } else { "" }));
-            let goal = match (f.goal, f.met) {
-                (Some(g), Some(true)) => format!("{} met", g.describe()),
-                (Some(g), Some(false)) => format!("{} MISSED", g.describe()),
-                (Some(g), None) => format!("{} (no peer)", g.describe()),
-                (None, _) => String::new(),
-            };
+            let (ratio, goal) = (ratio_cell(f), goal_cell(f, "MISSED"));
             let _ = writeln!(
                 out,
                 "  {:<44} {:>12} {:<10} {:<34} {:>12} {:>9}  {goal}",
@@ -271,15 +290,8 @@ impl Report {
                 let _ = writeln!(out, "| figure | armada | peer | peer value | ratio | goal | note |");
                 let _ = writeln!(out, "|---|---:|---|---:|---:|---|---|");
             }
-            let ratio = f.ratio.map_or("-".into(), |r| {
-                format!("{r:.2}{}", if f.ratio_of == "peer / value" { "x" } else { "" })
-            });
-            let goal = match (f.goal, f.met) {
-                (Some(g), Some(true)) => format!("{} met", g.describe()),
-                (Some(g), Some(false)) => format!("{} **missed**", g.describe()),
-                (Some(g), None) => format!("{} (no peer)", g.describe()),
-                (None, _) => String::new(),
-            };
+            let ratio = ratio_cell(f).unwrap_or_else(|| "-".into());
+            let goal = goal_cell(f, "**missed**");
             let _ = writeln!(
                 out,
                 "| {} | {} {} | {} | {} | {ratio} | {goal} | {} |",
@@ -303,15 +315,15 @@ mod tests {
     fn ratios_and_goals() {
         let f = Figure::new("s", "a", 1, "ms").measured(2.0, "p", Some(4.0)).goal(Goal::at_most(0.6));
         assert_eq!(f.ratio, Some(0.5));
-        assert_eq!(f.met, Some(true));
+        assert_eq!(f.met, Verdict::Met);
         let f = Figure::new("s", "a", 1, "ms")
             .measured(2.0, "p", Some(4.0))
             .inverted()
             .goal(Goal::at_least(50.0));
         assert_eq!(f.ratio, Some(2.0));
-        assert_eq!(f.met, Some(false));
+        assert_eq!(f.met, Verdict::Missed);
         let f = Figure::new("s", "a", 1, "ms").measured(2.0, "p", None).goal(Goal::at_most(1.0));
-        assert_eq!((f.ratio, f.met), (None, None));
+        assert_eq!((f.ratio, f.met), (None, Verdict::Unjudged));
         let r = Report { machine: Machine::this(), quick: true, figures: vec![f], seconds: 1.0 };
         assert!(r.table().contains("(no peer)"));
         assert!(r.markdown().contains("| a | 2.00 ms | p | - | - | <= 1 (no peer) |  |"));

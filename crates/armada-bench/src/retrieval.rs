@@ -29,16 +29,13 @@ fn best_of<R>(reps: usize, mut f: impl FnMut() -> R) -> (Duration, R) {
 
 /// The sizes of one run.
 pub struct Plan {
-    /// Library sizes.
     pub sizes: Vec<usize>,
-    /// Queries per size.
     pub queries: usize,
     /// Whether to time opening an SQLite store of the largest size.
     pub store: bool,
 }
 
 impl Plan {
-    /// The full run, or the quick one.
     pub fn new(quick: bool) -> Plan {
         if quick {
             Plan { sizes: vec![1_000, 10_000, 100_000], queries: 100, store: false }
@@ -48,7 +45,6 @@ impl Plan {
     }
 }
 
-/// Every retrieval figure.
 pub fn run(plan: &Plan) -> anyhow::Result<Vec<Figure>> {
     let mut out = Vec::new();
     for &n in &plan.sizes {

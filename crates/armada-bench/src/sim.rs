@@ -15,7 +15,7 @@ pub const GOAL_AT_100: f64 = 2_000_000.0;
 
 /// The sizes of one run.
 pub struct Plan {
-    /// Team sizes.
+    /// Team sizes, smallest first (each is compared with the one before).
     pub sizes: Vec<usize>,
     /// Steps per run (the same stretch of simulated time at every size).
     pub steps: usize,
@@ -24,7 +24,6 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// The full run, or the quick one.
     pub fn new(quick: bool) -> Plan {
         if quick {
             Plan { sizes: vec![10, 100, 1000], steps: 400, target: 400_000 }
@@ -34,7 +33,17 @@ impl Plan {
     }
 }
 
-fn rate(n: usize, steps: usize, target: usize) -> anyhow::Result<(f64, usize)> {
+/// The simulator's speed at one team size.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Rate {
+    robots: usize,
+    /// Robot-steps per second of wall clock, over every run.
+    per_second: f64,
+    /// Fresh worlds run to reach the plan's target.
+    runs: usize,
+}
+
+fn rate(n: usize, steps: usize, target: usize) -> anyhow::Result<Rate> {
     let runs = (target / (n * steps)).max(1);
     let mut trace = Vec::new();
     let mut secs = 0.0;
@@ -47,19 +56,18 @@ fn rate(n: usize, steps: usize, target: usize) -> anyhow::Result<(f64, usize)> {
         }
         secs += start.elapsed().as_secs_f64();
     }
-    Ok(((runs * steps * n) as f64 / secs.max(1e-9), runs))
+    Ok(Rate { robots: n, per_second: (runs * steps * n) as f64 / secs.max(1e-9), runs })
 }
 
-/// Every simulator figure.
 pub fn run(plan: &Plan) -> anyhow::Result<Vec<Figure>> {
     let mut out = Vec::new();
-    let mut below: Option<(usize, f64)> = None;
+    let mut below: Option<Rate> = None;
     for &n in &plan.sizes {
-        let (r, runs) = rate(n, plan.steps, plan.target)?;
-        let peer =
-            below.map_or_else(|| "(smallest size)".to_string(), |(m, _)| format!("the rate at {m} robots"));
+        let Rate { per_second: r, runs, .. } = rate(n, plan.steps, plan.target)?;
+        let peer = below
+            .map_or_else(|| "(smallest size)".to_string(), |b| format!("the rate at {} robots", b.robots));
         let mut fig = Figure::new(SECTION, format!("robot-steps/s, {n} robots"), n, "steps/s")
-            .measured(r, peer, below.map(|(_, v)| v))
+            .measured(r, peer, below.map(|b| b.per_second))
             .note(format!("{runs} runs x {} steps", plan.steps));
         if n == 100 {
             fig = fig.note(format!(
@@ -69,7 +77,7 @@ pub fn run(plan: &Plan) -> anyhow::Result<Vec<Figure>> {
             ));
         }
         out.push(fig);
-        below = Some((n, r));
+        below = Some(Rate { robots: n, per_second: r, runs });
     }
     Ok(out)
 }
