@@ -12,7 +12,7 @@
 
 use crate::report::{Figure, Goal};
 use crate::timing::percentile_us;
-use anyhow::{Context, anyhow, bail};
+use anyhow::{Context, bail};
 use armada_cnp::{
     AgentId, Bid, Bidder, Body, Initiator, InitiatorConfig, InitiatorEvent, Instant as CnpInstant, Message,
     Participant, ParticipantConfig, ParticipantEvent, Refusal, Report, TaskId, TaskSpec, codec,
@@ -72,7 +72,7 @@ fn config(part: Part, port: u16) -> anyhow::Result<NetConfig> {
             c.connect = vec![format!("tcp/127.0.0.1:{port}")];
         }
     }
-    c.key = Some(armada_net::auth::MissionKey::new(KEY).map_err(|e| anyhow!(e))?);
+    c.key = Some(armada_net::auth::MissionKey::new(KEY)?);
     Ok(c)
 }
 

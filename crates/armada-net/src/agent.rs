@@ -23,7 +23,7 @@ use crate::config::NetConfig;
 use crate::error::NetError;
 use crate::log::Log;
 use crate::mission::{MissionSpec, WORLD};
-use crate::wire::{Frame, Kind, Phase, Ref, Report, Status, Telemetry, Uplink};
+use crate::wire::{Frame, Kind, Phase, Ref, Report, SentCnp, Status, Telemetry, Uplink};
 use armada_cnp::{
     AgentId, Body as CnpBody, ConversationId, FailureContent, Message, Receivers, Report as CnpReport,
     Requirements, codec,
@@ -165,6 +165,33 @@ pub fn run_agent(
     end
 }
 
+/// A message that has arrived and waits to be handed to the FSA.
+struct Arrived<M> {
+    /// When it arrived (a message older than [`KEEP`] is dropped).
+    at: Instant,
+    message: M,
+}
+
+impl<M> Arrived<M> {
+    fn now(message: M) -> Arrived<M> {
+        Arrived { at: Instant::now(), message }
+    }
+}
+
+/// A frame waiting for the messages its world says are delivered.
+struct Pending {
+    frame: Frame,
+    /// When it came: it waits at most `deliver_timeout` from then.
+    since: Instant,
+}
+
+/// The last frame answered and the answer, sent again if the frame comes again.
+struct Answered {
+    step: u64,
+    /// The encoded [`Uplink::Tick`].
+    answer: Vec<u8>,
+}
+
 struct Agent<'o> {
     opts: &'o AgentOptions,
     digest: String,
@@ -176,14 +203,12 @@ struct Agent<'o> {
     leader: Option<String>,
     is_leader: bool,
     /// Contract Net messages and notices arrived and not yet handed over.
-    cnp: BTreeMap<Ref, (Instant, Message)>,
-    notices: BTreeMap<Ref, (Instant, Notice)>,
+    cnp: BTreeMap<Ref, Arrived<Message>>,
+    notices: BTreeMap<Ref, Arrived<Notice>>,
     /// The order they arrived in (for frames without a lockstep list).
     arrivals: Vec<(Kind, Ref)>,
-    /// A frame waiting for its messages, and when it came.
-    pending: Option<(Frame, Instant)>,
-    /// The last frame answered, and the answer (sent again if the frame comes again).
-    last: Option<(u64, Vec<u8>)>,
+    pending: Option<Pending>,
+    last: Option<Answered>,
     /// Messages the leader tells itself (a contractor that left is taken to have reneged).
     injected: Vec<Message>,
     /// The leader's contracts, by contractor.
@@ -200,8 +225,8 @@ impl Agent<'_> {
     fn run(&mut self) -> Result<AgentEnd, NetError> {
         loop {
             let mut deadline = Instant::now() + Duration::from_millis(250);
-            if let Some((_, at)) = &self.pending {
-                deadline = deadline.min(*at + self.opts.deliver_timeout);
+            if let Some(p) = &self.pending {
+                deadline = deadline.min(p.since + self.opts.deliver_timeout);
             }
             match self.bus.next(deadline) {
                 Some(Incoming::Message(r)) => self.on_message(r)?,
@@ -219,8 +244,8 @@ impl Agent<'_> {
             }
             if self.last_gc.elapsed() >= Duration::from_secs(5) {
                 self.last_gc = Instant::now();
-                self.cnp.retain(|_, (at, _)| at.elapsed() < KEEP);
-                self.notices.retain(|_, (at, _)| at.elapsed() < KEEP);
+                self.cnp.retain(|_, a| a.at.elapsed() < KEEP);
+                self.notices.retain(|_, a| a.at.elapsed() < KEEP);
                 let (cnp, notices) = (&self.cnp, &self.notices);
                 self.arrivals.retain(|(k, r)| match k {
                     Kind::Cnp => cnp.contains_key(r),
@@ -263,15 +288,15 @@ impl Agent<'_> {
                 }
                 self.framed = true;
                 match &self.last {
-                    Some((step, answer)) if frame.step == *step => {
+                    Some(last) if frame.step == last.step => {
                         // The world did not get the answer: send it again.
-                        let answer = answer.clone();
+                        let answer = last.answer.clone();
                         self.bus.publish(&keys.command(me), Kind::Uplink, answer)?;
                     }
-                    Some((step, _)) if frame.step < *step => {}
+                    Some(last) if frame.step < last.step => {}
                     _ => {
-                        if self.pending.as_ref().is_none_or(|(p, _)| frame.step > p.step) {
-                            self.pending = Some((frame, Instant::now()));
+                        if self.pending.as_ref().is_none_or(|p| frame.step > p.frame.step) {
+                            self.pending = Some(Pending { frame, since: Instant::now() });
                         }
                     }
                 }
@@ -280,7 +305,7 @@ impl Agent<'_> {
             Kind::Notice if r.key == keys.notice() => {
                 match serde_json::from_slice::<Notice>(&r.env.payload) {
                     Ok(n) => {
-                        self.notices.insert(at.clone(), (Instant::now(), n));
+                        self.notices.insert(at.clone(), Arrived::now(n));
                         self.arrivals.push((Kind::Notice, at));
                     }
                     Err(e) => self.drop_msg(&r.key, &from, &format!("not a notice: {e}")),
@@ -360,7 +385,7 @@ impl Agent<'_> {
                 }
             }
         }
-        self.cnp.insert(at.clone(), (Instant::now(), m));
+        self.cnp.insert(at.clone(), Arrived::now(m));
         self.arrivals.push((Kind::Cnp, at));
     }
 
@@ -420,7 +445,7 @@ impl Agent<'_> {
     }
 
     fn try_tick(&mut self) -> Result<(), NetError> {
-        let Some((frame, at)) = &self.pending else { return Ok(()) };
+        let Some(Pending { frame, since }) = &self.pending else { return Ok(()) };
         if let Some(l) = &frame.lockstep {
             let missing: Vec<&Ref> = l
                 .notices
@@ -429,7 +454,7 @@ impl Agent<'_> {
                 .chain(l.cnp.iter().filter(|r| !self.cnp.contains_key(*r)))
                 .collect();
             if !missing.is_empty() {
-                if at.elapsed() < self.opts.deliver_timeout {
+                if since.elapsed() < self.opts.deliver_timeout {
                     return Ok(());
                 }
                 let list: Vec<String> = missing.iter().map(|r| format!("{} #{}", r.from, r.seq)).collect();
@@ -441,23 +466,23 @@ impl Agent<'_> {
                 ));
             }
         }
-        let Some((frame, _)) = self.pending.take() else { return Ok(()) };
+        let Some(Pending { frame, .. }) = self.pending.take() else { return Ok(()) };
         self.tick(frame)
     }
 
     fn tick(&mut self, frame: Frame) -> Result<(), NetError> {
         let (notices, mut cnp_in): (Vec<Notice>, Vec<Message>) = match &frame.lockstep {
             Some(l) => (
-                l.notices.iter().filter_map(|r| self.notices.remove(r).map(|(_, n)| n)).collect(),
-                l.cnp.iter().filter_map(|r| self.cnp.remove(r).map(|(_, m)| m)).collect(),
+                l.notices.iter().filter_map(|r| self.notices.remove(r).map(|a| a.message)).collect(),
+                l.cnp.iter().filter_map(|r| self.cnp.remove(r).map(|a| a.message)).collect(),
             ),
             None => {
                 let mut n = Vec::new();
                 let mut c = Vec::new();
                 for (kind, r) in std::mem::take(&mut self.arrivals) {
                     match kind {
-                        Kind::Cnp => c.extend(self.cnp.remove(&r).map(|(_, m)| m)),
-                        _ => n.extend(self.notices.remove(&r).map(|(_, x)| x)),
+                        Kind::Cnp => c.extend(self.cnp.remove(&r).map(|a| a.message)),
+                        _ => n.extend(self.notices.remove(&r).map(|a| a.message)),
                     }
                 }
                 (n, c)
@@ -513,13 +538,13 @@ impl Agent<'_> {
                 },
                 _ => keys.cfp(),
             };
-            let r = self.bus.publish(&key, Kind::Cnp, codec::encode(&m))?;
-            report.cnp.push((r, receivers.iter().map(|a| a.0).collect()));
+            let stamp = self.bus.publish(&key, Kind::Cnp, codec::encode(&m))?;
+            report.cnp.push(SentCnp { stamp, receivers: receivers.iter().map(|a| a.0).collect() });
         }
         let answer = serde_json::to_vec(&Uplink::Tick(report.clone()))
             .map_err(|e| NetError::Internal(e.to_string()))?;
         self.bus.publish(&keys.command(&self.opts.robot), Kind::Uplink, answer.clone())?;
-        self.last = Some((step, answer));
+        self.last = Some(Answered { step, answer });
         let p = &body.perception;
         let telemetry = Telemetry {
             t,

@@ -27,14 +27,19 @@ impl fmt::Debug for MissionKey {
     }
 }
 
+/// A mission key too short to be taken.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected a mission key of at least {MIN_KEY_LEN} characters, found {found}")]
+pub struct KeyTooShort {
+    /// The key's length in bytes (its characters, for an ASCII key).
+    pub found: usize,
+}
+
 impl MissionKey {
-    /// A key from its text (at least 16 characters).
-    pub fn new(text: &str) -> Result<MissionKey, String> {
+    /// A key from its text, at least [`MIN_KEY_LEN`] bytes.
+    pub fn new(text: &str) -> Result<MissionKey, KeyTooShort> {
         if text.len() < MIN_KEY_LEN {
-            return Err(format!(
-                "expected a mission key of at least {MIN_KEY_LEN} characters, found {}",
-                text.len()
-            ));
+            return Err(KeyTooShort { found: text.len() });
         }
         Ok(MissionKey(text.as_bytes().to_vec()))
     }

@@ -12,7 +12,7 @@ use crate::config::NetConfig;
 use crate::error::NetError;
 use crate::keys::Keys;
 use crate::log::Log;
-use crate::wire::{self, Envelope, Kind};
+use crate::wire::{self, Envelope, Kind, Stamp};
 use std::collections::BTreeSet;
 use std::sync::mpsc;
 use std::time::Instant;
@@ -94,7 +94,7 @@ fn life_now() -> u64 {
 impl Bus {
     /// Joins the network as process `me` (a robot id, or `world`).
     pub fn open(config: &NetConfig, me: &str, log: Log) -> Result<Bus, NetError> {
-        config.check().map_err(|m| NetError::Config { file: "the network settings".into(), message: m })?;
+        config.check().map_err(|source| NetError::Setting { file: "the network settings".into(), source })?;
         let z = config.zenoh_config()?;
         let session = zenoh::open(z).wait().map_err(|e| NetError::Open {
             listen: config.listen.join(", "),
@@ -207,13 +207,13 @@ impl Bus {
         Ok(())
     }
 
-    /// Publishes a payload; returns its (life, number).
-    pub fn publish(&mut self, key_expr: &str, kind: Kind, payload: Vec<u8>) -> Result<(u64, u64), NetError> {
+    /// Publishes a payload; returns its stamp.
+    pub fn publish(&mut self, key_expr: &str, kind: Kind, payload: Vec<u8>) -> Result<Stamp, NetError> {
         self.seq += 1;
         let env = Envelope { kind, sender: self.me.clone(), life: self.life, seq: self.seq, payload };
         let bytes = wire::encode(&env, key_expr, self.key.as_ref());
         self.put(key_expr, bytes)?;
-        Ok((self.life, self.seq))
+        Ok(Stamp { life: self.life, seq: self.seq })
     }
 
     /// Publishes bytes as they are (a test's forgeries, a benchmark's raw messages).

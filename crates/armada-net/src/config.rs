@@ -13,8 +13,48 @@ use serde::Deserialize;
 /// The port a world listens on by default (zenoh's own default port).
 pub const DEFAULT_PORT: u16 = 7447;
 
-/// Reads a file a configuration names: its shown name and its text.
-pub type ReadFile<'a> = dyn FnMut(&str) -> Result<(String, String), NetError> + 'a;
+/// A file's text and the name messages show it by (its path as read).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FileText {
+    /// The path as messages show it (joined to the configuration file's directory).
+    pub shown: String,
+    /// The whole file, as read (UTF-8).
+    pub text: String,
+}
+
+/// Reads a file a configuration names (its path as written there).
+pub type ReadFile<'a> = dyn FnMut(&str) -> Result<FileText, NetError> + 'a;
+
+/// A name or endpoint of the settings that cannot be used.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SettingError {
+    /// A name that cannot be a chunk of the key expressions.
+    #[error(transparent)]
+    Name(#[from] BadName),
+    /// An endpoint that is not `PROTOCOL/ADDRESS`.
+    #[error(
+        "{field}: expected an endpoint PROTOCOL/ADDRESS:PORT such as tcp/127.0.0.1:7447, found \"{found}\""
+    )]
+    Endpoint {
+        /// `listen` or `connect`.
+        field: &'static str,
+        /// The endpoint as given.
+        found: String,
+    },
+}
+
+/// A name that cannot be one chunk of a key expression (it holds a `/`, a wildcard, a
+/// space ...).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "{what}: expected a name of letters, digits and _ - . ~ + @ (it is a chunk of the key expressions), found \"{name}\""
+)]
+pub struct BadName {
+    /// What the name names: `mission`, `robot "ID"`.
+    pub what: String,
+    /// The name as given.
+    pub name: String,
+}
 
 /// What a process is, for its default endpoints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -42,7 +82,7 @@ pub struct NetConfig {
     /// The mission key: with one, every message is authenticated and anything else dropped.
     pub key: Option<MissionKey>,
     /// A zenoh configuration (JSON5) to start from, with the file it came from.
-    pub zenoh: Option<(String, String)>,
+    pub zenoh: Option<FileText>,
 }
 
 impl NetConfig {
@@ -73,7 +113,10 @@ impl NetConfig {
         NetConfig::parse(part, path, &text, &mut |p| {
             let full = dir.join(p);
             let shown = full.display().to_string();
-            std::fs::read_to_string(&full).map(|t| (shown.clone(), t)).map_err(|e| NetError::io(&shown, &e))
+            match std::fs::read_to_string(&full) {
+                Ok(text) => Ok(FileText { shown, text }),
+                Err(e) => Err(NetError::io(&shown, &e)),
+            }
         })
     }
 
@@ -97,27 +140,26 @@ impl NetConfig {
         if let Some(m) = file.multicast_scouting {
             c.multicast_scouting = m;
         }
-        let bad = |field: &str, message: String| NetError::Config {
-            file: name.to_string(),
-            message: format!("{field}: {message}"),
-        };
+        let short = |at: String| move |source| NetError::Key { at: format!("{name}: {at}"), source };
         match (file.key, file.key_file) {
             (Some(_), Some(_)) => {
-                return Err(bad("key", "expected key or key_file, found both".into()));
+                return Err(NetError::Config {
+                    file: name.to_string(),
+                    message: "key: expected key or key_file, found both".into(),
+                });
             }
-            (Some(k), None) => c.key = Some(MissionKey::new(&k).map_err(|m| bad("key", m))?),
+            (Some(k), None) => c.key = Some(MissionKey::new(&k).map_err(short("key".into()))?),
             (None, Some(f)) => {
-                let (shown, text) = read(&f)?;
-                c.key = Some(
-                    MissionKey::new(text.trim_end()).map_err(|m| bad(&format!("key_file ({shown})"), m))?,
-                );
+                let key_file = read(&f)?;
+                let at = format!("key_file ({})", key_file.shown);
+                c.key = Some(MissionKey::new(key_file.text.trim_end()).map_err(short(at))?);
             }
             (None, None) => {}
         }
         if let Some(z) = file.zenoh_config {
             c.zenoh = Some(read(&z)?);
         }
-        c.check().map_err(|m| NetError::Config { file: name.to_string(), message: m })?;
+        c.check().map_err(|source| NetError::Setting { file: name.to_string(), source })?;
         Ok(c)
     }
 
@@ -127,7 +169,7 @@ impl NetConfig {
             if !k.is_empty() {
                 self.key = Some(
                     MissionKey::new(&k)
-                        .map_err(|m| NetError::Config { file: format!("${KEY_ENV}"), message: m })?,
+                        .map_err(|source| NetError::Key { at: format!("${KEY_ENV}"), source })?,
                 );
             }
         }
@@ -136,7 +178,7 @@ impl NetConfig {
 
     /// Checks the names and endpoints: the mission's name must be a plain key chunk, and each
     /// endpoint `PROTOCOL/ADDRESS`.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), SettingError> {
         check_chunk("mission", &self.mission)?;
         for (field, list) in [("listen", &self.listen), ("connect", &self.connect)] {
             for e in list {
@@ -144,9 +186,7 @@ impl NetConfig {
                     !proto.is_empty() && proto.chars().all(|c| c.is_ascii_lowercase()) && !addr.is_empty()
                 });
                 if !ok {
-                    return Err(format!(
-                        "{field}: expected an endpoint PROTOCOL/ADDRESS:PORT such as tcp/127.0.0.1:7447, found \"{e}\""
-                    ));
+                    return Err(SettingError::Endpoint { field, found: e.clone() });
                 }
             }
         }
@@ -158,8 +198,8 @@ impl NetConfig {
     /// that reach the world learn of each other through it).
     pub fn zenoh_config(&self) -> Result<zenoh::Config, NetError> {
         let mut z = match &self.zenoh {
-            Some((file, text)) => zenoh::Config::from_json5(text)
-                .map_err(|e| NetError::Config { file: file.clone(), message: e.to_string() })?,
+            Some(FileText { shown, text }) => zenoh::Config::from_json5(text)
+                .map_err(|e| NetError::Config { file: shown.clone(), message: e.to_string() })?,
             None => zenoh::Config::default(),
         };
         let list = |l: &[String]| -> Result<String, NetError> {
@@ -181,16 +221,10 @@ impl NetConfig {
 }
 
 /// Checks a name that becomes one chunk of a key expression (a mission, a robot id).
-pub fn check_chunk(what: &str, name: &str) -> Result<(), String> {
+pub fn check_chunk(what: &str, name: &str) -> Result<(), BadName> {
     let ok = !name.is_empty()
         && name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.' | '~' | '+' | '@'));
-    if ok {
-        Ok(())
-    } else {
-        Err(format!(
-            "{what}: expected a name of letters, digits and _ - . ~ + @ (it is a chunk of the key expressions), found \"{name}\""
-        ))
-    }
+    if ok { Ok(()) } else { Err(BadName { what: what.to_string(), name: name.to_string() }) }
 }
 
 fn line_col(text: &str, at: usize) -> (usize, usize) {
@@ -220,7 +254,7 @@ mod tests {
 
     fn parse(text: &str) -> Result<NetConfig, NetError> {
         NetConfig::parse(Part::Robot, "net.toml", text, &mut |p| {
-            Ok((p.to_string(), "a key of twenty chars\n".into()))
+            Ok(FileText { shown: p.to_string(), text: "a key of twenty chars\n".into() })
         })
     }
 

@@ -12,6 +12,23 @@ pub enum NetError {
         /// Where and what.
         message: String,
     },
+    /// A mission key is too short.
+    #[error("{at}: {source}")]
+    Key {
+        /// Where the key came from: `FILE: key`, `FILE: key_file (PATH)` or
+        /// `$ARMADA_MISSION_KEY`.
+        at: String,
+        /// How short it is.
+        source: crate::auth::KeyTooShort,
+    },
+    /// A name or endpoint of the settings cannot be used.
+    #[error("{file}: {source}")]
+    Setting {
+        /// The configuration file, or `the network settings` for settings made in code.
+        file: String,
+        /// The name or endpoint, and what was expected.
+        source: crate::config::SettingError,
+    },
     /// A file cannot be read.
     #[error("{path}: {reason}")]
     Io {
@@ -60,7 +77,12 @@ impl NetError {
     pub fn is_bad_input(&self) -> bool {
         matches!(
             self,
-            NetError::Config { .. } | NetError::Io { .. } | NetError::Robot(_) | NetError::Mismatch(_)
+            NetError::Config { .. }
+                | NetError::Key { .. }
+                | NetError::Setting { .. }
+                | NetError::Io { .. }
+                | NetError::Robot(_)
+                | NetError::Mismatch(_)
         )
     }
 }

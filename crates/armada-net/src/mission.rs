@@ -30,7 +30,7 @@ impl MissionSpec {
         for id in
             team.robots.iter().map(|r| r.id.as_str()).chain(mission.robots.iter().map(|r| r.id.as_str()))
         {
-            check_chunk(&format!("robot \"{id}\""), id).map_err(NetError::Robot)?;
+            check_chunk(&format!("robot \"{id}\""), id).map_err(|e| NetError::Robot(e.to_string()))?;
             if id == WORLD {
                 return Err(NetError::Robot(format!(
                     "robot \"{WORLD}\": expected another id (\"{WORLD}\" is the world process's), found \"{WORLD}\""

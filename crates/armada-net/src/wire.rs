@@ -188,6 +188,52 @@ impl<'a> Reader<'a> {
     }
 }
 
+/// A message's stamp: its sender's life and its number in that life (the sender is known
+/// from where the stamp is). On the wire, the pair `[life, number]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(from = "(u64, u64)", into = "(u64, u64)")]
+pub struct Stamp {
+    /// The sender process's start, nanoseconds since 1970 (a restart has a later one).
+    pub life: u64,
+    /// The message's number in that life, from 1.
+    pub seq: u64,
+}
+
+impl From<(u64, u64)> for Stamp {
+    fn from((life, seq): (u64, u64)) -> Stamp {
+        Stamp { life, seq }
+    }
+}
+
+impl From<Stamp> for (u64, u64) {
+    fn from(s: Stamp) -> (u64, u64) {
+        (s.life, s.seq)
+    }
+}
+
+/// A Contract Net message a robot sent in a tick. On the wire, the pair
+/// `[[life, number], [agent ids]]`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(from = "(Stamp, Vec<u32>)", into = "(Stamp, Vec<u32>)")]
+pub struct SentCnp {
+    /// The message's stamp.
+    pub stamp: Stamp,
+    /// Its receivers' Contract Net agent ids, in the message's order.
+    pub receivers: Vec<u32>,
+}
+
+impl From<(Stamp, Vec<u32>)> for SentCnp {
+    fn from((stamp, receivers): (Stamp, Vec<u32>)) -> SentCnp {
+        SentCnp { stamp, receivers }
+    }
+}
+
+impl From<SentCnp> for (Stamp, Vec<u32>) {
+    fn from(s: SentCnp) -> (Stamp, Vec<u32>) {
+        (s.stamp, s.receivers)
+    }
+}
+
 /// A message by reference: its sender, the sender's life, its number.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct Ref {
@@ -252,11 +298,10 @@ pub struct Report {
     pub command: Command,
     /// What its FSA did.
     pub events: Vec<Event>,
-    /// The notices it broadcast this tick: (life, number).
-    pub notices: Vec<(u64, u64)>,
-    /// The Contract Net messages it sent this tick: (life, number) and the receivers' agent
-    /// ids.
-    pub cnp: Vec<((u64, u64), Vec<u32>)>,
+    /// The notices it broadcast this tick, in order.
+    pub notices: Vec<Stamp>,
+    /// The Contract Net messages it sent this tick, in order.
+    pub cnp: Vec<SentCnp>,
     /// Its states, outermost first.
     pub state: Vec<String>,
     /// The tasks whose contracts it holds.
@@ -358,6 +403,29 @@ mod tests {
     }
 
     #[test]
+    fn a_report_names_its_messages_as_pairs_of_life_and_number_on_the_wire() {
+        let up = Uplink::Tick(Report {
+            step: 3,
+            command: Command::default(),
+            events: Vec::new(),
+            notices: vec![Stamp { life: 1, seq: 2 }],
+            cnp: vec![SentCnp { stamp: Stamp { life: 1, seq: 3 }, receivers: vec![0, 2] }],
+            state: vec!["a".into()],
+            contracts: vec![1],
+            finished: false,
+        });
+        let text = serde_json::to_string(&up).unwrap();
+        assert_eq!(serde_json::from_str::<Uplink>(&text).unwrap(), up);
+        let command = serde_json::to_string(&Command::default()).unwrap();
+        assert_eq!(
+            text,
+            format!(
+                "{{\"type\":\"tick\",\"step\":3,\"command\":{command},\"events\":[],\"notices\":[[1,2]],\"cnp\":[[[1,3],[0,2]]],\"state\":[\"a\"],\"contracts\":[1],\"finished\":false}}"
+            )
+        );
+    }
+
+    #[test]
     fn reports_carry_every_event_kind_through_json() {
         use super::Action;
         use armada_runtime::{CnpEvent, Notice};
@@ -373,8 +441,8 @@ mod tests {
             step: 3,
             command: Command::default(),
             events,
-            notices: vec![(1, 2)],
-            cnp: vec![((1, 3), vec![0, 2])],
+            notices: vec![Stamp { life: 1, seq: 2 }],
+            cnp: vec![SentCnp { stamp: Stamp { life: 1, seq: 3 }, receivers: vec![0, 2] }],
             state: vec!["a".into()],
             contracts: vec![1],
             finished: false,

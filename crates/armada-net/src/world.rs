@@ -188,6 +188,24 @@ pub fn run_world(
     Ok(WorldEnd { metrics, trace, stopped })
 }
 
+/// A robot process's liveliness token appeared (`up`) or went.
+struct AliveChange {
+    robot: String,
+    up: bool,
+}
+
+/// A robot's answer to the current step.
+struct Answer {
+    robot: String,
+    report: Box<crate::wire::Report>,
+}
+
+/// A step's frame for one robot, encoded once and sent again until it answers.
+struct EncodedFrame {
+    robot: String,
+    bytes: Vec<u8>,
+}
+
 struct Exchanger<'o> {
     bus: Bus,
     opts: &'o WorldOptions,
@@ -196,7 +214,7 @@ struct Exchanger<'o> {
     alive: BTreeSet<String>,
     ready: BTreeSet<String>,
     /// Liveliness changes not yet applied to the world, in order.
-    changes: Vec<(String, bool)>,
+    changes: Vec<AliveChange>,
     stop: Option<String>,
     step: u64,
     agents: BTreeMap<u32, String>,
@@ -219,7 +237,7 @@ impl Exchanger<'_> {
 
     /// Handles what arrives by `deadline` other than a step's answers: liveliness,
     /// readiness, stops. Returns an answer to the current step, if one came.
-    fn poll(&mut self, deadline: Instant) -> Option<(String, Box<crate::wire::Report>)> {
+    fn poll(&mut self, deadline: Instant) -> Option<Answer> {
         match self.bus.next(deadline)? {
             Incoming::Stop(why) => {
                 self.bus.log().warn(&why);
@@ -234,7 +252,7 @@ impl Exchanger<'_> {
                         self.alive.remove(&id);
                         self.ready.remove(&id);
                     }
-                    self.changes.push((id, up));
+                    self.changes.push(AliveChange { robot: id, up });
                 }
                 None
             }
@@ -260,7 +278,7 @@ impl Exchanger<'_> {
                         }
                         None
                     }
-                    Ok(Uplink::Tick(report)) => Some((robot, Box::new(report))),
+                    Ok(Uplink::Tick(report)) => Some(Answer { robot, report: Box::new(report) }),
                     Err(e) => {
                         self.bus.log().warn(&format!("dropped a message on {} from \"{robot}\": {e}", r.key));
                         None
@@ -271,7 +289,7 @@ impl Exchanger<'_> {
     }
 
     fn apply_changes(&mut self, world: &mut World, trace: &mut Vec<TraceRecord>) {
-        for (id, up) in std::mem::take(&mut self.changes) {
+        for AliveChange { robot: id, up } in std::mem::take(&mut self.changes) {
             if up {
                 if world.rejoin(&id, trace) {
                     self.bus.log().info(&format!("{id} rejoined at {:.1} s", world.time));
@@ -332,8 +350,8 @@ impl Exchanger<'_> {
         }
     }
 
-    fn publish_frames(&mut self, frames: &[(String, Vec<u8>)], only: &BTreeSet<String>) {
-        for (id, bytes) in frames {
+    fn publish_frames(&mut self, frames: &[EncodedFrame], only: &BTreeSet<String>) {
+        for EncodedFrame { robot: id, bytes } in frames {
             if !only.contains(id) {
                 continue;
             }
@@ -352,7 +370,7 @@ impl Remote for Exchanger<'_> {
         let mut frames = Vec::with_capacity(views.len());
         for v in &views {
             match self.frame(v, now) {
-                Ok(f) => frames.push((v.id.to_string(), f)),
+                Ok(bytes) => frames.push(EncodedFrame { robot: v.id.to_string(), bytes }),
                 Err(e) => self.bus.log().warn(&format!("frame for {} not made: {e}", v.id)),
             }
         }
@@ -381,7 +399,7 @@ impl Remote for Exchanger<'_> {
                 let again = waiting.clone();
                 self.publish_frames(&frames, &again);
             }
-            let Some((robot, report)) = self.poll(deadline.min(resend)) else {
+            let Some(Answer { robot, report }) = self.poll(deadline.min(resend)) else {
                 // Robots that left need no answer.
                 let alive = &self.alive;
                 waiting.retain(|r| alive.contains(r));
@@ -398,13 +416,14 @@ impl Remote for Exchanger<'_> {
             ticks[i] = RemoteTick {
                 command: r.command,
                 events: r.events,
-                notices: r.notices.iter().map(|&(life, seq)| MessageRef { life, seq }).collect(),
+                notices: r.notices.iter().map(|s| MessageRef { life: s.life, seq: s.seq }).collect(),
                 cnp: r
                     .cnp
                     .iter()
-                    .map(|&((life, seq), ref to)| {
-                        let to = to.iter().filter(|a| agents.contains_key(a)).map(|&a| AgentId(a)).collect();
-                        (MessageRef { life, seq }, to)
+                    .map(|sent| {
+                        let to =
+                            sent.receivers.iter().filter(|a| agents.contains_key(a)).map(|&a| AgentId(a));
+                        (MessageRef { life: sent.stamp.life, seq: sent.stamp.seq }, to.collect())
                     })
                     .collect(),
                 state: r.state,

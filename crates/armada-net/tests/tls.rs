@@ -10,6 +10,7 @@
 
 use armada_net::auth::MissionKey;
 use armada_net::bus::{Bus, Incoming};
+use armada_net::config::FileText;
 use armada_net::wire::Kind;
 use armada_net::{Log, NetConfig, Part};
 use std::net::TcpListener;
@@ -42,7 +43,7 @@ fn certificate(dir: &Path, name: &str, ca: &str) {
 }
 
 /// A zenoh configuration (JSON5) for mutual TLS: trust `ca`, present `name`'s certificate.
-fn zenoh_tls(dir: &Path, ca: &str, name: &str) -> (String, String) {
+fn zenoh_tls(dir: &Path, ca: &str, name: &str) -> FileText {
     let p = |f: String| dir.join(f).to_str().unwrap().to_string();
     let (cert, key, ca) = (p(format!("{name}.pem")), p(format!("{name}-key.pem")), p(format!("{ca}.pem")));
     let text = format!(
@@ -53,14 +54,14 @@ fn zenoh_tls(dir: &Path, ca: &str, name: &str) -> (String, String) {
             enable_mtls: true,
         }} }} }} }}"#
     );
-    (format!("{name}.json5"), text)
+    FileText { shown: format!("{name}.json5"), text }
 }
 
 fn free_port() -> u16 {
     TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
 }
 
-fn config(part: Part, zenoh: (String, String), listen: Vec<String>, connect: Vec<String>) -> NetConfig {
+fn config(part: Part, zenoh: FileText, listen: Vec<String>, connect: Vec<String>) -> NetConfig {
     NetConfig {
         mission: "tlstest".into(),
         listen,
