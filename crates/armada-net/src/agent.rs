@@ -37,7 +37,7 @@ use std::time::{Duration, Instant};
 /// How a robot process runs.
 #[derive(Debug, Clone)]
 pub struct AgentOptions {
-    /// The robot.
+    /// The robot's id in the plan: a robot that runs an FSA.
     pub robot: String,
     /// The run's seed (the world's must be the same).
     pub seed: u64,
@@ -221,6 +221,66 @@ struct Agent<'o> {
     last_gc: Instant,
 }
 
+/// Who this robot is in the plan's Contract Net, for [`screen_cnp`].
+struct Me<'a> {
+    /// The plan's Contract Net; none when its mission has none.
+    setup: Option<&'a CnpSetup>,
+    /// This robot's agent id in it.
+    agent: Option<AgentId>,
+    /// The leader's robot id.
+    leader: Option<&'a str>,
+    /// Whether this robot is the leader (it takes messages from every robot of the plan).
+    is_leader: bool,
+}
+
+/// What becomes of a Contract Net message that came from robot `from`.
+#[derive(Debug)]
+enum Screened {
+    /// Taken, to hand to the FSA.
+    Take(Message),
+    /// Sound, but addressed to other robots (a call for proposals on `cfp` this robot is not
+    /// called in): passed over without a word.
+    NotForMe,
+    /// Dropped, and why (for the log).
+    Drop(String),
+}
+
+/// The checks a Contract Net message passes before an agent takes it, in order: this robot
+/// takes part in a Contract Net; the payload decodes; its envelope's sender is a robot of the
+/// plan's Contract Net and the message names that robot's agent as its sender; it is
+/// addressed to this robot; and a bidder takes it only from the plan's leader.
+fn screen_cnp(me: &Me<'_>, from: &str, payload: &[u8]) -> Screened {
+    let (Some(setup), Some(my_agent)) = (me.setup, me.agent) else {
+        return Screened::Drop("this robot takes no part in a Contract Net".into());
+    };
+    let m = match codec::decode(payload) {
+        Ok(m) => m,
+        Err(e) => return Screened::Drop(format!("not a Contract Net message: {e}")),
+    };
+    let Some(&agent) = setup.agents.get(from) else {
+        return Screened::Drop("not a robot of the plan's Contract Net".into());
+    };
+    if m.sender != agent {
+        let named = setup.robot_of(m.sender).unwrap_or("no robot");
+        return Screened::Drop(format!(
+            "its {} names {} ({named}) as its sender, not {from}",
+            m.performative(),
+            m.sender
+        ));
+    }
+    if !m.receivers.contains(my_agent) {
+        return Screened::NotForMe;
+    }
+    if !me.is_leader && me.leader != Some(from) {
+        let leader = me.leader.unwrap_or("none");
+        return Screened::Drop(format!(
+            "a bidder takes Contract Net messages only from the plan's leader (\"{leader}\"), and this {} is not from it",
+            m.performative()
+        ));
+    }
+    Screened::Take(m)
+}
+
 impl Agent<'_> {
     fn run(&mut self) -> Result<AgentEnd, NetError> {
         loop {
@@ -333,45 +393,20 @@ impl Agent<'_> {
 
     fn on_cnp(&mut self, r: &Received, at: Ref) {
         let from = r.env.sender.as_str();
-        let (Some(setup), Some(me)) = (&self.setup, self.me_agent) else {
-            self.drop_msg(&r.key, from, "this robot takes no part in a Contract Net");
-            return;
+        let me = Me {
+            setup: self.setup.as_ref(),
+            agent: self.me_agent,
+            leader: self.leader.as_deref(),
+            is_leader: self.is_leader,
         };
-        let m = match codec::decode(&r.env.payload) {
-            Ok(m) => m,
-            Err(e) => {
-                self.drop_msg(&r.key, from, &format!("not a Contract Net message: {e}"));
+        let m = match screen_cnp(&me, from, &r.env.payload) {
+            Screened::Take(m) => m,
+            Screened::NotForMe => return,
+            Screened::Drop(why) => {
+                self.drop_msg(&r.key, from, &why);
                 return;
             }
         };
-        let Some(&agent) = setup.agents.get(from) else {
-            self.drop_msg(&r.key, from, "not a robot of the plan's Contract Net");
-            return;
-        };
-        if m.sender != agent {
-            let named = setup.robot_of(m.sender).unwrap_or("no robot");
-            self.drop_msg(
-                &r.key,
-                from,
-                &format!("its {} names {} ({named}) as its sender, not {from}", m.performative(), m.sender),
-            );
-            return;
-        }
-        if !m.receivers.contains(me) {
-            return;
-        }
-        if !self.is_leader && self.leader.as_deref() != Some(from) {
-            let leader = self.leader.as_deref().unwrap_or("none");
-            self.drop_msg(
-                &r.key,
-                from,
-                &format!(
-                    "a bidder takes Contract Net messages only from the plan's leader (\"{leader}\"), and this {} is not from it",
-                    m.performative()
-                ),
-            );
-            return;
-        }
         if self.is_leader {
             let ends = matches!(
                 &m.body,
@@ -557,5 +592,79 @@ impl Agent<'_> {
         let payload = serde_json::to_vec(&telemetry).map_err(|e| NetError::Internal(e.to_string()))?;
         self.bus.publish(&keys.telemetry(&self.opts.robot), Kind::Telemetry, payload)?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use armada_cnp::TaskId;
+
+    fn cancel(sender: AgentId, to: AgentId) -> Vec<u8> {
+        codec::encode(&Message {
+            sender,
+            receivers: Receivers::One(to),
+            conversation: ConversationId { initiator: sender, task: TaskId(1), round: 0 },
+            reply_with: None,
+            in_reply_to: None,
+            reply_by: None,
+            body: CnpBody::Cancel,
+        })
+    }
+
+    /// Screens as `robot` of the interception plan (leader c2) a message from `from`.
+    fn screened(robot: &str, from: &str, payload: &[u8]) -> Screened {
+        let spec = crate::mission::tests::intercept();
+        let setup = spec.setup().unwrap();
+        let me = Me {
+            setup: Some(&setup),
+            agent: setup.agents.get(robot).copied(),
+            leader: Some("c2"),
+            is_leader: robot == "c2",
+        };
+        screen_cnp(&me, from, payload)
+    }
+
+    fn agent(robot: &str) -> AgentId {
+        crate::mission::tests::intercept().setup().unwrap().agents[robot]
+    }
+
+    fn dropped(s: Screened) -> String {
+        match s {
+            Screened::Drop(why) => why,
+            other => panic!("taken: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_bidder_takes_its_leaders_messages_and_the_leader_its_bidders() {
+        assert!(matches!(screened("usv1", "c2", &cancel(agent("c2"), agent("usv1"))), Screened::Take(_)));
+        assert!(matches!(screened("c2", "usv2", &cancel(agent("usv2"), agent("c2"))), Screened::Take(_)));
+    }
+
+    #[test]
+    fn a_bidder_drops_a_teammates_message_naming_the_leader() {
+        let why = dropped(screened("usv1", "usv2", &cancel(agent("usv2"), agent("usv1"))));
+        assert_eq!(
+            why,
+            "a bidder takes Contract Net messages only from the plan's leader (\"c2\"), and this cancel is not from it"
+        );
+    }
+
+    #[test]
+    fn a_message_whose_sender_is_not_its_envelopes_is_dropped() {
+        let why = dropped(screened("usv1", "usv2", &cancel(agent("c2"), agent("usv1"))));
+        assert_eq!(why, format!("its cancel names {} (c2) as its sender, not usv2", agent("c2")));
+    }
+
+    #[test]
+    fn strangers_garbage_and_other_robots_messages_are_not_taken() {
+        let to_me = cancel(agent("c2"), agent("usv1"));
+        assert_eq!(dropped(screened("usv1", "stranger", &to_me)), "not a robot of the plan's Contract Net");
+        assert!(dropped(screened("usv1", "c2", b"not cnp")).starts_with("not a Contract Net message: "));
+        assert!(matches!(screened("usv3", "c2", &to_me), Screened::NotForMe), "addressed to usv1");
+        let outside = Me { setup: None, agent: None, leader: None, is_leader: false };
+        assert_eq!(dropped(screen_cnp(&outside, "c2", &to_me)), "this robot takes no part in a Contract Net");
     }
 }

@@ -25,19 +25,19 @@ use zenoh::sample::{Locality, SampleKind};
 pub enum Input {
     /// A sample on a subscribed key.
     Sample {
-        /// Its key expression.
+        /// The key expression it was published on (the tag covers it).
         key: String,
-        /// Its bytes.
+        /// The envelope, not yet checked.
         bytes: Vec<u8>,
     },
     /// A liveliness token appeared or went.
     Alive {
-        /// Its key expression.
+        /// The token's key expression (`armada/MISSION/alive/ID`).
         key: String,
         /// Whether it appeared.
         up: bool,
     },
-    /// Stop, and why.
+    /// Stop, and why (for the log).
     Stop(String),
 }
 
@@ -46,14 +46,14 @@ pub enum Input {
 pub struct Received {
     /// The key expression it came on.
     pub key: String,
-    /// The message.
+    /// The decoded envelope: a known sender, its tag held, no replay.
     pub env: Envelope,
 }
 
 /// What [`Bus::next`] hands on.
 #[derive(Debug, Clone)]
 pub enum Incoming {
-    /// A message.
+    /// A message that passed every check.
     Message(Received),
     /// A process's liveliness token appeared (`up`) or went.
     Alive {
@@ -129,17 +129,17 @@ impl Bus {
         &self.me
     }
 
-    /// This process's life.
+    /// This process's life: its start, nanoseconds since 1970 (see [`crate::auth::ReplayGuard`]).
     pub fn life(&self) -> u64 {
         self.life
     }
 
-    /// Whether messages are authenticated.
+    /// Whether there is a mission key: every message sent is tagged, and untagged ones dropped.
     pub fn authenticated(&self) -> bool {
         self.key.is_some()
     }
 
-    /// The log.
+    /// The log the bus reports dropped messages to.
     pub fn log(&self) -> &Log {
         &self.log
     }
@@ -349,5 +349,26 @@ fn sender_hint(bytes: &[u8]) -> String {
     match bytes.get(8..8 + n).and_then(|s| std::str::from_utf8(s).ok()) {
         Some(s) if bytes.starts_with(&wire::MAGIC) && !s.is_empty() => format!(" from \"{s}\""),
         _ => String::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_dropped_message_names_its_sender_when_its_bytes_show_one() {
+        let env = Envelope { kind: Kind::Notice, sender: "usv1".into(), life: 1, seq: 1, payload: vec![] };
+        let bytes = wire::encode(&env, "armada/m/notice", None);
+        assert_eq!(sender_hint(&bytes), " from \"usv1\"");
+        assert_eq!(sender_hint(&bytes[..10]), "", "the sender cut short");
+        assert_eq!(sender_hint(b"XXXX\x01\x02\x00\x04usv1"), "", "not an armada envelope");
+        assert_eq!(sender_hint(b""), "");
+    }
+
+    #[test]
+    fn a_life_is_the_time_the_process_started() {
+        let year_2020_ns = 1_577_836_800u64 * 1_000_000_000;
+        assert!(life_now() > year_2020_ns);
     }
 }

@@ -75,7 +75,7 @@ pub struct NetConfig {
     pub mission: String,
     /// The endpoints to listen on (`tcp/127.0.0.1:7447`).
     pub listen: Vec<String>,
-    /// The endpoints to connect to.
+    /// The endpoints to connect to (a robot's: the world's).
     pub connect: Vec<String>,
     /// Whether zenoh's multicast scouting is on (it finds peers on the LAN by itself).
     pub multicast_scouting: bool,

@@ -9,7 +9,7 @@ pub enum NetError {
     Config {
         /// The file (or `$ARMADA_MISSION_KEY`, or a flag).
         file: String,
-        /// Where and what.
+        /// Where in the file (`LINE:COLUMN`, or the field) and what was expected and found.
         message: String,
     },
     /// A mission key is too short.
@@ -32,9 +32,9 @@ pub enum NetError {
     /// A file cannot be read.
     #[error("{path}: {reason}")]
     Io {
-        /// The file.
+        /// The file as named (in a flag or a configuration).
         path: String,
-        /// Why.
+        /// Why, shortened for the common cases (`no such file`, `permission denied`).
         reason: String,
     },
     /// The network session cannot be opened (an endpoint in use, a bad address ...).
@@ -62,7 +62,7 @@ pub enum NetError {
 }
 
 impl NetError {
-    /// A file error.
+    /// A file's read error, its reason shortened for the common cases.
     pub fn io(path: &str, e: &std::io::Error) -> NetError {
         let reason = match e.kind() {
             std::io::ErrorKind::NotFound => "no such file".to_string(),
@@ -84,5 +84,53 @@ impl NetError {
                 | NetError::Robot(_)
                 | NetError::Mismatch(_)
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::{Error, ErrorKind};
+
+    #[test]
+    fn file_errors_say_the_common_reasons_plainly() {
+        let reason = |e: Error| NetError::io("net.toml", &e).to_string();
+        assert_eq!(reason(ErrorKind::NotFound.into()), "net.toml: no such file");
+        assert_eq!(reason(ErrorKind::PermissionDenied.into()), "net.toml: permission denied");
+        assert_eq!(reason(Error::other("the disk is gone")), "net.toml: the disk is gone");
+    }
+
+    #[test]
+    fn the_inputs_errors_are_bad_input_and_the_networks_are_not() {
+        let key = crate::auth::MissionKey::new("short").unwrap_err();
+        let setting = crate::config::check_chunk("mission", "a/b").unwrap_err().into();
+        for e in [
+            NetError::Config { file: "f".into(), message: "m".into() },
+            NetError::Key { at: "$ARMADA_MISSION_KEY".into(), source: key },
+            NetError::Setting { file: "f".into(), source: setting },
+            NetError::io("f", &ErrorKind::NotFound.into()),
+            NetError::Robot("r".into()),
+            NetError::Mismatch("m".into()),
+        ] {
+            assert!(e.is_bad_input(), "{e}");
+        }
+        for e in [
+            NetError::Open { listen: "l".into(), connect: "c".into(), reason: "r".into() },
+            NetError::Zenoh("z".into()),
+            NetError::Internal("i".into()),
+        ] {
+            assert!(!e.is_bad_input(), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_short_key_says_where_it_came_from() {
+        let source = crate::auth::MissionKey::new("short").unwrap_err();
+        let e = NetError::Key { at: "$ARMADA_MISSION_KEY".into(), source };
+        assert_eq!(
+            e.to_string(),
+            "$ARMADA_MISSION_KEY: expected a mission key of at least 16 characters, found 5"
+        );
+        assert!(std::error::Error::source(&e).is_some(), "the key's error is kept as the source");
     }
 }

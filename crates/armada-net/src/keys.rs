@@ -23,7 +23,7 @@ impl Keys {
         Keys { prefix: format!("armada/{name}") }
     }
 
-    /// Everything of the mission.
+    /// Every key of the mission (`armada/MISSION/**`).
     pub fn all(&self) -> String {
         format!("{}/**", self.prefix)
     }
@@ -38,7 +38,7 @@ impl Keys {
         format!("{}/cfp", self.prefix)
     }
 
-    /// Broadcast notices.
+    /// Every robot's broadcast notices, one key for all.
     pub fn notice(&self) -> String {
         format!("{}/notice", self.prefix)
     }
@@ -48,12 +48,12 @@ impl Keys {
         format!("{}/robot/{id}/perception", self.prefix)
     }
 
-    /// Robot `id`'s answers.
+    /// Robot `id`'s answers to its frames, and its readiness.
     pub fn command(&self, id: &str) -> String {
         format!("{}/robot/{id}/command", self.prefix)
     }
 
-    /// Every robot's answers.
+    /// Every robot's answers (a wildcard, for the world's subscription).
     pub fn commands(&self) -> String {
         format!("{}/robot/*/command", self.prefix)
     }

@@ -19,12 +19,12 @@ impl Log {
         Log { name: name.into(), quiet: true }
     }
 
-    /// The process's name.
+    /// The process's name, the start of each of its lines.
     pub fn name(&self) -> &str {
         &self.name
     }
 
-    /// Something that happened.
+    /// Something that happened (not written by a quiet log).
     pub fn info(&self, line: &str) {
         if !self.quiet {
             self.write(line);
@@ -40,7 +40,23 @@ impl Log {
     /// `armada run`) never interleave.
     fn write(&self, line: &str) {
         use std::io::Write;
-        let text = format!("{}: {line}\n", self.name);
-        let _ = std::io::stderr().lock().write_all(text.as_bytes());
+        let _ = std::io::stderr().lock().write_all(self.line(line).as_bytes());
+    }
+
+    /// The line as written: the process's name, a colon, the text.
+    fn line(&self, text: &str) -> String {
+        format!("{}: {text}\n", self.name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_line_starts_with_the_process_name() {
+        let log = Log::quiet("armada agent usv1");
+        assert_eq!(log.name(), "armada agent usv1");
+        assert_eq!(log.line("the world left the network"), "armada agent usv1: the world left the network\n");
     }
 }

@@ -16,9 +16,9 @@ pub const WORLD: &str = "world";
 /// What every process of a mission must agree on.
 #[derive(Debug, Clone)]
 pub struct MissionSpec {
-    /// The robots' FSAs.
+    /// The robots' FSAs; a robot with one runs a process.
     pub mission: Mission,
-    /// The team.
+    /// Every robot of the plan, with an FSA or without one (the world simulates those).
     pub team: Team,
     /// The lesioned baseline (no reneging, no reallocation).
     pub lesion: bool,
@@ -86,5 +86,60 @@ impl MissionSpec {
                 .ok()
                 .is_some_and(|e| matches!(e.cnp_role(), Some(Role::Leader(_))))
         })
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use armada_mission::document::{Document, Format, parse};
+
+    /// The runtime design's interception plan from `examples/`: leader `c2`, bidders `usv1`
+    /// to `usv3`.
+    pub(crate) fn intercept() -> MissionSpec {
+        let text = include_str!("../../../examples/scenarios/runtime-intercept.plan.json");
+        let Ok(Document::Plan(plan)) = parse(Format::Json, "plan", text) else { panic!("a plan") };
+        MissionSpec::new(plan.mission(), plan.team.clone(), false).unwrap()
+    }
+
+    #[test]
+    fn a_runtime_plan_has_a_process_per_robot_and_its_leader_injects_the_tasks() {
+        let spec = intercept();
+        assert_eq!(spec.robots(), ["c2", "usv1", "usv2", "usv3"]);
+        assert_eq!(spec.known(), ["c2", "usv1", "usv2", "usv3"]);
+        assert_eq!(spec.leader().as_deref(), Some("c2"));
+        assert!(spec.setup().is_some_and(|s| s.agents.len() == 4));
+    }
+
+    #[test]
+    fn the_digest_is_the_plans_and_the_lesion_settings() {
+        let spec = intercept();
+        let digest = spec.digest();
+        assert_eq!(digest.len(), 32);
+        assert!(digest.chars().all(|c| c.is_ascii_hexdigit()), "{digest}");
+        assert_eq!(intercept().digest(), digest, "the same plan, the same digest");
+        let lesioned = MissionSpec::new(spec.mission.clone(), spec.team.clone(), true).unwrap();
+        assert_ne!(lesioned.digest(), digest);
+    }
+
+    #[test]
+    fn a_robot_named_world_or_not_a_key_chunk_is_refused() {
+        let spec = intercept();
+        let renamed = |id: &str| {
+            let mut team = spec.team.clone();
+            team.robots[3].id = id.into();
+            MissionSpec::new(spec.mission.clone(), team, false).unwrap_err()
+        };
+        assert_eq!(
+            renamed("world").to_string(),
+            "robot \"world\": expected another id (\"world\" is the world process's), found \"world\""
+        );
+        let e = renamed("usv/3");
+        assert!(matches!(e, NetError::Robot(_)), "{e:?}");
+        assert_eq!(
+            e.to_string(),
+            "robot \"usv/3\": expected a name of letters, digits and _ - . ~ + @ (it is a chunk of the key expressions), found \"usv/3\""
+        );
     }
 }

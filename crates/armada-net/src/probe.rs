@@ -71,3 +71,56 @@ pub fn fan_out(bus: &Bus, key: &str, n: usize, timeout: Duration) -> Result<Opti
     }
     Ok((got >= n).then(|| t.elapsed()))
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use crate::{Log, NetConfig, Part};
+
+    /// A bus on loopback: the first listens on `port`, the others connect to it.
+    fn bus(me: &str, port: u16) -> Bus {
+        let mut c = NetConfig::defaults(if me == "world" { Part::World } else { Part::Robot });
+        c.mission = "probetest".into();
+        if me == "world" {
+            c.listen = vec![format!("tcp/127.0.0.1:{port}")];
+        } else {
+            c.connect = vec![format!("tcp/127.0.0.1:{port}")];
+        }
+        Bus::open(&c, me, Log::quiet(me)).unwrap()
+    }
+
+    /// Tries `f` until it gives a time (the peers' declarations take a moment to spread).
+    fn eventually(mut f: impl FnMut() -> Option<Duration>) -> Duration {
+        let until = Instant::now() + Duration::from_secs(30);
+        loop {
+            if let Some(d) = f() {
+                return d;
+            }
+            assert!(Instant::now() < until, "no answer in 30 s");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    #[test]
+    fn a_round_trip_is_answered_by_one_peer_and_a_fan_out_waits_for_every_answerer() {
+        let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+        let world = bus("world", port);
+        let (one, two) = (bus("one", port), bus("two", port));
+        let _echo = answer(&world, "armada/probetest/echo", true).unwrap();
+        let _answerers = [
+            answer(&world, "armada/probetest/fan", false).unwrap(),
+            answer(&one, "armada/probetest/fan", false).unwrap(),
+        ];
+        eventually(|| round_trip(&two, "armada/probetest/echo", b"ping").unwrap());
+        eventually(|| fan_out(&two, "armada/probetest/fan", 2, Duration::from_secs(2)).unwrap());
+        assert_eq!(
+            fan_out(&two, "armada/probetest/fan", 3, Duration::from_millis(300)).unwrap(),
+            None,
+            "two answerers never make three"
+        );
+        for b in [two, one, world] {
+            b.close();
+        }
+    }
+}

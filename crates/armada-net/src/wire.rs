@@ -68,11 +68,11 @@ pub struct Envelope {
     pub kind: Kind,
     /// Its sender's robot id (`world` for the world).
     pub sender: String,
-    /// The sender's life.
+    /// The sender's life (see [`Stamp::life`]).
     pub life: u64,
-    /// Its number in that life.
+    /// Its number in that life, from 1.
     pub seq: u64,
-    /// The payload.
+    /// What [`Envelope::kind`] says it carries, encoded; at most 4 GiB.
     pub payload: Vec<u8>,
 }
 
@@ -239,9 +239,9 @@ impl From<SentCnp> for (Stamp, Vec<u32>) {
 pub struct Ref {
     /// The sender's robot id.
     pub from: String,
-    /// The sender's life.
+    /// The sender's life (see [`Stamp::life`]).
     pub life: u64,
-    /// The message's number.
+    /// The message's number in that life.
     pub seq: u64,
 }
 
@@ -266,7 +266,7 @@ pub struct Frame {
 pub struct Lockstep {
     /// The run's seed.
     pub seed: u64,
-    /// The mission's digest (see [`crate::digest`]).
+    /// The mission's digest ([`crate::MissionSpec::digest`]): a robot on another plan stops.
     pub digest: String,
     /// The notices to hand over now, in order.
     pub notices: Vec<Ref>,
@@ -280,9 +280,9 @@ pub struct Lockstep {
 pub enum Uplink {
     /// The robot process is up and reaches every other process of the mission.
     Ready {
-        /// The seed it runs.
+        /// The seed it runs (the world must run the same).
         seed: u64,
-        /// Its mission's digest.
+        /// Its mission's digest ([`crate::MissionSpec::digest`]).
         digest: String,
     },
     /// Its answer to a frame.
@@ -292,11 +292,11 @@ pub enum Uplink {
 /// A robot's answer to a frame.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Report {
-    /// The frame's number.
+    /// The number of the frame it answers ([`Frame::step`]).
     pub step: u64,
     /// The command: the velocity to move at and the actions to take.
     pub command: Command,
-    /// What its FSA did.
+    /// What its FSA did this tick, in order.
     pub events: Vec<Event>,
     /// The notices it broadcast this tick, in order.
     pub notices: Vec<Stamp>,
@@ -304,26 +304,26 @@ pub struct Report {
     pub cnp: Vec<SentCnp>,
     /// Its states, outermost first.
     pub state: Vec<String>,
-    /// The tasks whose contracts it holds.
+    /// The tasks whose contracts it holds, by the leader's task ids.
     pub contracts: Vec<u32>,
-    /// Whether its mission has ended.
+    /// Whether its FSA has reached its end.
     pub finished: bool,
 }
 
 /// A robot's telemetry, each tick.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Telemetry {
-    /// The mission time.
+    /// The mission time of the tick, seconds.
     pub t: f64,
-    /// Where it is.
+    /// Where it is, map units.
     pub position: [f64; 2],
-    /// Its heading.
+    /// Its heading in compass degrees.
     pub heading: f64,
-    /// Its fuel.
+    /// Fuel left, as a fraction of a full tank.
     pub fuel: f64,
-    /// Its states.
+    /// Its states, outermost first.
     pub state: Vec<String>,
-    /// The tasks it holds.
+    /// The tasks whose contracts it holds, by the leader's task ids.
     pub contracts: Vec<u32>,
 }
 
@@ -333,7 +333,7 @@ pub struct Telemetry {
 pub enum Phase {
     /// Waiting for the robot processes.
     Waiting,
-    /// Stepping.
+    /// Stepping: every robot process ready, or the start's wait over.
     Running,
     /// Over: robot processes may stop.
     Over,
@@ -344,11 +344,11 @@ pub enum Phase {
 pub struct Status {
     /// Where the run stands.
     pub phase: Phase,
-    /// Its seed.
+    /// Its seed: a robot process started with another one stops.
     pub seed: u64,
-    /// Its mission's digest.
+    /// Its mission's digest ([`crate::MissionSpec::digest`]).
     pub digest: String,
-    /// The mission time.
+    /// The mission time, seconds.
     pub t: f64,
     /// A line about it (the outcome, once over).
     pub summary: String,

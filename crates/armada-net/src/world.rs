@@ -29,7 +29,7 @@ use std::time::{Duration, Instant};
 /// How the world runs.
 #[derive(Debug, Clone)]
 pub struct WorldOptions {
-    /// The run's seed.
+    /// The run's seed: every robot process must be started with the same.
     pub seed: u64,
     /// Whether the trace has every robot's pose at every step.
     pub poses: bool,
@@ -62,9 +62,9 @@ impl Default for WorldOptions {
 /// How a run ended.
 #[derive(Debug, Clone)]
 pub struct WorldEnd {
-    /// Its metrics.
+    /// Its metrics, as `simulate` reports them.
     pub metrics: Metrics,
-    /// Its trace.
+    /// Its trace, with robots' poses only when [`WorldOptions::poses`] was set.
     pub trace: Vec<TraceRecord>,
     /// Why it was stopped before the end, if it was.
     pub stopped: Option<String>,
@@ -325,28 +325,9 @@ impl Exchanger<'_> {
     fn log_events(&self, now: f64, robot: &str, events: &[Event]) {
         for e in events {
             let Event::Cnp(c) = e else { continue };
-            let line = match c {
-                CnpEvent::Injected { task, name, at } => {
-                    let at = at.map(|p| format!(" at ({:.0}, {:.0})", p[0], p[1])).unwrap_or_default();
-                    format!("{robot} put task {task} ({name}{at}) up for auction")
-                }
-                CnpEvent::Awarded { task, round, robot: to, bid } => {
-                    format!("task {task} awarded to {to} (round {round}, bid {bid:.3})")
-                }
-                CnpEvent::Reallocated { task, round, after, at } => {
-                    let at = at.map(|p| format!(" at ({:.0}, {:.0})", p[0], p[1])).unwrap_or_default();
-                    format!("task {task} auctioned again (round {round}){at}: {after}")
-                }
-                CnpEvent::Ended { task, name, done, detail } => {
-                    if *done {
-                        format!("task {task} ({name}) done by {detail}")
-                    } else {
-                        format!("task {task} ({name}) failed: {detail}")
-                    }
-                }
-                _ => continue,
-            };
-            self.bus.log().info(&format!("t={now:.1} s: {line}"));
+            if let Some(line) = auction_line(robot, c) {
+                self.bus.log().info(&format!("t={now:.1} s: {line}"));
+            }
         }
     }
 
@@ -361,6 +342,31 @@ impl Exchanger<'_> {
             }
         }
     }
+}
+
+/// The world's log line for a Contract Net event of `robot`'s: an auction's start, award,
+/// reallocation and end; none for the rest (bids, wins), which would drown them.
+fn auction_line(robot: &str, event: &CnpEvent) -> Option<String> {
+    let at =
+        |at: &Option<[f64; 2]>| at.map(|p| format!(" at ({:.0}, {:.0})", p[0], p[1])).unwrap_or_default();
+    Some(match event {
+        CnpEvent::Injected { task, name, at: place } => {
+            format!("{robot} put task {task} ({name}{}) up for auction", at(place))
+        }
+        CnpEvent::Awarded { task, round, robot: to, bid } => {
+            format!("task {task} awarded to {to} (round {round}, bid {bid:.3})")
+        }
+        CnpEvent::Reallocated { task, round, after, at: place } => {
+            format!("task {task} auctioned again (round {round}){}: {after}", at(place))
+        }
+        CnpEvent::Ended { task, name, done: true, detail } => {
+            format!("task {task} ({name}) done by {detail}")
+        }
+        CnpEvent::Ended { task, name, done: false, detail } => {
+            format!("task {task} ({name}) failed: {detail}")
+        }
+        _ => return None,
+    })
 }
 
 impl Remote for Exchanger<'_> {
@@ -433,5 +439,34 @@ impl Remote for Exchanger<'_> {
             };
         }
         ticks
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_log_follows_each_auction_from_injection_to_its_end() {
+        let line = |e: CnpEvent| auction_line("c2", &e);
+        assert_eq!(
+            line(CnpEvent::Injected { task: 1, name: "InterceptTask".into(), at: Some([120.4, 80.6]) })
+                .unwrap(),
+            "c2 put task 1 (InterceptTask at (120, 81)) up for auction"
+        );
+        assert_eq!(
+            line(CnpEvent::Awarded { task: 1, round: 0, robot: "usv2".into(), bid: 0.81234 }).unwrap(),
+            "task 1 awarded to usv2 (round 0, bid 0.812)"
+        );
+        assert_eq!(
+            line(CnpEvent::Reallocated { task: 1, round: 1, after: "usv2 reneged".into(), at: None })
+                .unwrap(),
+            "task 1 auctioned again (round 1): usv2 reneged"
+        );
+        let ended =
+            |done| CnpEvent::Ended { task: 1, name: "InterceptTask".into(), done, detail: "usv3".into() };
+        assert_eq!(line(ended(true)).unwrap(), "task 1 (InterceptTask) done by usv3");
+        assert_eq!(line(ended(false)).unwrap(), "task 1 (InterceptTask) failed: usv3");
+        assert_eq!(line(CnpEvent::Bid { task: 1, round: 0, bid: Some(0.5), refused: None }), None);
     }
 }
