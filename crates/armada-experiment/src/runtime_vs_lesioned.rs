@@ -62,7 +62,7 @@ pub const SCENARIOS: [ScenarioChoice; 3] = [
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("expected a scenario {} or all, found \"{name}\"", scenario_names())]
 pub struct UnknownScenario {
-    /// The name given.
+    /// The name as given (on the command line, or in the configuration).
     pub name: String,
 }
 
@@ -296,7 +296,7 @@ pub struct Run {
     pub scenario: &'static str,
     /// The fault rate, per robot per second.
     pub fault_rate: f64,
-    /// The design rehearsed.
+    /// Which design ran: the runtime one, or the lesioned baseline.
     pub design: Design,
     /// The trial within its condition, from 0.
     pub trial: usize,
@@ -357,7 +357,7 @@ pub struct ConditionSummary {
     pub scenario: &'static str,
     /// The fault rate, per robot per second.
     pub fault_rate: f64,
-    /// The design rehearsed.
+    /// Which design ran: the runtime one, or the lesioned baseline.
     pub design: Design,
     /// Its trials ([`Config::runs`]).
     pub runs: usize,

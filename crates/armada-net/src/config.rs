@@ -234,7 +234,7 @@ fn line_col(text: &str, at: usize) -> (usize, usize) {
     (line, col)
 }
 
-/// The configuration file.
+/// The configuration file's fields, each optional: what is absent keeps the part's default.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct File {

@@ -88,7 +88,7 @@ pub enum WireError {
     /// A version this process does not speak.
     #[error("expected envelope version {VERSION}, found {0}")]
     Version(u8),
-    /// An unknown kind.
+    /// A kind byte this version does not know (a newer sender's, or garbage).
     #[error("expected a message kind 1 to 7, found {0}")]
     Kind(u8),
     /// The sender is not UTF-8.
