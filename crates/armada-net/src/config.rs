@@ -7,7 +7,7 @@
 //! scouting off. Nothing leaves the machine unless the operator says so.
 
 use crate::auth::{KEY_ENV, MissionKey};
-use crate::error::NetError;
+use crate::error::{BadName, NetError, SettingError};
 use serde::Deserialize;
 
 /// The port a world listens on by default (zenoh's own default port).
@@ -24,37 +24,6 @@ pub struct FileText {
 
 /// Reads a file a configuration names (its path as written there).
 pub type ReadFile<'a> = dyn FnMut(&str) -> Result<FileText, NetError> + 'a;
-
-/// A name or endpoint of the settings that cannot be used.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-pub enum SettingError {
-    /// A name that cannot be a chunk of the key expressions.
-    #[error(transparent)]
-    Name(#[from] BadName),
-    /// An endpoint that is not `PROTOCOL/ADDRESS`.
-    #[error(
-        "{field}: expected an endpoint PROTOCOL/ADDRESS:PORT such as tcp/127.0.0.1:7447, found \"{found}\""
-    )]
-    Endpoint {
-        /// `listen` or `connect`.
-        field: &'static str,
-        /// The endpoint as given.
-        found: String,
-    },
-}
-
-/// A name that cannot be one chunk of a key expression (it holds a `/`, a wildcard, a
-/// space ...).
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error(
-    "{what}: expected a name of letters, digits and _ - . ~ + @ (it is a chunk of the key expressions), found \"{name}\""
-)]
-pub struct BadName {
-    /// What the name names: `mission`, `robot "ID"`.
-    pub what: String,
-    /// The name as given.
-    pub name: String,
-}
 
 /// What a process is, for its default endpoints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

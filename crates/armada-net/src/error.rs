@@ -1,5 +1,5 @@
 //! The errors of armada-net, each naming its place (file, field, robot, endpoint) and what
-//! was expected and found.
+//! was expected and found: [`NetError`], and the settings' own ([`SettingError`], [`BadName`]).
 
 /// Why a networked process cannot run on.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -27,7 +27,7 @@ pub enum NetError {
         /// The configuration file, or `the network settings` for settings made in code.
         file: String,
         /// The name or endpoint, and what was expected.
-        source: crate::config::SettingError,
+        source: SettingError,
     },
     /// A file cannot be read.
     #[error("{path}: {reason}")]
@@ -59,6 +59,37 @@ pub enum NetError {
     /// Something that should not happen.
     #[error("internal error: {0}")]
     Internal(String),
+}
+
+/// A name or endpoint of the settings that cannot be used.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SettingError {
+    /// A name that cannot be a chunk of the key expressions.
+    #[error(transparent)]
+    Name(#[from] BadName),
+    /// An endpoint that is not `PROTOCOL/ADDRESS`.
+    #[error(
+        "{field}: expected an endpoint PROTOCOL/ADDRESS:PORT such as tcp/127.0.0.1:7447, found \"{found}\""
+    )]
+    Endpoint {
+        /// `listen` or `connect`.
+        field: &'static str,
+        /// The endpoint as given.
+        found: String,
+    },
+}
+
+/// A name that cannot be one chunk of a key expression (it holds a `/`, a wildcard, a
+/// space ...).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "{what}: expected a name of letters, digits and _ - . ~ + @ (it is a chunk of the key expressions), found \"{name}\""
+)]
+pub struct BadName {
+    /// What the name names: `mission`, `robot "ID"`.
+    pub what: String,
+    /// The name as given.
+    pub name: String,
 }
 
 impl NetError {
