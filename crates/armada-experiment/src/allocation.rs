@@ -40,10 +40,10 @@ pub enum Family {
 }
 
 impl Family {
-    /// Both.
+    /// Every family, in the order the tables and charts list them.
     pub const ALL: [Family; 2] = [Family::Uniform, Family::Heterogeneous];
 
-    /// Its name.
+    /// Its name in the tables, the CSV's `family` column and the JSON.
     pub fn name(self) -> &'static str {
         match self {
             Family::Uniform => "uniform",
@@ -57,9 +57,10 @@ impl Family {
 pub struct Config {
     /// Random instances per family and size.
     pub instances: usize,
-    /// The sizes.
+    /// The instance sizes n (n tasks, n robots), each from 1 to 2048.
     pub sizes: Vec<usize>,
-    /// The experiment's seed.
+    /// The experiment's seed: instance t of a condition has the seed of stream
+    /// `condition * instances + t` ([`harness::run_seed`]).
     pub seed: u64,
 }
 
@@ -89,8 +90,16 @@ pub fn heterogeneous(n: usize, seed: u64) -> BidMatrix {
     BidMatrix::new(n, n, bids).expect("n x n bids in [0, 1]")
 }
 
-/// The best of three timings of `f`, in milliseconds, and its result.
-fn timed<R>(mut f: impl FnMut() -> R) -> (f64, R) {
+/// A result and the time it took.
+struct Timed<R> {
+    /// The best of three runs, milliseconds of wall clock.
+    ms: f64,
+    /// The last run's result (every run gives the same).
+    result: R,
+}
+
+/// The best of three timings of `f`, and its result.
+fn timed<R>(mut f: impl FnMut() -> R) -> Timed<R> {
     let mut best = f64::INFINITY;
     let mut out = None;
     for _ in 0..3 {
@@ -100,9 +109,20 @@ fn timed<R>(mut f: impl FnMut() -> R) -> (f64, R) {
         out = Some(r);
     }
     match out {
-        Some(r) => (best, r),
-        None => (best, f()),
+        Some(result) => Timed { ms: best, result },
+        None => Timed { ms: best, result: f() },
     }
+}
+
+/// What one allocator made of an instance.
+#[derive(Debug, Clone, Copy)]
+struct Outcome {
+    /// The sum of the winning bids.
+    total: f64,
+    /// How many tasks got a robot.
+    allocated: usize,
+    /// Its time ([`Timed::ms`]).
+    ms: f64,
 }
 
 /// One instance's figures.
@@ -110,23 +130,23 @@ fn timed<R>(mut f: impl FnMut() -> R) -> (f64, R) {
 pub struct Instance {
     /// `uniform`, `heterogeneous`, or the example request's file.
     pub family: String,
-    /// Tasks.
+    /// Its tasks: n for a random instance, the request's for an example.
     pub tasks: usize,
-    /// Robots.
+    /// Its robots: n for a random instance, the example team's for an example.
     pub robots: usize,
-    /// Its number within its family and size.
+    /// Its number within its family and size, from 0 (0 for an example).
     pub instance: usize,
     /// Its seed (0 for an example).
     pub seed: u64,
-    /// cnp's total bid.
+    /// The sum of cnp's winning bids.
     pub cnp_total: f64,
-    /// optimal's total bid.
+    /// The sum of optimal's winning bids: at least cnp's when both allocate as many tasks.
     pub optimal_total: f64,
     /// cnp total over optimal total (1 where both are 0).
     pub ratio: f64,
-    /// Tasks cnp allocated.
+    /// How many tasks cnp gave a robot.
     pub cnp_allocated: usize,
-    /// Tasks optimal allocated.
+    /// How many tasks optimal gave a robot: never fewer than cnp.
     pub optimal_allocated: usize,
     /// cnp's time, ms (best of three).
     pub cnp_ms: f64,
@@ -138,41 +158,52 @@ fn ratio(cnp: f64, optimal: f64) -> f64 {
     if optimal > 0.0 { cnp / optimal } else { 1.0 }
 }
 
-fn compare(family: &str, instance: usize, seed: u64, m: &BidMatrix) -> Instance {
-    let (cnp_ms, c) = timed(|| allocate_matrix(m, Allocator::Cnp));
-    let (optimal_ms, o) = timed(|| allocate_matrix(m, Allocator::Optimal));
-    Instance {
-        family: family.to_string(),
-        tasks: m.tasks(),
-        robots: m.robots(),
-        instance,
-        seed,
-        cnp_total: c.total,
-        optimal_total: o.total,
-        ratio: ratio(c.total, o.total),
-        cnp_allocated: c.assignments.len(),
-        optimal_allocated: o.assignments.len(),
-        cnp_ms,
-        optimal_ms,
+impl Instance {
+    /// The figures of both allocators on one instance, numbered 0 with seed 0 (as an example
+    /// is; a random instance sets its own).
+    fn of(family: String, tasks: usize, robots: usize, cnp: Outcome, optimal: Outcome) -> Instance {
+        Instance {
+            family,
+            tasks,
+            robots,
+            instance: 0,
+            seed: 0,
+            cnp_total: cnp.total,
+            optimal_total: optimal.total,
+            ratio: ratio(cnp.total, optimal.total),
+            cnp_allocated: cnp.allocated,
+            optimal_allocated: optimal.allocated,
+            cnp_ms: cnp.ms,
+            optimal_ms: optimal.ms,
+        }
     }
+}
+
+fn compare(family: &str, instance: usize, seed: u64, m: &BidMatrix) -> Instance {
+    let outcome = |allocator| {
+        let t = timed(|| allocate_matrix(m, allocator));
+        Outcome { total: t.result.total, allocated: t.result.assignments.len(), ms: t.ms }
+    };
+    let (cnp, optimal) = (outcome(Allocator::Cnp), outcome(Allocator::Optimal));
+    Instance { instance, seed, ..Instance::of(family.to_string(), m.tasks(), m.robots(), cnp, optimal) }
 }
 
 /// Why the experiment cannot run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AllocationError {
-    /// The configuration is wrong.
+    /// The configuration is out of range; the message names the flag or the value.
     #[error("{0}")]
     Config(String),
-    /// An example does not read.
+    /// An example request or the example team does not read (a broken build).
     #[error(transparent)]
     Example(#[from] crate::examples::ExampleError),
     /// An example's task constraints cannot be read.
-    #[error("examples/{file}: {message}")]
+    #[error("examples/{file}: {source}")]
     Spec {
-        /// The request.
+        /// The request's file under `examples/`.
         file: String,
-        /// What is wrong.
-        message: String,
+        /// The task and constraint, and what is wrong with it.
+        source: armada_cnp::SpecError,
     },
 }
 
@@ -182,29 +213,31 @@ pub fn example_instances() -> Result<Vec<Instance>, AllocationError> {
     let mut out = Vec::new();
     for path in crate::examples::request_paths() {
         let request = crate::examples::request(path)?;
-        let spec = |e: armada_cnp::SpecError| AllocationError::Spec {
-            file: path.to_string(),
-            message: e.to_string(),
+        let outcome = |allocator| -> Result<Outcome, AllocationError> {
+            let t = timed(|| allocate_request(&request, &team, allocator));
+            let a = t.result.map_err(|source| AllocationError::Spec { file: path.to_string(), source })?;
+            Ok(Outcome { total: a.total, allocated: a.assignments.len(), ms: t.ms })
         };
-        let (cnp_ms, c) = timed(|| allocate_request(&request, &team, Allocator::Cnp));
-        let (optimal_ms, o) = timed(|| allocate_request(&request, &team, Allocator::Optimal));
-        let (c, o) = (c.map_err(spec)?, o.map_err(spec)?);
-        out.push(Instance {
-            family: path.to_string(),
-            tasks: request.tasks.len(),
-            robots: team.robots.len(),
-            instance: 0,
-            seed: 0,
-            cnp_total: c.total,
-            optimal_total: o.total,
-            ratio: ratio(c.total, o.total),
-            cnp_allocated: c.assignments.len(),
-            optimal_allocated: o.assignments.len(),
-            cnp_ms,
-            optimal_ms,
-        });
+        let (cnp, optimal) = (outcome(Allocator::Cnp)?, outcome(Allocator::Optimal)?);
+        out.push(Instance::of(path.to_string(), request.tasks.len(), team.robots.len(), cnp, optimal));
     }
     Ok(out)
+}
+
+/// A condition of the random instances: a family at a size.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Condition {
+    family: Family,
+    /// Tasks, and robots: the instances are square.
+    n: usize,
+}
+
+/// The conditions in run order: each family, and within it each size as configured.
+fn conditions(config: &Config) -> Vec<Condition> {
+    Family::ALL
+        .iter()
+        .flat_map(|&family| config.sizes.iter().map(move |&n| Condition { family, n }))
+        .collect()
 }
 
 /// Runs the experiment (random instances in parallel on the current rayon pool; `progress`
@@ -219,18 +252,17 @@ pub fn run(
     if let Some(bad) = config.sizes.iter().find(|n| **n == 0 || **n > 2048) {
         return Err(AllocationError::Config(format!("expected instance sizes from 1 to 2048, found {bad}")));
     }
-    let conditions: Vec<(Family, usize)> =
-        Family::ALL.iter().flat_map(|f| config.sizes.iter().map(move |n| (*f, *n))).collect();
+    let conditions = conditions(config);
     let random = harness::run_all(
         &conditions,
         config.instances,
         config.seed,
         &harness::by_index(config.instances),
         progress,
-        |(family, n), id| {
+        |&Condition { family, n }, id| {
             let m = match family {
-                Family::Uniform => uniform(*n, id.seed),
-                Family::Heterogeneous => heterogeneous(*n, id.seed),
+                Family::Uniform => uniform(n, id.seed),
+                Family::Heterogeneous => heterogeneous(n, id.seed),
             };
             compare(family.name(), id.trial, id.seed, &m)
         },
@@ -246,13 +278,57 @@ fn ms(x: f64) -> String {
     if x < 0.1 { format!("{x:.4}") } else { format!("{x:.2}") }
 }
 
-fn report(
-    config: &Config,
-    conditions: &[(Family, usize)],
-    random: &[Instance],
-    examples: &[Instance],
-) -> Report {
+/// One family and size summarised over its instances: a row of the first table, a point of
+/// each chart, and an element of the JSON summary's `random` (the field names are its keys).
+#[derive(Serialize)]
+struct SizeSummary {
+    family: &'static str,
+    n: usize,
+    ratio: stats::Summary,
+    worst_ratio: f64,
+    cnp_allocated: stats::Summary,
+    optimal_allocated: stats::Summary,
+    cnp_ms_median: f64,
+    optimal_ms_median: f64,
+}
+
+fn summarise(condition: &Condition, xs: &[Instance]) -> SizeSummary {
+    let col = |g: &dyn Fn(&Instance) -> f64| xs.iter().map(g).collect::<Vec<f64>>();
+    SizeSummary {
+        family: condition.family.name(),
+        n: condition.n,
+        ratio: stats::mean_ci(&col(&|x| x.ratio)),
+        worst_ratio: col(&|x| x.ratio).into_iter().fold(f64::INFINITY, f64::min),
+        cnp_allocated: stats::mean_ci(&col(&|x| x.cnp_allocated as f64)),
+        optimal_allocated: stats::mean_ci(&col(&|x| x.optimal_allocated as f64)),
+        cnp_ms_median: stats::median(&col(&|x| x.cnp_ms)),
+        optimal_ms_median: stats::median(&col(&|x| x.optimal_ms)),
+    }
+}
+
+fn report(config: &Config, conditions: &[Condition], random: &[Instance], examples: &[Instance]) -> Report {
     let k = config.instances;
+    let rows: Vec<SizeSummary> =
+        conditions.iter().zip(random.chunks(k)).map(|(c, xs)| summarise(c, xs)).collect();
+    Report {
+        experiment: "allocation-quality".into(),
+        title: "Allocation quality: the sequential auction against the optimum".into(),
+        notes: notes(config),
+        tables: vec![random_table(k, &rows), examples_table(examples)],
+        runs: runs_table(random, examples),
+        charts: vec![ratio_chart(k, &rows), allocated_chart(k, &rows), time_chart(&rows)],
+        json: serde_json::json!({
+            "experiment": "allocation-quality",
+            "seed": config.seed,
+            "instances": k,
+            "sizes": config.sizes,
+            "random": rows,
+            "examples": examples,
+        }),
+    }
+}
+
+fn random_table(k: usize, rows: &[SizeSummary]) -> Table {
     let mut table = Table::new(
         "Random instances (n tasks, n robots): mean ± 95% half-width (Student's t); times are medians",
         &[
@@ -268,49 +344,25 @@ fn report(
             "cnp / optimal time",
         ],
     );
-    #[derive(Serialize)]
-    struct Row {
-        family: &'static str,
-        n: usize,
-        ratio: stats::Summary,
-        worst_ratio: f64,
-        cnp_allocated: stats::Summary,
-        optimal_allocated: stats::Summary,
-        cnp_ms_median: f64,
-        optimal_ms_median: f64,
-    }
-    let mut rows = Vec::new();
-    for (i, (family, n)) in conditions.iter().enumerate() {
-        let xs = &random[i * k..(i + 1) * k];
-        let col = |g: &dyn Fn(&Instance) -> f64| xs.iter().map(g).collect::<Vec<f64>>();
-        let r = stats::mean_ci(&col(&|x| x.ratio));
-        let worst = col(&|x| x.ratio).into_iter().fold(f64::INFINITY, f64::min);
-        let ca = stats::mean_ci(&col(&|x| x.cnp_allocated as f64));
-        let oa = stats::mean_ci(&col(&|x| x.optimal_allocated as f64));
-        let (cm, om) = (stats::median(&col(&|x| x.cnp_ms)), stats::median(&col(&|x| x.optimal_ms)));
+    for r in rows {
+        let (cm, om) = (r.cnp_ms_median, r.optimal_ms_median);
         table.push(vec![
-            family.name().to_string(),
-            n.to_string(),
+            r.family.to_string(),
+            r.n.to_string(),
             k.to_string(),
-            r.display(4),
-            format!("{worst:.4}"),
-            ca.display(2),
-            oa.display(2),
+            r.ratio.display(4),
+            format!("{:.4}", r.worst_ratio),
+            r.cnp_allocated.display(2),
+            r.optimal_allocated.display(2),
             ms(cm),
             ms(om),
             if om > 0.0 { format!("{:.2}", cm / om) } else { "-".into() },
         ]);
-        rows.push(Row {
-            family: family.name(),
-            n: *n,
-            ratio: r,
-            worst_ratio: worst,
-            cnp_allocated: ca,
-            optimal_allocated: oa,
-            cnp_ms_median: cm,
-            optimal_ms_median: om,
-        });
     }
+    table
+}
+
+fn examples_table(examples: &[Instance]) -> Table {
     let mut ex = Table::new(
         "The example requests over examples/team.toml",
         &[
@@ -340,6 +392,11 @@ fn report(
             ms(e.optimal_ms),
         ]);
     }
+    ex
+}
+
+/// Every instance, random then examples, one CSV line each.
+fn runs_table(random: &[Instance], examples: &[Instance]) -> Table {
     let mut runs = Table::new(
         "runs",
         &[
@@ -373,18 +430,30 @@ fn report(
             format!("{:.6}", x.optimal_ms),
         ]);
     }
-    let series = |f: &dyn Fn(&Row) -> Point, style: Style, name: &dyn Fn(&str) -> String| -> Vec<Series> {
-        Family::ALL
-            .iter()
-            .map(|fam| Series {
-                name: name(fam.name()),
-                points: rows.iter().filter(|r| r.family == fam.name()).map(f).collect(),
-                style,
-                colour: Some(if fam == &Family::Uniform { 0 } else { 1 }),
-            })
-            .collect()
-    };
-    let ratio_chart = Chart {
+    runs
+}
+
+/// One series per family (uniform in the palette's first colour, heterogeneous in its
+/// second), a point per size.
+fn family_series(
+    rows: &[SizeSummary],
+    point: &dyn Fn(&SizeSummary) -> Point,
+    style: Style,
+    name: &dyn Fn(&str) -> String,
+) -> Vec<Series> {
+    Family::ALL
+        .iter()
+        .map(|fam| Series {
+            name: name(fam.name()),
+            points: rows.iter().filter(|r| r.family == fam.name()).map(point).collect(),
+            style,
+            colour: Some(if fam == &Family::Uniform { 0 } else { 1 }),
+        })
+        .collect()
+}
+
+fn ratio_chart(k: usize, rows: &[SizeSummary]) -> Chart {
+    Chart {
         name: "ratio".into(),
         title: "cnp total bid over optimal total bid".into(),
         subtitle: Some(format!("{k} random instances per point; mean and 95% CI")),
@@ -392,23 +461,29 @@ fn report(
         y_label: "cnp / optimal".into(),
         x_log2: true,
         y_range: None,
-        series: series(
+        series: family_series(
+            rows,
             &|r| Point { x: r.n as f64, y: r.ratio.mean, ci: Some((r.ratio.low, r.ratio.high)) },
             Style::Line,
             &|f| f.to_string(),
         ),
-    };
-    let mut alloc_series = series(
+    }
+}
+
+fn allocated_chart(k: usize, rows: &[SizeSummary]) -> Chart {
+    let mut series = family_series(
+        rows,
         &|r| Point { x: r.n as f64, y: r.cnp_allocated.mean / r.n as f64, ci: None },
         Style::Line,
         &|f| format!("cnp, {f}"),
     );
-    alloc_series.extend(series(
+    series.extend(family_series(
+        rows,
         &|r| Point { x: r.n as f64, y: r.optimal_allocated.mean / r.n as f64, ci: None },
         Style::Dashed,
         &|f| format!("optimal, {f}"),
     ));
-    let allocated_chart = Chart {
+    Chart {
         name: "allocated".into(),
         title: "share of tasks allocated".into(),
         subtitle: Some(format!("{k} random instances per point; mean")),
@@ -416,14 +491,21 @@ fn report(
         y_label: "tasks allocated / n".into(),
         x_log2: true,
         y_range: Some((0.0, 1.05)),
-        series: alloc_series,
-    };
-    let mut time_series =
-        series(&|r| Point::at(r.n as f64, r.cnp_ms_median), Style::Line, &|f| format!("cnp, {f}"));
-    time_series.extend(series(&|r| Point::at(r.n as f64, r.optimal_ms_median), Style::Dashed, &|f| {
-        format!("optimal, {f}")
-    }));
-    let time_chart = Chart {
+        series,
+    }
+}
+
+fn time_chart(rows: &[SizeSummary]) -> Chart {
+    let mut series = family_series(rows, &|r| Point::at(r.n as f64, r.cnp_ms_median), Style::Line, &|f| {
+        format!("cnp, {f}")
+    });
+    series.extend(family_series(
+        rows,
+        &|r| Point::at(r.n as f64, r.optimal_ms_median),
+        Style::Dashed,
+        &|f| format!("optimal, {f}"),
+    ));
+    Chart {
         name: "time".into(),
         title: "allocation time (median, best of 3 per instance)".into(),
         subtitle: Some("wall clock on this machine: figures vary from run to run".into()),
@@ -431,30 +513,17 @@ fn report(
         y_label: "milliseconds".into(),
         x_log2: true,
         y_range: None,
-        series: time_series,
-    };
-    let notes = vec![format!(
-        "{k} random instances per family and size, seed {}; sizes {}. `cnp` is the paper's sequential auction through the protocol machines (one auction per task in order, highest bid wins, a robot holds one task); `optimal` allocates the most tasks, then the largest total bid. Ratios are cnp's total over optimal's (1 where both are 0). Times are the wall clock (best of three runs per instance, median over instances) and vary between runs; every other figure is a function of the seed.",
+        series,
+    }
+}
+
+fn notes(config: &Config) -> Vec<String> {
+    vec![format!(
+        "{} random instances per family and size, seed {}; sizes {}. `cnp` is the paper's sequential auction through the protocol machines (one auction per task in order, highest bid wins, a robot holds one task); `optimal` allocates the most tasks, then the largest total bid. Ratios are cnp's total over optimal's (1 where both are 0). Times are the wall clock (best of three runs per instance, median over instances) and vary between runs; every other figure is a function of the seed.",
+        config.instances,
         config.seed,
         config.sizes.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ")
-    )];
-    let json = serde_json::json!({
-        "experiment": "allocation-quality",
-        "seed": config.seed,
-        "instances": k,
-        "sizes": config.sizes,
-        "random": rows,
-        "examples": examples,
-    });
-    Report {
-        experiment: "allocation-quality".into(),
-        title: "Allocation quality: the sequential auction against the optimum".into(),
-        notes,
-        tables: vec![table, ex],
-        runs,
-        charts: vec![ratio_chart, allocated_chart, time_chart],
-        json,
-    }
+    )]
 }
 
 #[cfg(test)]

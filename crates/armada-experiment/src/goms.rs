@@ -39,15 +39,15 @@ use serde::Serialize;
 /// The operator times in seconds.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Times {
-    /// Keystroke.
+    /// K: one keystroke.
     pub k: f64,
-    /// Point.
+    /// P: pointing the mouse at a target on the screen.
     pub p: f64,
-    /// Button press or release.
+    /// B: pressing or releasing a mouse button (a click is two).
     pub b: f64,
-    /// Home the hands.
+    /// H: moving the hands between keyboard and mouse.
     pub h: f64,
-    /// Mental preparation.
+    /// M: preparing mentally for the next step.
     pub m: f64,
 }
 
@@ -57,15 +57,15 @@ pub const CMN: Times = Times { k: 0.28, p: 1.10, b: 0.10, h: 0.40, m: 1.35 };
 /// Counts of each operator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub struct Ops {
-    /// Keystrokes.
+    /// How many K (keystrokes).
     pub k: u64,
-    /// Points.
+    /// How many P (pointings).
     pub p: u64,
-    /// Button presses and releases.
+    /// How many B (button presses and releases, each one).
     pub b: u64,
-    /// Homings.
+    /// How many H (homings between keyboard and mouse).
     pub h: u64,
-    /// Mental preparations.
+    /// How many M (mental preparations).
     pub m: u64,
 }
 
@@ -102,7 +102,7 @@ impl Ops {
         Ops { k: self.k * n, p: self.p * n, b: self.b * n, h: self.h * n, m: self.m * n }
     }
 
-    /// The time they take.
+    /// The time they take at these operator times, in seconds.
     pub fn seconds(&self, t: &Times) -> f64 {
         self.k as f64 * t.k
             + self.p as f64 * t.p
@@ -134,11 +134,11 @@ impl std::ops::AddAssign for Ops {
 /// string's, as its note says) and when it is done.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StepSpec {
-    /// The step.
+    /// What the operator does, as the tables name it and [`Breakdown`] counts it.
     pub name: &'static str,
-    /// Its operators.
+    /// Its KLM string: one operator a letter; what a bracket says the caller adds.
     pub klm: &'static str,
-    /// When and how often.
+    /// When and how often it is done, for a reader checking the counts.
     pub when: &'static str,
 }
 
@@ -237,11 +237,22 @@ fn step(steps: &[StepSpec], name: &str) -> Ops {
     steps.iter().find(|s| s.name == name).map_or_else(Ops::default, |s| Ops::of(s.klm))
 }
 
+/// One step of a method as done for a mission: how often, and its operators over all of them.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StepDone {
+    /// The step's [`StepSpec::name`].
+    pub name: String,
+    /// How many times it is done (never 0: a step not done is left out).
+    pub times: u64,
+    /// The operators of all of them together (a typed value's keystrokes included).
+    pub ops: Ops,
+}
+
 /// A method's operators, step by step.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct Breakdown {
-    /// Each step done: its name, how many times, and the operators of all of them.
-    pub steps: Vec<(String, u64, Ops)>,
+    /// Each step done, in the order first done.
+    pub steps: Vec<StepDone>,
 }
 
 impl Breakdown {
@@ -249,18 +260,18 @@ impl Breakdown {
         if n == 0 {
             return;
         }
-        match self.steps.iter_mut().find(|(s, _, _)| s == name) {
-            Some((_, count, total)) => {
-                *count += n;
-                *total += ops;
+        match self.steps.iter_mut().find(|s| s.name == name) {
+            Some(done) => {
+                done.times += n;
+                done.ops += ops;
             }
-            None => self.steps.push((name.to_string(), n, ops)),
+            None => self.steps.push(StepDone { name: name.to_string(), times: n, ops }),
         }
     }
 
-    /// Every operator.
+    /// The operators of every step together.
     pub fn total(&self) -> Ops {
-        self.steps.iter().fold(Ops::default(), |acc, (_, _, o)| acc + *o)
+        self.steps.iter().fold(Ops::default(), |acc, s| acc + s.ops)
     }
 
     /// The time, with these operator times.
@@ -396,18 +407,37 @@ pub fn wizard(tasks: u64, team: u64) -> Breakdown {
     b
 }
 
-/// The built-in task cases (sorted by id) whose FSAs the editor's missions are built from:
-/// (case id, its robot's mission).
-pub fn task_cases() -> Result<Vec<(String, RobotMission)>, String> {
-    let cases = armada_cbr::builtin::cases(armada_cbr::time::Timestamp(0)).map_err(|e| e.to_string())?;
-    let mut out: Vec<(String, RobotMission)> = cases
+/// Why the model has no missions to build.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GomsError {
+    /// A built-in case file does not read (the library compiled into armada-cbr is broken).
+    #[error("{0}")]
+    Library(#[from] armada_cbr::builtin::BuiltinError),
+    /// The built-in library has cases but none of them a task case.
+    #[error("the built-in case library has no task case")]
+    NoTaskCase,
+}
+
+/// A built-in task case as the editor builds it: the FSA of its (first) robot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskCase {
+    /// The case's id in the library.
+    pub id: String,
+    /// Its first robot's mission: the FSA and actuator settings built by hand.
+    pub robot: RobotMission,
+}
+
+/// The built-in task cases (sorted by id) whose FSAs the editor's missions are built from.
+pub fn task_cases() -> Result<Vec<TaskCase>, GomsError> {
+    let cases = armada_cbr::builtin::cases(armada_cbr::time::Timestamp(0))?;
+    let mut out: Vec<TaskCase> = cases
         .into_iter()
         .filter(|c| c.kind == armada_cbr::case::CaseKind::Task)
-        .filter_map(|c| c.mission.robots.first().cloned().map(|r| (c.id.clone(), r)))
+        .filter_map(|c| c.mission.robots.first().cloned().map(|robot| TaskCase { id: c.id.clone(), robot }))
         .collect();
-    out.sort_by(|a, b| a.0.cmp(&b.0));
+    out.sort_by(|a, b| a.id.cmp(&b.id));
     if out.is_empty() {
-        return Err("the built-in case library has no task case".into());
+        return Err(GomsError::NoTaskCase);
     }
     Ok(out)
 }
@@ -415,36 +445,33 @@ pub fn task_cases() -> Result<Vec<(String, RobotMission)>, String> {
 /// One size of mission.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Row {
-    /// Tasks.
+    /// Tasks in the mission: one robot's FSA each in the editor.
     pub tasks: usize,
-    /// Robots in the team.
+    /// Robots in the team, at least one per task.
     pub robots: usize,
-    /// States the editor builds.
+    /// States built by hand in the editor: every task case's, summed.
     pub states: usize,
-    /// Transitions the editor builds.
+    /// Transitions built by hand in the editor: every task case's, summed.
     pub transitions: usize,
-    /// The editor's operators.
+    /// The editor's operators for the whole mission.
     pub editor: Ops,
-    /// The wizard's operators.
+    /// The wizard's operators for the whole mission.
     pub wizard: Ops,
-    /// The editor's time, s.
+    /// The editor's time at Card, Moran and Newell's operator times ([`CMN`]), seconds.
     pub editor_s: f64,
-    /// Of which the mapping by hand, s.
+    /// The part of `editor_s` spent weighing every robot for every task, seconds.
     pub editor_mapping_s: f64,
-    /// The wizard's time, s.
+    /// The wizard's time at [`CMN`]'s operator times, seconds.
     pub wizard_s: f64,
 }
 
 /// One mission size under both methods.
-pub fn row(cases: &[(String, RobotMission)], tasks: usize, robots: usize) -> Row {
-    let used: Vec<&RobotMission> = (0..tasks).map(|i| &cases[i % cases.len()].1).collect();
+pub fn row(cases: &[TaskCase], tasks: usize, robots: usize) -> Row {
+    let used: Vec<&RobotMission> = (0..tasks).map(|i| &cases[i % cases.len()].robot).collect();
     let e = editor(&used, robots);
     let w = wizard(tasks as u64, robots as u64);
-    let mapping = e
-        .steps
-        .iter()
-        .find(|(n, _, _)| n == "weigh a robot for a task")
-        .map_or(0.0, |(_, _, o)| o.seconds(&CMN));
+    let mapping =
+        e.steps.iter().find(|s| s.name == "weigh a robot for a task").map_or(0.0, |s| s.ops.seconds(&CMN));
     Row {
         tasks,
         robots,
@@ -468,14 +495,39 @@ fn minutes(s: f64) -> String {
 }
 
 /// Runs the model over the sweep.
-pub fn run() -> Result<(Vec<Row>, Report), String> {
+pub fn run() -> Result<(Vec<Row>, Report), GomsError> {
     let cases = task_cases()?;
+    let rows = sweep(&cases);
+    let report = Report {
+        experiment: "goms".into(),
+        title: "GOMS (keystroke-level) model: building a mission by hand against the wizard".into(),
+        notes: notes(cases.len()),
+        tables: vec![time_table(&rows), steps_table(), per_case_table(&cases)],
+        runs: runs_table(&rows),
+        charts: vec![time_chart(&rows), ratio_chart(&rows)],
+        json: serde_json::json!({
+            "experiment": "goms",
+            "operator_times": CMN,
+            "constraints_per_task": CONSTRAINTS_PER_TASK,
+            "cases": cases.iter().map(|c| c.id.clone()).collect::<Vec<_>>(),
+            "rows": rows,
+        }),
+    };
+    Ok((rows, report))
+}
+
+/// Every mission size of the sweep: [`TASKS`] x [`ROBOTS_PER_TASK`], tasks first.
+fn sweep(cases: &[TaskCase]) -> Vec<Row> {
     let mut rows = Vec::new();
     for &t in &TASKS {
         for &k in &ROBOTS_PER_TASK {
-            rows.push(row(&cases, t, t * k));
+            rows.push(row(cases, t, t * k));
         }
     }
+    rows
+}
+
+fn time_table(rows: &[Row]) -> Table {
     let mut table = Table::new(
         "Time to build the mission (minutes), editor against wizard",
         &[
@@ -488,7 +540,7 @@ pub fn run() -> Result<(Vec<Row>, Report), String> {
             "editor / wizard",
         ],
     );
-    for r in &rows {
+    for r in rows {
         table.push(vec![
             r.tasks.to_string(),
             r.robots.to_string(),
@@ -499,19 +551,27 @@ pub fn run() -> Result<(Vec<Row>, Report), String> {
             format!("{:.1}", r.editor_s / r.wizard_s),
         ]);
     }
-    // The model itself: the steps, as a reader can check them.
+    table
+}
+
+/// The model itself: the steps, as a reader can check them.
+fn steps_table() -> Table {
     let mut steps = Table::new("The steps and their operators", &["method", "step", "operators", "when"]);
     for (method, list) in [("editor", &EDITOR_STEPS[..]), ("wizard", &WIZARD_STEPS[..])] {
         for s in list {
             steps.push(vec![method.into(), s.name.into(), format!("`{}`", s.klm), s.when.into()]);
         }
     }
-    // Each case built by hand, alone (one task, one robot).
+    steps
+}
+
+/// Each case built by hand, alone (one task, one robot).
+fn per_case_table(cases: &[TaskCase]) -> Table {
     let mut per_case = Table::new(
         "Each task case built by hand (one task, one robot)",
         &["case", "states", "transitions", "parameters", "editor operators", "editor (s)"],
     );
-    for (id, r) in &cases {
+    for TaskCase { id, robot: r } in cases {
         let e = editor(&[r], 1);
         let params = r.fsa.states.iter().map(|s| s.params.len()).sum::<usize>()
             + r.fsa.transitions.iter().map(|t| t.params.len()).sum::<usize>()
@@ -525,6 +585,10 @@ pub fn run() -> Result<(Vec<Row>, Report), String> {
             format!("{:.0}", e.seconds(&CMN)),
         ]);
     }
+    per_case
+}
+
+fn runs_table(rows: &[Row]) -> Table {
     let mut csv = Table::new(
         "runs",
         &[
@@ -547,7 +611,7 @@ pub fn run() -> Result<(Vec<Row>, Report), String> {
             "wizard_s",
         ],
     );
-    for r in &rows {
+    for r in rows {
         csv.push(vec![
             r.tasks.to_string(),
             r.robots.to_string(),
@@ -568,17 +632,32 @@ pub fn run() -> Result<(Vec<Row>, Report), String> {
             format!("{:.2}", r.wizard_s),
         ]);
     }
-    let series_for = |k: usize, f: &dyn Fn(&Row) -> f64, name: String, style: Style, colour: usize| Series {
+    csv
+}
+
+/// The series of the sweep's sizes with `k` robots per task: `y` of each, against tasks.
+fn series_for(
+    rows: &[Row],
+    k: usize,
+    y: &dyn Fn(&Row) -> f64,
+    name: String,
+    style: Style,
+    colour: usize,
+) -> Series {
+    Series {
         name,
         points: rows
             .iter()
             .filter(|r| r.robots == r.tasks * k)
-            .map(|r| Point::at(r.tasks as f64, f(r)))
+            .map(|r| Point::at(r.tasks as f64, y(r)))
             .collect(),
         style,
         colour: Some(colour),
-    };
-    let time_chart = Chart {
+    }
+}
+
+fn time_chart(rows: &[Row]) -> Chart {
+    Chart {
         name: "time".into(),
         title: "Time to build the mission: editor by hand against the wizard".into(),
         subtitle: Some("keystroke-level model, Card, Moran and Newell's operator times".into()),
@@ -587,13 +666,30 @@ pub fn run() -> Result<(Vec<Row>, Report), String> {
         x_log2: true,
         y_range: None,
         series: vec![
-            series_for(1, &|r| r.editor_s / 60.0, "editor, robots = tasks".into(), Style::Line, 1),
-            series_for(4, &|r| r.editor_s / 60.0, "editor, robots = 4 x tasks".into(), Style::Dashed, 1),
-            series_for(1, &|r| r.wizard_s / 60.0, "wizard, robots = tasks".into(), Style::Line, 0),
-            series_for(4, &|r| r.wizard_s / 60.0, "wizard, robots = 4 x tasks".into(), Style::Dashed, 0),
+            series_for(rows, 1, &|r| r.editor_s / 60.0, "editor, robots = tasks".into(), Style::Line, 1),
+            series_for(
+                rows,
+                4,
+                &|r| r.editor_s / 60.0,
+                "editor, robots = 4 x tasks".into(),
+                Style::Dashed,
+                1,
+            ),
+            series_for(rows, 1, &|r| r.wizard_s / 60.0, "wizard, robots = tasks".into(), Style::Line, 0),
+            series_for(
+                rows,
+                4,
+                &|r| r.wizard_s / 60.0,
+                "wizard, robots = 4 x tasks".into(),
+                Style::Dashed,
+                0,
+            ),
         ],
-    };
-    let ratio_chart = Chart {
+    }
+}
+
+fn ratio_chart(rows: &[Row]) -> Chart {
+    Chart {
         name: "ratio".into(),
         title: "How many times longer the editor takes than the wizard".into(),
         subtitle: Some("keystroke-level model".into()),
@@ -607,39 +703,20 @@ pub fn run() -> Result<(Vec<Row>, Report), String> {
                 let name =
                     if k == 1 { "robots = tasks".to_string() } else { format!("robots = {k} x tasks") };
                 let style = if k == 1 { Style::Line } else { Style::Dashed };
-                series_for(k, &|r| r.editor_s / r.wizard_s, name, style, k.trailing_zeros() as usize)
+                series_for(rows, k, &|r| r.editor_s / r.wizard_s, name, style, k.trailing_zeros() as usize)
             })
             .collect(),
-    };
-    let notes = vec![
+    }
+}
+
+fn notes(cases: usize) -> Vec<String> {
+    vec![
         format!(
             "A keystroke-level model (Card, Moran and Newell 1980): K = {} s, P = {} s, B = {} s, H = {} s, M = {} s; system response not counted. Task i of a mission is built with the i-th of the {} built-in task cases (sorted by id, cycling), one robot per task.",
-            CMN.k,
-            CMN.p,
-            CMN.b,
-            CMN.h,
-            CMN.m,
-            cases.len()
+            CMN.k, CMN.p, CMN.b, CMN.h, CMN.m, cases
         ),
         "The editor's time includes weighing every robot of the team for every task (one M each): the mapping the wizard's Contract Net makes. Its share is shown, so a reader who would not count it can take it off.".into(),
-    ];
-    let json = serde_json::json!({
-        "experiment": "goms",
-        "operator_times": CMN,
-        "constraints_per_task": CONSTRAINTS_PER_TASK,
-        "cases": cases.iter().map(|(id, _)| id.clone()).collect::<Vec<_>>(),
-        "rows": rows,
-    });
-    let report = Report {
-        experiment: "goms".into(),
-        title: "GOMS (keystroke-level) model: building a mission by hand against the wizard".into(),
-        notes,
-        tables: vec![table, steps, per_case],
-        runs: csv,
-        charts: vec![time_chart, ratio_chart],
-        json,
-    };
-    Ok((rows, report))
+    ]
 }
 
 #[cfg(test)]
@@ -740,12 +817,12 @@ trigger = "Immediate"
     #[test]
     fn every_step_the_methods_take_is_written_out() {
         let cases = task_cases().unwrap();
-        let used: Vec<&RobotMission> = cases.iter().map(|(_, r)| r).collect();
-        for (name, _, _) in editor(&used, used.len()).steps {
-            assert!(EDITOR_STEPS.iter().any(|s| s.name == name), "editor step {name}");
+        let used: Vec<&RobotMission> = cases.iter().map(|c| &c.robot).collect();
+        for done in editor(&used, used.len()).steps {
+            assert!(EDITOR_STEPS.iter().any(|s| s.name == done.name), "editor step {}", done.name);
         }
-        for (name, _, _) in wizard(3, 5).steps {
-            assert!(WIZARD_STEPS.iter().any(|s| s.name == name), "wizard step {name}");
+        for done in wizard(3, 5).steps {
+            assert!(WIZARD_STEPS.iter().any(|s| s.name == done.name), "wizard step {}", done.name);
         }
     }
 

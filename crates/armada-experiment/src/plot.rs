@@ -18,11 +18,11 @@ pub const FAMILY: &str = "sans-serif";
 /// A point, with its confidence interval if it has one.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Point {
-    /// x.
+    /// Where on the x axis, in the data's units (a log2 axis takes the logarithm itself).
     pub x: f64,
-    /// y.
+    /// Where on the y axis, in the data's units.
     pub y: f64,
-    /// The interval of y (low, high).
+    /// The confidence interval of y, (low, high), drawn as an error bar; none draws none.
     pub ci: Option<(f64, f64)>,
 }
 
@@ -47,7 +47,7 @@ pub enum Style {
     PlainDashed,
 }
 
-/// A named series.
+/// A series of points drawn as one line, named in the legend.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Series {
     /// Its name in the legend.
@@ -60,12 +60,12 @@ pub struct Series {
     pub colour: Option<usize>,
 }
 
-/// A chart.
+/// A chart, as data: [`draw`] lays it out (the title above, the legend at the right).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Chart {
     /// The file name without extension.
     pub name: String,
-    /// The title.
+    /// The title, drawn as plain text above the plot (plotters' captions need a font).
     pub title: String,
     /// A line under the title (a caveat), if any.
     pub subtitle: Option<String>,
@@ -77,11 +77,12 @@ pub struct Chart {
     pub x_log2: bool,
     /// The y range, if fixed (else from the data, from 0).
     pub y_range: Option<(f64, f64)>,
-    /// The series.
+    /// The series, listed in the legend in this order; solid ones are drawn first, so the
+    /// dashed ones show over them.
     pub series: Vec<Series>,
 }
 
-/// The chart's size in pixels.
+/// The chart's size in pixels, width and height (the legend takes the right 210).
 pub const SIZE: (u32, u32) = (860, 500);
 const LEGEND_WIDTH: u32 = 210;
 
@@ -132,9 +133,44 @@ impl Chart {
     }
 }
 
+/// Why a chart cannot be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// The backend failed to draw (plotters' error, kept as the source).
+    #[error("chart {chart}: {source}")]
+    Draw {
+        /// The chart's [`Chart::name`].
+        chart: String,
+        /// What plotters said.
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    /// A PNG was asked for and no TrueType font is registered to draw its text.
+    #[error("chart {chart}: no TrueType font to draw text in a PNG (searched {searched})")]
+    NoFont {
+        /// The chart's [`Chart::name`].
+        chart: String,
+        /// Where [`font`] looked.
+        searched: String,
+    },
+    /// The PNG encoder failed.
+    #[error("chart {chart}: PNG: {source}")]
+    Png {
+        /// The chart's [`Chart::name`].
+        chart: String,
+        /// What the encoder said.
+        source: png::EncodingError,
+    },
+}
+
 /// Draws a chart on a drawing area of any plotters backend.
-pub fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, chart: &Chart) -> Result<(), String> {
-    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| format!("chart {}: {e}", chart.name);
+pub fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, chart: &Chart) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| PlotError::Draw {
+        chart: chart.name.clone(),
+        source: Box::new(e),
+    };
     root.fill(&WHITE).map_err(e)?;
     let (w, _h) = root.dim_in_pixel();
     let (plot_area, legend_area) = root.split_horizontally(w.saturating_sub(LEGEND_WIDTH));
@@ -248,7 +284,7 @@ fn tidy(v: f64) -> String {
 }
 
 /// The chart as an SVG document. Needs no font.
-pub fn to_svg(chart: &Chart) -> Result<String, String> {
+pub fn to_svg(chart: &Chart) -> Result<String, PlotError> {
     let mut out = String::new();
     {
         let root = SVGBackend::with_string(&mut out, SIZE).into_drawing_area();
@@ -258,12 +294,9 @@ pub fn to_svg(chart: &Chart) -> Result<String, String> {
 }
 
 /// The chart as a PNG image. Needs a registered font ([`font`]); without one it says so.
-pub fn to_png(chart: &Chart) -> Result<Vec<u8>, String> {
+pub fn to_png(chart: &Chart) -> Result<Vec<u8>, PlotError> {
     if let FontStatus::Missing { searched } = font() {
-        return Err(format!(
-            "chart {}: no TrueType font to draw text in a PNG (searched {searched})",
-            chart.name
-        ));
+        return Err(PlotError::NoFont { chart: chart.name.clone(), searched: searched.clone() });
     }
     let (w, h) = SIZE;
     let mut rgb = vec![255u8; (w * h * 3) as usize];
@@ -276,8 +309,9 @@ pub fn to_png(chart: &Chart) -> Result<Vec<u8>, String> {
         let mut enc = png::Encoder::new(&mut png, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        let mut writer = enc.write_header().map_err(|e| format!("chart {}: PNG: {e}", chart.name))?;
-        writer.write_image_data(&rgb).map_err(|e| format!("chart {}: PNG: {e}", chart.name))?;
+        let png_error = |source| PlotError::Png { chart: chart.name.clone(), source };
+        let mut writer = enc.write_header().map_err(png_error)?;
+        writer.write_image_data(&rgb).map_err(png_error)?;
     }
     Ok(png)
 }
@@ -287,12 +321,12 @@ pub fn to_png(chart: &Chart) -> Result<Vec<u8>, String> {
 pub enum FontStatus {
     /// This TTF is registered as [`FAMILY`].
     Registered {
-        /// Its path.
+        /// The TTF file's path.
         path: String,
     },
-    /// None was found.
+    /// No file read as a TrueType font.
     Missing {
-        /// Where it looked.
+        /// Where it looked, for the warning that says PNGs are skipped.
         searched: String,
     },
 }

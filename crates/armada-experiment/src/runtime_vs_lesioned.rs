@@ -20,6 +20,7 @@ use crate::harness::{self, RunId};
 use crate::plot::{Chart, Point, Series, Style};
 use crate::report::{Report, Table};
 use crate::stats::{self, Summary};
+use armada_mission::team::VehicleType;
 use armada_runtime::Vec2;
 use armada_sim::{Metrics, Scenario};
 use rand_chacha::ChaCha8Rng;
@@ -57,12 +58,25 @@ pub const SCENARIOS: [ScenarioChoice; 3] = [
     },
 ];
 
-/// The scenario of that name, or why not (naming the ones there are).
-pub fn scenario_choice(name: &str) -> Result<ScenarioChoice, String> {
-    SCENARIOS.iter().copied().find(|s| s.name == name).ok_or_else(|| {
-        let names: Vec<&str> = SCENARIOS.iter().map(|s| s.name).collect();
-        format!("expected a scenario {} or all, found \"{name}\"", names.join(", "))
-    })
+/// A scenario name that is not one of [`SCENARIOS`]; the message names the ones there are.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected a scenario {} or all, found \"{name}\"", scenario_names())]
+pub struct UnknownScenario {
+    /// The name as given (on the command line, or in the configuration).
+    pub name: String,
+}
+
+fn scenario_names() -> String {
+    SCENARIOS.iter().map(|s| s.name).collect::<Vec<_>>().join(", ")
+}
+
+/// The scenario of that name, or why not.
+pub fn scenario_choice(name: &str) -> Result<ScenarioChoice, UnknownScenario> {
+    SCENARIOS
+        .iter()
+        .copied()
+        .find(|s| s.name == name)
+        .ok_or_else(|| UnknownScenario { name: name.to_string() })
 }
 
 /// The design a run rehearses.
@@ -106,11 +120,11 @@ pub const DEFAULT_RUNS: usize = 250;
 pub struct Config {
     /// The scenarios, by name ([`SCENARIOS`]).
     pub scenarios: Vec<String>,
-    /// Trials per condition.
+    /// Trials per condition, at least 1.
     pub runs: usize,
     /// Fault rates, per robot per second (each from 0 to 1).
     pub fault_rates: Vec<f64>,
-    /// The experiment's seed.
+    /// The experiment's seed: trial t of scenario s runs with the seed of stream `s * runs + t`.
     pub seed: u64,
 }
 
@@ -128,28 +142,78 @@ impl Default for Config {
 /// Why the experiment cannot run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ExperimentError {
-    /// The configuration is wrong.
+    /// The configuration is out of range; the message names the flag and the value.
     #[error("{0}")]
     Config(String),
-    /// A scenario does not read.
+    /// An example scenario does not read (a broken build).
     #[error(transparent)]
     Example(#[from] crate::examples::ExampleError),
     /// A run cannot be made.
-    #[error("scenario {scenario}, fault rate {fault_rate}, {design}, trial {trial} (seed {seed}): {message}")]
+    #[error("scenario {scenario}, fault rate {fault_rate}, {design}, trial {trial} (seed {seed}): {source}")]
     Run {
-        /// The scenario.
+        /// The scenario's name.
         scenario: String,
-        /// The fault rate.
+        /// The fault rate, per robot per second.
         fault_rate: f64,
-        /// The design.
+        /// The design's name ([`Design::name`]).
         design: &'static str,
-        /// The trial.
+        /// The trial, from 0.
         trial: usize,
         /// The run's seed.
         seed: u64,
-        /// What went wrong.
-        message: String,
+        /// What went wrong (boxed: a simulator error is large, and rare).
+        source: Box<RunError>,
     },
+}
+
+/// Why one run cannot be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunError {
+    /// A bidder finds no room on the map.
+    #[error(transparent)]
+    Placement(#[from] NoRoom),
+    /// The placed scenario does not rehearse (a robot's FSA cannot run).
+    #[error(transparent)]
+    Simulation(#[from] armada_sim::world::SimError),
+}
+
+/// Where a robot may start: the land boxes and polygons of its map, or anywhere off them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ground {
+    /// On land (a ground robot).
+    Land,
+    /// Off land (a boat, a submarine or an aircraft).
+    Water,
+}
+
+impl std::fmt::Display for Ground {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Ground::Land => "on land",
+            Ground::Water => "off land",
+        })
+    }
+}
+
+/// A robot for which 100,000 uniform draws found no point of its ground on the
+/// map (a map all land for a boat, or without land for a ground robot).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "robot \"{robot}\" (a {vehicle}) finds no point {ground} on the {width} x {height} map \"{map}\" in {PLACEMENT_TRIES} draws"
+)]
+pub struct NoRoom {
+    /// The robot's id.
+    pub robot: String,
+    /// Its vehicle, which decides its ground.
+    pub vehicle: VehicleType,
+    /// Where it had to be.
+    pub ground: Ground,
+    /// The map's width, map units.
+    pub width: f64,
+    /// The map's height, map units.
+    pub height: f64,
+    /// The map's name.
+    pub map: String,
 }
 
 /// How many points a robot's random start may be drawn from before the map is declared to
@@ -161,7 +225,7 @@ const PLACEMENT_TRIES: usize = 100_000;
 /// submarine or an aircraft, on land for a ground robot; uniform over the map, by rejection.
 /// The leader and the robots that do not bid keep their places. The generator is seeded by the
 /// caller.
-pub fn place_at_random(scenario: &mut Scenario, rng: &mut ChaCha8Rng) -> Result<(), String> {
+pub fn place_at_random(scenario: &mut Scenario, rng: &mut ChaCha8Rng) -> Result<(), NoRoom> {
     let map = &scenario.map;
     let unit = |rng: &mut ChaCha8Rng| (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
     let mission = &scenario.mission;
@@ -169,7 +233,9 @@ pub fn place_at_random(scenario: &mut Scenario, rng: &mut ChaCha8Rng) -> Result<
         mission.robot(id).is_some_and(|r| r.fsa.states.iter().any(|s| s.behavior == "CNP_BidOnTask"))
     };
     for robot in scenario.team.robots.iter_mut().filter(|r| bids(&r.id)) {
-        let on_land = !armada_sim::sensors::allowed_on_water(robot.vehicle);
+        let ground =
+            if armada_sim::sensors::allowed_on_water(robot.vehicle) { Ground::Water } else { Ground::Land };
+        let on_land = ground == Ground::Land;
         let mut placed = None;
         for _ in 0..PLACEMENT_TRIES {
             let p = Vec2::new(map.origin.x + unit(rng) * map.width, map.origin.y + unit(rng) * map.height);
@@ -179,15 +245,14 @@ pub fn place_at_random(scenario: &mut Scenario, rng: &mut ChaCha8Rng) -> Result<
             }
         }
         let Some(p) = placed else {
-            return Err(format!(
-                "robot \"{}\" (a {}) finds no point {} on the {} x {} map \"{}\" in {PLACEMENT_TRIES} draws",
-                robot.id,
-                robot.vehicle,
-                if on_land { "on land" } else { "off land" },
-                map.width,
-                map.height,
-                map.name
-            ));
+            return Err(NoRoom {
+                robot: robot.id.clone(),
+                vehicle: robot.vehicle,
+                ground,
+                width: map.width,
+                height: map.height,
+                map: map.name.clone(),
+            });
         };
         robot.position = [p.x, p.y];
     }
@@ -201,12 +266,12 @@ const PLACEMENT_SALT: u64 = 0x504C_4143_454D_454E; // "PLACEMEN"
 /// robots placed at random ([`place_at_random`], from `seed`), rehearsed with `seed`.
 ///
 /// `lesion` switches reneging and reallocation off (the scenario's lesion switch).
-pub fn run_condition(scenario: &Scenario, seed: u64, lesion: bool) -> Result<Metrics, String> {
+pub fn run_condition(scenario: &Scenario, seed: u64, lesion: bool) -> Result<Metrics, RunError> {
     let mut scenario = scenario.clone();
     scenario.lesion = lesion;
     let mut rng = ChaCha8Rng::seed_from_u64(harness::mix(seed ^ PLACEMENT_SALT));
     place_at_random(&mut scenario, &mut rng)?;
-    armada_sim::run(scenario, seed, false, None).map(|(m, _)| m).map_err(|e| e.to_string())
+    Ok(armada_sim::run(scenario, seed, false, None).map(|(m, _)| m)?)
 }
 
 /// A condition: a scenario at a fault rate under a design.
@@ -218,7 +283,7 @@ pub struct Condition {
     pub scenario_index: usize,
     /// The fault rate, per robot per second.
     pub fault_rate: f64,
-    /// The design.
+    /// Whether reneging and reallocation are alive, or lesioned.
     pub design: Design,
     /// The scenario with the fault rate set.
     pub world: Scenario,
@@ -227,33 +292,34 @@ pub struct Condition {
 /// One run's figures.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Run {
-    /// The scenario.
+    /// The scenario's name.
     pub scenario: &'static str,
-    /// The fault rate.
+    /// The fault rate, per robot per second.
     pub fault_rate: f64,
-    /// The design.
+    /// Which design ran: the runtime one, or the lesioned baseline.
     pub design: Design,
-    /// The trial.
+    /// The trial within its condition, from 0.
     pub trial: usize,
-    /// Its seed.
+    /// Its seed: the same for this trial under every fault rate and both designs.
     pub seed: u64,
-    /// Every task done.
+    /// Whether every task was done by the end.
     pub success: bool,
-    /// Simulated seconds to the end.
+    /// Simulated seconds until the mission ended or its time limit.
     pub time: f64,
     /// Tasks in the scenario.
     pub tasks_total: usize,
-    /// Tasks done.
+    /// Tasks done by the end.
     pub tasks_done: usize,
-    /// Tasks failed.
+    /// Tasks not done by the end: `tasks_total - tasks_done`.
     pub tasks_failed: usize,
-    /// Reallocations.
+    /// Tasks given to another robot during the mission (always 0 when lesioned).
     pub reallocations: usize,
-    /// Robots lost.
+    /// Robots lost by the end (out of fuel: a fault may leak it).
     pub robots_lost: usize,
-    /// Messages sent.
+    /// Radio transmissions, notices and Contract Net messages alike: one per receiver in
+    /// reach.
     pub messages_sent: usize,
-    /// Messages lost.
+    /// Of those, lost to the radio's loss rate.
     pub messages_lost: usize,
     /// The team's distance, map units.
     pub distance: f64,
@@ -287,35 +353,35 @@ impl Run {
 /// A condition's figures over its trials.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ConditionSummary {
-    /// The scenario.
+    /// The scenario's name.
     pub scenario: &'static str,
-    /// The fault rate.
+    /// The fault rate, per robot per second.
     pub fault_rate: f64,
-    /// The design.
+    /// Which design ran: the runtime one, or the lesioned baseline.
     pub design: Design,
-    /// Trials.
+    /// Its trials ([`Config::runs`]).
     pub runs: usize,
     /// Mission success rate (Wilson interval).
     pub success: Summary,
     /// Tasks done per run.
     pub tasks_done: Summary,
-    /// Tasks in the scenario.
+    /// Tasks in the scenario (as its first run counted them).
     pub tasks_total: usize,
     /// Simulated time to the end of every run (success or not).
     pub time: Summary,
     /// Time to completion of the successful runs.
     pub completion_time: Summary,
-    /// The team's distance.
+    /// The team's distance per run, map units.
     pub distance: Summary,
-    /// The team's fuel, in full tanks.
+    /// The team's fuel per run, in full tanks.
     pub fuel: Summary,
-    /// Reallocations.
+    /// Reallocations per run ([`Run::reallocations`]).
     pub reallocations: Summary,
-    /// Messages sent.
+    /// Radio transmissions per run ([`Run::messages_sent`]).
     pub messages_sent: Summary,
-    /// Messages lost.
+    /// Transmissions lost per run.
     pub messages_lost: Summary,
-    /// Robots lost.
+    /// Robots lost per run.
     pub robots_lost: Summary,
 }
 
@@ -387,14 +453,14 @@ pub fn run(config: &Config, progress: &(dyn Fn() + Sync)) -> Result<(Vec<Run>, R
     let runs = config.runs;
     let stream = |c: usize, t: usize| (conditions[c].scenario_index * runs + t) as u64;
     let results = harness::run_all(&conditions, runs, config.seed, &stream, progress, |c, id| {
-        run_condition(&c.world, id.seed, c.design.lesion()).map(|m| Run::of(c, id, &m)).map_err(|message| {
+        run_condition(&c.world, id.seed, c.design.lesion()).map(|m| Run::of(c, id, &m)).map_err(|source| {
             ExperimentError::Run {
                 scenario: c.scenario.to_string(),
                 fault_rate: c.fault_rate,
                 design: c.design.name(),
                 trial: id.trial,
                 seed: id.seed,
-                message,
+                source: Box::new(source),
             }
         })
     });
@@ -408,11 +474,35 @@ fn rate_text(r: f64) -> String {
     if s.contains('e') { format!("{r:.6}") } else { s }
 }
 
+/// The runs of condition `index` (each condition's trials stand together, in trial order).
+fn trials_of(all: &[Run], index: usize, runs: usize) -> &[Run] {
+    &all[index * runs..(index + 1) * runs]
+}
+
 /// The report of the runs of these conditions.
 pub fn report(config: &Config, conditions: &[Condition], all: &[Run]) -> Report {
     let runs = config.runs;
     let summaries: Vec<ConditionSummary> =
-        conditions.iter().enumerate().map(|(i, c)| summarise(c, &all[i * runs..(i + 1) * runs])).collect();
+        conditions.iter().enumerate().map(|(i, c)| summarise(c, trials_of(all, i, runs))).collect();
+    Report {
+        experiment: "runtime-vs-lesioned".into(),
+        title: "Runtime CNP against the lesioned baseline".into(),
+        notes: notes(config),
+        tables: vec![conditions_table(&summaries), differences_table(conditions, all, runs)],
+        runs: runs_table(all),
+        charts: charts(config, conditions, all, &summaries),
+        json: serde_json::json!({
+            "experiment": "runtime-vs-lesioned",
+            "seed": config.seed,
+            "runs": runs,
+            "fault_rates": config.fault_rates,
+            "scenarios": config.scenarios,
+            "conditions": summaries,
+        }),
+    }
+}
+
+fn conditions_table(summaries: &[ConditionSummary]) -> Table {
     let mut table = Table::new(
         "Per condition: mean ± 95% confidence half-width",
         &[
@@ -431,7 +521,7 @@ pub fn report(config: &Config, conditions: &[Condition], all: &[Run]) -> Report 
             "robots lost",
         ],
     );
-    for s in &summaries {
+    for s in summaries {
         table.push(vec![
             s.scenario.to_string(),
             rate_text(s.fault_rate),
@@ -457,7 +547,12 @@ pub fn report(config: &Config, conditions: &[Condition], all: &[Run]) -> Report 
             s.robots_lost.display(2),
         ]);
     }
-    // Paired differences, runtime minus lesioned, trial by trial.
+    table
+}
+
+/// Paired differences, runtime minus lesioned, trial by trial: one row per runtime condition
+/// followed by its lesioned twin (as [`conditions`] orders them).
+fn differences_table(conditions: &[Condition], all: &[Run], runs: usize) -> Table {
     let mut diff = Table::new(
         "Runtime minus lesioned, paired by trial: mean difference ± 95% half-width (Student's t)",
         &["scenario", "fault rate (/robot/s)", "pairs", "success (points of %)", "tasks done", "time (s)"],
@@ -466,8 +561,7 @@ pub fn report(config: &Config, conditions: &[Condition], all: &[Run]) -> Report 
     while i + 1 < conditions.len() {
         let (a, b) = (&conditions[i], &conditions[i + 1]);
         if a.design == Design::Runtime && b.design == Design::Lesioned && a.scenario == b.scenario {
-            let ra = &all[i * runs..(i + 1) * runs];
-            let rb = &all[(i + 1) * runs..(i + 2) * runs];
+            let (ra, rb) = (trials_of(all, i, runs), trials_of(all, i + 1, runs));
             let d = |g: &dyn Fn(&Run) -> f64| {
                 stats::mean_ci(&ra.iter().zip(rb).map(|(x, y)| g(x) - g(y)).collect::<Vec<_>>())
             };
@@ -483,6 +577,10 @@ pub fn report(config: &Config, conditions: &[Condition], all: &[Run]) -> Report 
         }
         i += 2;
     }
+    diff
+}
+
+fn runs_table(all: &[Run]) -> Table {
     let mut runs_table = Table::new(
         "runs",
         &[
@@ -524,96 +622,108 @@ pub fn report(config: &Config, conditions: &[Condition], all: &[Run]) -> Report 
             format!("{:.6}", r.fuel),
         ]);
     }
+    runs_table
+}
+
+/// Two charts per scenario run, in the order the configuration names them: the success rate
+/// against the fault rate, and the completion times.
+fn charts(
+    config: &Config,
+    conditions: &[Condition],
+    all: &[Run],
+    summaries: &[ConditionSummary],
+) -> Vec<Chart> {
     let mut charts = Vec::new();
     for name in &config.scenarios {
         let Some(choice) = SCENARIOS.iter().find(|s| s.name == name.as_str()) else { continue };
-        let of = |d: Design| summaries.iter().filter(move |s| s.scenario == choice.name && s.design == d);
-        charts.push(Chart {
-            name: format!("success-{}", choice.name),
-            title: format!("{}: mission success rate against fault rate", choice.name),
-            subtitle: None,
-            x_label: "fault rate (per robot per second)".into(),
-            y_label: "success rate (95% Wilson CI)".into(),
-            x_log2: false,
-            y_range: Some((0.0, 1.05)),
-            series: Design::ALL
-                .iter()
-                .map(|&d| Series {
-                    name: d.name().into(),
-                    points: of(d)
-                        .map(|s| Point {
-                            x: s.fault_rate,
-                            y: s.success.mean,
-                            ci: Some((s.success.low, s.success.high)),
-                        })
-                        .collect(),
-                    style: if d == Design::Runtime { Style::Line } else { Style::Dashed },
-                    colour: None,
-                })
-                .collect(),
-        });
-        // Completion-time distributions: the share of runs done by each time (an empirical
-        // CDF; a run that failed never reaches 1).
-        let mut series = Vec::new();
-        for (ci, c) in conditions.iter().enumerate() {
-            if c.scenario != choice.name {
-                continue;
-            }
-            // One colour per fault rate; the lesioned design dashed.
-            let rate_index = config.fault_rates.iter().position(|r| *r == c.fault_rate).unwrap_or(0);
-            let rs = &all[ci * runs..(ci + 1) * runs];
-            let mut times: Vec<f64> = rs.iter().filter(|r| r.success).map(|r| r.time).collect();
-            times.sort_by(f64::total_cmp);
-            let n = rs.len() as f64;
-            let mut points = vec![Point::at(0.0, 0.0)];
-            for (k, t) in times.iter().enumerate() {
-                points.push(Point::at(*t, k as f64 / n));
-                points.push(Point::at(*t, (k + 1) as f64 / n));
-            }
-            let end = c.world.time_limit;
-            points.push(Point::at(end, times.len() as f64 / n));
-            series.push(Series {
-                name: format!("{}, rate {}", c.design.name(), rate_text(c.fault_rate)),
-                points,
-                style: if c.design == Design::Runtime { Style::Plain } else { Style::PlainDashed },
-                colour: Some(rate_index),
-            });
+        charts.push(success_chart(choice, summaries));
+        charts.push(completion_chart(choice, config, conditions, all));
+    }
+    charts
+}
+
+fn success_chart(choice: &ScenarioChoice, summaries: &[ConditionSummary]) -> Chart {
+    let of = |d: Design| summaries.iter().filter(move |s| s.scenario == choice.name && s.design == d);
+    Chart {
+        name: format!("success-{}", choice.name),
+        title: format!("{}: mission success rate against fault rate", choice.name),
+        subtitle: None,
+        x_label: "fault rate (per robot per second)".into(),
+        y_label: "success rate (95% Wilson CI)".into(),
+        x_log2: false,
+        y_range: Some((0.0, 1.05)),
+        series: Design::ALL
+            .iter()
+            .map(|&d| Series {
+                name: d.name().into(),
+                points: of(d)
+                    .map(|s| Point {
+                        x: s.fault_rate,
+                        y: s.success.mean,
+                        ci: Some((s.success.low, s.success.high)),
+                    })
+                    .collect(),
+                style: if d == Design::Runtime { Style::Line } else { Style::Dashed },
+                colour: None,
+            })
+            .collect(),
+    }
+}
+
+/// Completion-time distributions: the share of runs done by each time (an empirical CDF; a
+/// run that failed never reaches 1), one series per fault rate and design.
+fn completion_chart(
+    choice: &ScenarioChoice,
+    config: &Config,
+    conditions: &[Condition],
+    all: &[Run],
+) -> Chart {
+    let runs = config.runs;
+    let mut series = Vec::new();
+    for (ci, c) in conditions.iter().enumerate() {
+        if c.scenario != choice.name {
+            continue;
         }
-        charts.push(Chart {
-            name: format!("completion-{}", choice.name),
-            title: format!("{}: share of runs complete by each time", choice.name),
-            subtitle: None,
-            x_label: "simulated time (s)".into(),
-            y_label: "share of runs with every task done".into(),
-            x_log2: false,
-            y_range: Some((0.0, 1.05)),
-            series,
+        // One colour per fault rate; the lesioned design dashed.
+        let rate_index = config.fault_rates.iter().position(|r| *r == c.fault_rate).unwrap_or(0);
+        let rs = trials_of(all, ci, runs);
+        let mut times: Vec<f64> = rs.iter().filter(|r| r.success).map(|r| r.time).collect();
+        times.sort_by(f64::total_cmp);
+        let n = rs.len() as f64;
+        let mut points = vec![Point::at(0.0, 0.0)];
+        for (k, t) in times.iter().enumerate() {
+            points.push(Point::at(*t, k as f64 / n));
+            points.push(Point::at(*t, (k + 1) as f64 / n));
+        }
+        let end = c.world.time_limit;
+        points.push(Point::at(end, times.len() as f64 / n));
+        series.push(Series {
+            name: format!("{}, rate {}", c.design.name(), rate_text(c.fault_rate)),
+            points,
+            style: if c.design == Design::Runtime { Style::Plain } else { Style::PlainDashed },
+            colour: Some(rate_index),
         });
     }
-    let notes = vec![format!(
+    Chart {
+        name: format!("completion-{}", choice.name),
+        title: format!("{}: share of runs complete by each time", choice.name),
+        subtitle: None,
+        x_label: "simulated time (s)".into(),
+        y_label: "share of runs with every task done".into(),
+        x_log2: false,
+        y_range: Some((0.0, 1.05)),
+        series,
+    }
+}
+
+fn notes(config: &Config) -> Vec<String> {
+    vec![format!(
         "{} trials per condition; seed {}; fault rates {} per robot per second; scenarios {}. Every bidder starts at a random point of the map where its vehicle may be (off land for boats, submarines and aircraft); the leader and the survey boat keep their places. Success rates carry 95% Wilson score intervals; the other figures a mean ± the 95% half-width by Student's t (n - 1 degrees of freedom). Trial t of a scenario has the same seed under every fault rate and design (common random numbers).",
-        runs,
+        config.runs,
         config.seed,
         config.fault_rates.iter().map(|r| rate_text(*r)).collect::<Vec<_>>().join(", "),
         config.scenarios.join(", ")
-    )];
-    let json = serde_json::json!({
-        "experiment": "runtime-vs-lesioned",
-        "seed": config.seed,
-        "runs": runs,
-        "fault_rates": config.fault_rates,
-        "scenarios": config.scenarios,
-        "conditions": summaries,
-    });
-    Report {
-        experiment: "runtime-vs-lesioned".into(),
-        title: "Runtime CNP against the lesioned baseline".into(),
-        notes,
-        tables: vec![table, diff],
-        runs: runs_table,
-        charts,
-        json,
-    }
+    )]
 }
 
 #[cfg(test)]
@@ -635,6 +745,33 @@ mod tests {
     }
 
     #[test]
+    fn a_ground_robot_on_a_map_without_land_says_it_finds_no_room() {
+        let mut s = crate::examples::scenario(SCENARIOS[0].file).unwrap();
+        s.map.land.clear();
+        let bidder = s
+            .team
+            .robots
+            .iter_mut()
+            .find(|r| {
+                s.mission
+                    .robot(&r.id)
+                    .is_some_and(|m| m.fsa.states.iter().any(|st| st.behavior == "CNP_BidOnTask"))
+            })
+            .unwrap();
+        bidder.vehicle = VehicleType::Ugv;
+        let id = bidder.id.clone();
+        let e = place_at_random(&mut s, &mut ChaCha8Rng::seed_from_u64(1)).unwrap_err();
+        assert_eq!(e.ground, Ground::Land);
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "robot \"{id}\" (a UGV) finds no point on land on the {} x {} map \"{}\" in 100000 draws",
+                s.map.width, s.map.height, s.map.name
+            )
+        );
+    }
+
+    #[test]
     fn a_scenario_run_alone_gives_the_runs_it_gives_with_the_others() {
         let alone = Config { scenarios: vec!["track".into()], runs: 2, fault_rates: vec![0.0], seed: 3 };
         let all = Config { scenarios: vec!["intercept".into(), "track".into()], ..alone.clone() };
@@ -645,7 +782,7 @@ mod tests {
 
     #[test]
     fn an_unknown_scenario_names_the_known_ones() {
-        let e = scenario_choice("mines").unwrap_err();
+        let e = scenario_choice("mines").unwrap_err().to_string();
         assert_eq!(e, "expected a scenario nmc, intercept, track or all, found \"mines\"");
     }
 

@@ -12,7 +12,7 @@ use crate::config::NetConfig;
 use crate::error::NetError;
 use crate::keys::Keys;
 use crate::log::Log;
-use crate::wire::{self, Envelope, Kind};
+use crate::wire::{self, Envelope, Kind, Stamp};
 use std::collections::BTreeSet;
 use std::sync::mpsc;
 use std::time::Instant;
@@ -25,19 +25,19 @@ use zenoh::sample::{Locality, SampleKind};
 pub enum Input {
     /// A sample on a subscribed key.
     Sample {
-        /// Its key expression.
+        /// The key expression it was published on (the tag covers it).
         key: String,
-        /// Its bytes.
+        /// The envelope, not yet checked.
         bytes: Vec<u8>,
     },
     /// A liveliness token appeared or went.
     Alive {
-        /// Its key expression.
+        /// The token's key expression (`armada/MISSION/alive/ID`).
         key: String,
         /// Whether it appeared.
         up: bool,
     },
-    /// Stop, and why.
+    /// Stop, and why (for the log).
     Stop(String),
 }
 
@@ -46,14 +46,14 @@ pub enum Input {
 pub struct Received {
     /// The key expression it came on.
     pub key: String,
-    /// The message.
+    /// The decoded envelope: a known sender, its tag held, no replay.
     pub env: Envelope,
 }
 
 /// What [`Bus::next`] hands on.
 #[derive(Debug, Clone)]
 pub enum Incoming {
-    /// A message.
+    /// A message that passed every check.
     Message(Received),
     /// A process's liveliness token appeared (`up`) or went.
     Alive {
@@ -94,7 +94,7 @@ fn life_now() -> u64 {
 impl Bus {
     /// Joins the network as process `me` (a robot id, or `world`).
     pub fn open(config: &NetConfig, me: &str, log: Log) -> Result<Bus, NetError> {
-        config.check().map_err(|m| NetError::Config { file: "the network settings".into(), message: m })?;
+        config.check().map_err(|source| NetError::Setting { file: "the network settings".into(), source })?;
         let z = config.zenoh_config()?;
         let session = zenoh::open(z).wait().map_err(|e| NetError::Open {
             listen: config.listen.join(", "),
@@ -129,17 +129,17 @@ impl Bus {
         &self.me
     }
 
-    /// This process's life.
+    /// This process's life: its start, nanoseconds since 1970 (see [`crate::auth::ReplayGuard`]).
     pub fn life(&self) -> u64 {
         self.life
     }
 
-    /// Whether messages are authenticated.
+    /// Whether there is a mission key: every message sent is tagged, and untagged ones dropped.
     pub fn authenticated(&self) -> bool {
         self.key.is_some()
     }
 
-    /// The log.
+    /// The log the bus reports dropped messages to.
     pub fn log(&self) -> &Log {
         &self.log
     }
@@ -207,13 +207,13 @@ impl Bus {
         Ok(())
     }
 
-    /// Publishes a payload; returns its (life, number).
-    pub fn publish(&mut self, key_expr: &str, kind: Kind, payload: Vec<u8>) -> Result<(u64, u64), NetError> {
+    /// Publishes a payload; returns its stamp.
+    pub fn publish(&mut self, key_expr: &str, kind: Kind, payload: Vec<u8>) -> Result<Stamp, NetError> {
         self.seq += 1;
         let env = Envelope { kind, sender: self.me.clone(), life: self.life, seq: self.seq, payload };
         let bytes = wire::encode(&env, key_expr, self.key.as_ref());
         self.put(key_expr, bytes)?;
-        Ok((self.life, self.seq))
+        Ok(Stamp { life: self.life, seq: self.seq })
     }
 
     /// Publishes bytes as they are (a test's forgeries, a benchmark's raw messages).
@@ -349,5 +349,26 @@ fn sender_hint(bytes: &[u8]) -> String {
     match bytes.get(8..8 + n).and_then(|s| std::str::from_utf8(s).ok()) {
         Some(s) if bytes.starts_with(&wire::MAGIC) && !s.is_empty() => format!(" from \"{s}\""),
         _ => String::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_dropped_message_names_its_sender_when_its_bytes_show_one() {
+        let env = Envelope { kind: Kind::Notice, sender: "usv1".into(), life: 1, seq: 1, payload: vec![] };
+        let bytes = wire::encode(&env, "armada/m/notice", None);
+        assert_eq!(sender_hint(&bytes), " from \"usv1\"");
+        assert_eq!(sender_hint(&bytes[..10]), "", "the sender cut short");
+        assert_eq!(sender_hint(b"XXXX\x01\x02\x00\x04usv1"), "", "not an armada envelope");
+        assert_eq!(sender_hint(b""), "");
+    }
+
+    #[test]
+    fn a_life_is_the_time_the_process_started() {
+        let year_2020_ns = 1_577_836_800u64 * 1_000_000_000;
+        assert!(life_now() > year_2020_ns);
     }
 }

@@ -68,11 +68,11 @@ pub struct Envelope {
     pub kind: Kind,
     /// Its sender's robot id (`world` for the world).
     pub sender: String,
-    /// The sender's life.
+    /// The sender's life (see [`Stamp::life`]).
     pub life: u64,
-    /// Its number in that life.
+    /// Its number in that life, from 1.
     pub seq: u64,
-    /// The payload.
+    /// What [`Envelope::kind`] says it carries, encoded; at most 4 GiB.
     pub payload: Vec<u8>,
 }
 
@@ -88,7 +88,7 @@ pub enum WireError {
     /// A version this process does not speak.
     #[error("expected envelope version {VERSION}, found {0}")]
     Version(u8),
-    /// An unknown kind.
+    /// A kind byte this version does not know (a newer sender's, or garbage).
     #[error("expected a message kind 1 to 7, found {0}")]
     Kind(u8),
     /// The sender is not UTF-8.
@@ -188,14 +188,60 @@ impl<'a> Reader<'a> {
     }
 }
 
+/// A message's stamp: its sender's life and its number in that life (the sender is known
+/// from where the stamp is). On the wire, the pair `[life, number]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(from = "(u64, u64)", into = "(u64, u64)")]
+pub struct Stamp {
+    /// The sender process's start, nanoseconds since 1970 (a restart has a later one).
+    pub life: u64,
+    /// The message's number in that life, from 1.
+    pub seq: u64,
+}
+
+impl From<(u64, u64)> for Stamp {
+    fn from((life, seq): (u64, u64)) -> Stamp {
+        Stamp { life, seq }
+    }
+}
+
+impl From<Stamp> for (u64, u64) {
+    fn from(s: Stamp) -> (u64, u64) {
+        (s.life, s.seq)
+    }
+}
+
+/// A Contract Net message a robot sent in a tick. On the wire, the pair
+/// `[[life, number], [agent ids]]`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(from = "(Stamp, Vec<u32>)", into = "(Stamp, Vec<u32>)")]
+pub struct SentCnp {
+    /// The message's stamp.
+    pub stamp: Stamp,
+    /// Its receivers' Contract Net agent ids, in the message's order.
+    pub receivers: Vec<u32>,
+}
+
+impl From<(Stamp, Vec<u32>)> for SentCnp {
+    fn from((stamp, receivers): (Stamp, Vec<u32>)) -> SentCnp {
+        SentCnp { stamp, receivers }
+    }
+}
+
+impl From<SentCnp> for (Stamp, Vec<u32>) {
+    fn from(s: SentCnp) -> (Stamp, Vec<u32>) {
+        (s.stamp, s.receivers)
+    }
+}
+
 /// A message by reference: its sender, the sender's life, its number.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct Ref {
     /// The sender's robot id.
     pub from: String,
-    /// The sender's life.
+    /// The sender's life (see [`Stamp::life`]).
     pub life: u64,
-    /// The message's number.
+    /// The message's number in that life.
     pub seq: u64,
 }
 
@@ -220,7 +266,7 @@ pub struct Frame {
 pub struct Lockstep {
     /// The run's seed.
     pub seed: u64,
-    /// The mission's digest (see [`crate::digest`]).
+    /// The mission's digest ([`crate::MissionSpec::digest`]): a robot on another plan stops.
     pub digest: String,
     /// The notices to hand over now, in order.
     pub notices: Vec<Ref>,
@@ -234,9 +280,9 @@ pub struct Lockstep {
 pub enum Uplink {
     /// The robot process is up and reaches every other process of the mission.
     Ready {
-        /// The seed it runs.
+        /// The seed it runs (the world must run the same).
         seed: u64,
-        /// Its mission's digest.
+        /// Its mission's digest ([`crate::MissionSpec::digest`]).
         digest: String,
     },
     /// Its answer to a frame.
@@ -246,39 +292,38 @@ pub enum Uplink {
 /// A robot's answer to a frame.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Report {
-    /// The frame's number.
+    /// The number of the frame it answers ([`Frame::step`]).
     pub step: u64,
     /// The command: the velocity to move at and the actions to take.
     pub command: Command,
-    /// What its FSA did.
+    /// What its FSA did this tick, in order.
     pub events: Vec<Event>,
-    /// The notices it broadcast this tick: (life, number).
-    pub notices: Vec<(u64, u64)>,
-    /// The Contract Net messages it sent this tick: (life, number) and the receivers' agent
-    /// ids.
-    pub cnp: Vec<((u64, u64), Vec<u32>)>,
+    /// The notices it broadcast this tick, in order.
+    pub notices: Vec<Stamp>,
+    /// The Contract Net messages it sent this tick, in order.
+    pub cnp: Vec<SentCnp>,
     /// Its states, outermost first.
     pub state: Vec<String>,
-    /// The tasks whose contracts it holds.
+    /// The tasks whose contracts it holds, by the leader's task ids.
     pub contracts: Vec<u32>,
-    /// Whether its mission has ended.
+    /// Whether its FSA has reached its end.
     pub finished: bool,
 }
 
 /// A robot's telemetry, each tick.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Telemetry {
-    /// The mission time.
+    /// The mission time of the tick, seconds.
     pub t: f64,
-    /// Where it is.
+    /// Where it is, map units.
     pub position: [f64; 2],
-    /// Its heading.
+    /// Its heading in compass degrees.
     pub heading: f64,
-    /// Its fuel.
+    /// Fuel left, as a fraction of a full tank.
     pub fuel: f64,
-    /// Its states.
+    /// Its states, outermost first.
     pub state: Vec<String>,
-    /// The tasks it holds.
+    /// The tasks whose contracts it holds, by the leader's task ids.
     pub contracts: Vec<u32>,
 }
 
@@ -288,7 +333,7 @@ pub struct Telemetry {
 pub enum Phase {
     /// Waiting for the robot processes.
     Waiting,
-    /// Stepping.
+    /// Stepping: every robot process ready, or the start's wait over.
     Running,
     /// Over: robot processes may stop.
     Over,
@@ -299,11 +344,11 @@ pub enum Phase {
 pub struct Status {
     /// Where the run stands.
     pub phase: Phase,
-    /// Its seed.
+    /// Its seed: a robot process started with another one stops.
     pub seed: u64,
-    /// Its mission's digest.
+    /// Its mission's digest ([`crate::MissionSpec::digest`]).
     pub digest: String,
-    /// The mission time.
+    /// The mission time, seconds.
     pub t: f64,
     /// A line about it (the outcome, once over).
     pub summary: String,
@@ -358,6 +403,29 @@ mod tests {
     }
 
     #[test]
+    fn a_report_names_its_messages_as_pairs_of_life_and_number_on_the_wire() {
+        let up = Uplink::Tick(Report {
+            step: 3,
+            command: Command::default(),
+            events: Vec::new(),
+            notices: vec![Stamp { life: 1, seq: 2 }],
+            cnp: vec![SentCnp { stamp: Stamp { life: 1, seq: 3 }, receivers: vec![0, 2] }],
+            state: vec!["a".into()],
+            contracts: vec![1],
+            finished: false,
+        });
+        let text = serde_json::to_string(&up).unwrap();
+        assert_eq!(serde_json::from_str::<Uplink>(&text).unwrap(), up);
+        let command = serde_json::to_string(&Command::default()).unwrap();
+        assert_eq!(
+            text,
+            format!(
+                "{{\"type\":\"tick\",\"step\":3,\"command\":{command},\"events\":[],\"notices\":[[1,2]],\"cnp\":[[[1,3],[0,2]]],\"state\":[\"a\"],\"contracts\":[1],\"finished\":false}}"
+            )
+        );
+    }
+
+    #[test]
     fn reports_carry_every_event_kind_through_json() {
         use super::Action;
         use armada_runtime::{CnpEvent, Notice};
@@ -373,8 +441,8 @@ mod tests {
             step: 3,
             command: Command::default(),
             events,
-            notices: vec![(1, 2)],
-            cnp: vec![((1, 3), vec![0, 2])],
+            notices: vec![Stamp { life: 1, seq: 2 }],
+            cnp: vec![SentCnp { stamp: Stamp { life: 1, seq: 3 }, receivers: vec![0, 2] }],
             state: vec!["a".into()],
             contracts: vec![1],
             finished: false,

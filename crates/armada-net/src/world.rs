@@ -29,7 +29,7 @@ use std::time::{Duration, Instant};
 /// How the world runs.
 #[derive(Debug, Clone)]
 pub struct WorldOptions {
-    /// The run's seed.
+    /// The run's seed: every robot process must be started with the same.
     pub seed: u64,
     /// Whether the trace has every robot's pose at every step.
     pub poses: bool,
@@ -62,9 +62,9 @@ impl Default for WorldOptions {
 /// How a run ended.
 #[derive(Debug, Clone)]
 pub struct WorldEnd {
-    /// Its metrics.
+    /// Its metrics, as `simulate` reports them.
     pub metrics: Metrics,
-    /// Its trace.
+    /// Its trace, with robots' poses only when [`WorldOptions::poses`] was set.
     pub trace: Vec<TraceRecord>,
     /// Why it was stopped before the end, if it was.
     pub stopped: Option<String>,
@@ -188,6 +188,24 @@ pub fn run_world(
     Ok(WorldEnd { metrics, trace, stopped })
 }
 
+/// A robot process's liveliness token appeared (`up`) or went.
+struct AliveChange {
+    robot: String,
+    up: bool,
+}
+
+/// A robot's answer to the current step.
+struct Answer {
+    robot: String,
+    report: Box<crate::wire::Report>,
+}
+
+/// A step's frame for one robot, encoded once and sent again until it answers.
+struct EncodedFrame {
+    robot: String,
+    bytes: Vec<u8>,
+}
+
 struct Exchanger<'o> {
     bus: Bus,
     opts: &'o WorldOptions,
@@ -196,7 +214,7 @@ struct Exchanger<'o> {
     alive: BTreeSet<String>,
     ready: BTreeSet<String>,
     /// Liveliness changes not yet applied to the world, in order.
-    changes: Vec<(String, bool)>,
+    changes: Vec<AliveChange>,
     stop: Option<String>,
     step: u64,
     agents: BTreeMap<u32, String>,
@@ -219,7 +237,7 @@ impl Exchanger<'_> {
 
     /// Handles what arrives by `deadline` other than a step's answers: liveliness,
     /// readiness, stops. Returns an answer to the current step, if one came.
-    fn poll(&mut self, deadline: Instant) -> Option<(String, Box<crate::wire::Report>)> {
+    fn poll(&mut self, deadline: Instant) -> Option<Answer> {
         match self.bus.next(deadline)? {
             Incoming::Stop(why) => {
                 self.bus.log().warn(&why);
@@ -234,7 +252,7 @@ impl Exchanger<'_> {
                         self.alive.remove(&id);
                         self.ready.remove(&id);
                     }
-                    self.changes.push((id, up));
+                    self.changes.push(AliveChange { robot: id, up });
                 }
                 None
             }
@@ -260,7 +278,7 @@ impl Exchanger<'_> {
                         }
                         None
                     }
-                    Ok(Uplink::Tick(report)) => Some((robot, Box::new(report))),
+                    Ok(Uplink::Tick(report)) => Some(Answer { robot, report: Box::new(report) }),
                     Err(e) => {
                         self.bus.log().warn(&format!("dropped a message on {} from \"{robot}\": {e}", r.key));
                         None
@@ -271,7 +289,7 @@ impl Exchanger<'_> {
     }
 
     fn apply_changes(&mut self, world: &mut World, trace: &mut Vec<TraceRecord>) {
-        for (id, up) in std::mem::take(&mut self.changes) {
+        for AliveChange { robot: id, up } in std::mem::take(&mut self.changes) {
             if up {
                 if world.rejoin(&id, trace) {
                     self.bus.log().info(&format!("{id} rejoined at {:.1} s", world.time));
@@ -307,33 +325,14 @@ impl Exchanger<'_> {
     fn log_events(&self, now: f64, robot: &str, events: &[Event]) {
         for e in events {
             let Event::Cnp(c) = e else { continue };
-            let line = match c {
-                CnpEvent::Injected { task, name, at } => {
-                    let at = at.map(|p| format!(" at ({:.0}, {:.0})", p[0], p[1])).unwrap_or_default();
-                    format!("{robot} put task {task} ({name}{at}) up for auction")
-                }
-                CnpEvent::Awarded { task, round, robot: to, bid } => {
-                    format!("task {task} awarded to {to} (round {round}, bid {bid:.3})")
-                }
-                CnpEvent::Reallocated { task, round, after, at } => {
-                    let at = at.map(|p| format!(" at ({:.0}, {:.0})", p[0], p[1])).unwrap_or_default();
-                    format!("task {task} auctioned again (round {round}){at}: {after}")
-                }
-                CnpEvent::Ended { task, name, done, detail } => {
-                    if *done {
-                        format!("task {task} ({name}) done by {detail}")
-                    } else {
-                        format!("task {task} ({name}) failed: {detail}")
-                    }
-                }
-                _ => continue,
-            };
-            self.bus.log().info(&format!("t={now:.1} s: {line}"));
+            if let Some(line) = auction_line(robot, c) {
+                self.bus.log().info(&format!("t={now:.1} s: {line}"));
+            }
         }
     }
 
-    fn publish_frames(&mut self, frames: &[(String, Vec<u8>)], only: &BTreeSet<String>) {
-        for (id, bytes) in frames {
+    fn publish_frames(&mut self, frames: &[EncodedFrame], only: &BTreeSet<String>) {
+        for EncodedFrame { robot: id, bytes } in frames {
             if !only.contains(id) {
                 continue;
             }
@@ -345,6 +344,31 @@ impl Exchanger<'_> {
     }
 }
 
+/// The world's log line for a Contract Net event of `robot`'s: an auction's start, award,
+/// reallocation and end; none for the rest (bids, wins), which would drown them.
+fn auction_line(robot: &str, event: &CnpEvent) -> Option<String> {
+    let at =
+        |at: &Option<[f64; 2]>| at.map(|p| format!(" at ({:.0}, {:.0})", p[0], p[1])).unwrap_or_default();
+    Some(match event {
+        CnpEvent::Injected { task, name, at: place } => {
+            format!("{robot} put task {task} ({name}{}) up for auction", at(place))
+        }
+        CnpEvent::Awarded { task, round, robot: to, bid } => {
+            format!("task {task} awarded to {to} (round {round}, bid {bid:.3})")
+        }
+        CnpEvent::Reallocated { task, round, after, at: place } => {
+            format!("task {task} auctioned again (round {round}){}: {after}", at(place))
+        }
+        CnpEvent::Ended { task, name, done: true, detail } => {
+            format!("task {task} ({name}) done by {detail}")
+        }
+        CnpEvent::Ended { task, name, done: false, detail } => {
+            format!("task {task} ({name}) failed: {detail}")
+        }
+        _ => return None,
+    })
+}
+
 impl Remote for Exchanger<'_> {
     fn exchange(&mut self, now: f64, views: Vec<RemoteView>) -> Vec<RemoteTick> {
         self.step += 1;
@@ -352,7 +376,7 @@ impl Remote for Exchanger<'_> {
         let mut frames = Vec::with_capacity(views.len());
         for v in &views {
             match self.frame(v, now) {
-                Ok(f) => frames.push((v.id.to_string(), f)),
+                Ok(bytes) => frames.push(EncodedFrame { robot: v.id.to_string(), bytes }),
                 Err(e) => self.bus.log().warn(&format!("frame for {} not made: {e}", v.id)),
             }
         }
@@ -381,7 +405,7 @@ impl Remote for Exchanger<'_> {
                 let again = waiting.clone();
                 self.publish_frames(&frames, &again);
             }
-            let Some((robot, report)) = self.poll(deadline.min(resend)) else {
+            let Some(Answer { robot, report }) = self.poll(deadline.min(resend)) else {
                 // Robots that left need no answer.
                 let alive = &self.alive;
                 waiting.retain(|r| alive.contains(r));
@@ -398,13 +422,14 @@ impl Remote for Exchanger<'_> {
             ticks[i] = RemoteTick {
                 command: r.command,
                 events: r.events,
-                notices: r.notices.iter().map(|&(life, seq)| MessageRef { life, seq }).collect(),
+                notices: r.notices.iter().map(|s| MessageRef { life: s.life, seq: s.seq }).collect(),
                 cnp: r
                     .cnp
                     .iter()
-                    .map(|&((life, seq), ref to)| {
-                        let to = to.iter().filter(|a| agents.contains_key(a)).map(|&a| AgentId(a)).collect();
-                        (MessageRef { life, seq }, to)
+                    .map(|sent| {
+                        let to =
+                            sent.receivers.iter().filter(|a| agents.contains_key(a)).map(|&a| AgentId(a));
+                        (MessageRef { life: sent.stamp.life, seq: sent.stamp.seq }, to.collect())
                     })
                     .collect(),
                 state: r.state,
@@ -414,5 +439,34 @@ impl Remote for Exchanger<'_> {
             };
         }
         ticks
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_log_follows_each_auction_from_injection_to_its_end() {
+        let line = |e: CnpEvent| auction_line("c2", &e);
+        assert_eq!(
+            line(CnpEvent::Injected { task: 1, name: "InterceptTask".into(), at: Some([120.4, 80.6]) })
+                .unwrap(),
+            "c2 put task 1 (InterceptTask at (120, 81)) up for auction"
+        );
+        assert_eq!(
+            line(CnpEvent::Awarded { task: 1, round: 0, robot: "usv2".into(), bid: 0.81234 }).unwrap(),
+            "task 1 awarded to usv2 (round 0, bid 0.812)"
+        );
+        assert_eq!(
+            line(CnpEvent::Reallocated { task: 1, round: 1, after: "usv2 reneged".into(), at: None })
+                .unwrap(),
+            "task 1 auctioned again (round 1): usv2 reneged"
+        );
+        let ended =
+            |done| CnpEvent::Ended { task: 1, name: "InterceptTask".into(), done, detail: "usv3".into() };
+        assert_eq!(line(ended(true)).unwrap(), "task 1 (InterceptTask) done by usv3");
+        assert_eq!(line(ended(false)).unwrap(), "task 1 (InterceptTask) failed: usv3");
+        assert_eq!(line(CnpEvent::Bid { task: 1, round: 0, bid: Some(0.5), refused: None }), None);
     }
 }
