@@ -20,7 +20,7 @@ use crate::wire::{Frame, Kind, Lockstep, Phase, Ref, Status, Uplink};
 use armada_cnp::AgentId;
 use armada_runtime::{CnpEvent, Event};
 use armada_sim::Metrics;
-use armada_sim::remote::{MessageRef, Remote, RemoteTick, RemoteView, Tag};
+use armada_sim::remote::{MessageRef, Remote, RemoteTick, RemoteView, SentCnp, Tag};
 use armada_sim::scenario::Scenario;
 use armada_sim::world::{TraceRecord, World};
 use std::collections::{BTreeMap, BTreeSet};
@@ -429,7 +429,10 @@ impl Remote for Exchanger<'_> {
                     .map(|sent| {
                         let to =
                             sent.receivers.iter().filter(|a| agents.contains_key(a)).map(|&a| AgentId(a));
-                        (MessageRef { life: sent.stamp.life, seq: sent.stamp.seq }, to.collect())
+                        SentCnp {
+                            message: MessageRef { life: sent.stamp.life, seq: sent.stamp.seq },
+                            receivers: to.collect(),
+                        }
                     })
                     .collect(),
                 state: r.state,

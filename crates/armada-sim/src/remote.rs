@@ -78,6 +78,15 @@ pub struct MessageRef {
     pub seq: u64,
 }
 
+/// A Contract Net message a remote robot sent: which of its messages, and to whom.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SentCnp {
+    /// The message, as its sender numbers it.
+    pub message: MessageRef,
+    /// Its receivers, in the message's order.
+    pub receivers: Vec<AgentId>,
+}
+
 /// A remote robot's message, known to the world by reference.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Tag {
@@ -123,8 +132,8 @@ pub struct RemoteTick {
     pub events: Vec<Event>,
     /// The notices it broadcast.
     pub notices: Vec<MessageRef>,
-    /// The Contract Net messages it sent, each with its receivers in the message's order.
-    pub cnp: Vec<(MessageRef, Vec<AgentId>)>,
+    /// The Contract Net messages it sent.
+    pub cnp: Vec<SentCnp>,
     /// The states its FSA is in, outermost first.
     pub state: Vec<String>,
     /// The tasks whose contracts it holds.

@@ -8,7 +8,7 @@
 use armada_cnp::Message;
 use armada_runtime::world::{Mailbox, Notice};
 use armada_runtime::{Executor, cnp_role};
-use armada_sim::remote::{self, MessageRef, Remote, RemoteTick, RemoteView, Tag, ViewBody};
+use armada_sim::remote::{self, MessageRef, Remote, RemoteTick, RemoteView, SentCnp, Tag, ViewBody};
 use armada_sim::scenario::Scenario;
 use armada_sim::world::{Status, TraceRecord, World};
 use std::collections::BTreeMap;
@@ -81,7 +81,7 @@ impl Remote for Processes {
             for m in radio.cnp_outbox {
                 let r = MessageRef { life: 1, seq: self.next };
                 self.next += 1;
-                tick.cnp.push((r, m.receivers.as_slice().to_vec()));
+                tick.cnp.push(SentCnp { message: r, receivers: m.receivers.as_slice().to_vec() });
                 self.cnp.insert((v.id.to_string(), r), m);
             }
             ticks.push(tick);

@@ -6,8 +6,8 @@ use super::World;
 use super::entities::{RemoteReport, Status};
 use super::outcome::TraceRecord;
 use super::perception::WorldBody;
-use crate::remote::{Carried, MessageRef, Remote, RemoteTick, RemoteView, Tag};
-use armada_cnp::{AgentId, Message};
+use crate::remote::{Carried, MessageRef, Remote, RemoteTick, RemoteView, SentCnp, Tag};
+use armada_cnp::Message;
 use armada_runtime::world::{Command, Mailbox, Notice};
 use armada_runtime::{Event, Executor};
 
@@ -23,7 +23,7 @@ pub(super) struct LocalTick {
 pub(super) struct RemoteOut {
     command: Command,
     notices: Vec<MessageRef>,
-    cnp: Vec<(MessageRef, Vec<AgentId>)>,
+    cnp: Vec<SentCnp>,
 }
 
 /// What a robot's step gives the world.
@@ -155,7 +155,7 @@ impl World {
                     for message in out.notices {
                         self.send(i, Carried::Remote(Tag { from: from.clone(), message }));
                     }
-                    for (message, receivers) in out.cnp {
+                    for SentCnp { message, receivers } in out.cnp {
                         let to = self.cnp_receivers(&receivers);
                         self.send_cnp(i, &to, Carried::Remote(Tag { from: from.clone(), message }));
                     }
