@@ -24,7 +24,7 @@ pub enum ExposureError {
         "--addr {addr}: expected a loopback address (127.0.0.1, ::1) or a --token, found a non-loopback address without one: every request must then carry the token"
     )]
     NeedsToken {
-        /// The address.
+        /// The address asked for with `--addr`.
         addr: SocketAddr,
     },
     /// A token too short to guess hard, or with characters a URL or cookie cannot carry.
@@ -33,7 +33,7 @@ pub enum ExposureError {
         if *.plain { "" } else { " with others among them" }
     )]
     WeakToken {
-        /// Its length.
+        /// In characters.
         length: usize,
         /// Whether it holds only the characters allowed.
         plain: bool,

@@ -111,7 +111,7 @@ pub(crate) enum Carried<T> {
 pub struct RemoteView {
     /// Its index in the world's robots.
     pub robot: usize,
-    /// Its id.
+    /// The team's id of it; the process of that robot takes the view.
     pub id: Arc<str>,
     /// Everything it perceives now (its process keeps what its FSA's interest asks for).
     pub perception: Perception,
@@ -125,7 +125,7 @@ pub struct RemoteView {
 /// still): what the world takes from one that did not answer.
 #[derive(Debug, Clone, Default)]
 pub struct RemoteTick {
-    /// Its command.
+    /// What its FSA commanded, for the world to apply as a local robot's.
     pub command: Command,
     /// What its FSA did (for the trace; its Contract Net events let the world follow the
     /// auctions).

@@ -10,7 +10,7 @@ pub struct Input {
     pub name: String,
     /// The file's extension-bearing name, for format detection (empty for stdin).
     pub path: String,
-    /// The text.
+    /// The whole input, read as UTF-8.
     pub text: String,
 }
 

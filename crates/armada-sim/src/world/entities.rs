@@ -199,7 +199,7 @@ impl Vessel {
     }
 }
 
-/// A mine.
+/// A mine, from the map or the scenario.
 #[derive(Debug, Clone)]
 pub struct Mine {
     /// The scenario's id; tasks name the mine by it.
