@@ -496,14 +496,7 @@ fn plan_fsa(plan: &Plan) -> Result<Fsa, ParseError> {
             });
         }
     }
-    Ok(Fsa {
-        name: None,
-        start: "Start".into(),
-        editor: Editor::default(),
-        anchor: None,
-        states,
-        transitions,
-    })
+    Ok(Fsa::new("Start", states, transitions))
 }
 
 fn slug(s: &str) -> String {

@@ -194,6 +194,19 @@ pub struct Fsa {
 }
 
 impl Fsa {
+    /// An unnamed FSA of these states and transitions starting in `start`, with no editor
+    /// metadata and no anchor.
+    pub fn new(start: &str, states: Vec<State>, transitions: Vec<Transition>) -> Fsa {
+        Fsa {
+            name: None,
+            start: start.to_string(),
+            editor: Editor::default(),
+            anchor: None,
+            states,
+            transitions,
+        }
+    }
+
     /// The state of that id.
     pub fn state(&self, id: &str) -> Option<&State> {
         self.states.iter().find(|s| s.id == id)

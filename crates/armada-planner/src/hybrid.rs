@@ -76,14 +76,7 @@ fn leader_fsa(request: &Request, plan: &Plan) -> Result<Fsa, PlanError> {
     states.push(state("Monitor", "Stop", Params::new()));
     transitions.push(immediate(&last, "Monitor"));
     transitions.push(Transition { trigger: "Never".into(), ..immediate("Monitor", "Monitor") });
-    Ok(Fsa {
-        name: None,
-        start: "Start".into(),
-        editor: Editor::default(),
-        anchor: None,
-        states,
-        transitions,
-    })
+    Ok(Fsa::new("Start", states, transitions))
 }
 
 /// The won-task sub-FSA dispatches the runtime task types (Run_EODTask ...); a planned task of
