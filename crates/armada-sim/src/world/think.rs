@@ -98,10 +98,11 @@ impl World {
                 self.follow_auction(now, c);
             }
         }
-        let robot = self.robots[i].id.to_string();
+        // The id is copied per event, so a tick with none (the most of them) allocates nothing.
+        let id = &self.robots[i].id;
         trace.extend(events.into_iter().map(|event| TraceRecord::Robot {
             t: now,
-            robot: robot.clone(),
+            robot: id.to_string(),
             event,
         }));
     }
