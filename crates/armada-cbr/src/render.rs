@@ -82,7 +82,7 @@ pub fn summaries(cases: &[CaseSummary]) -> String {
     let mut widths = header.clone().map(|h| h.len());
     for r in &rows {
         for (w, cell) in widths.iter_mut().zip(r) {
-            *w = (*w).max(cell.chars().count());
+            *w = armada_mission::columns::width([*w, cell.chars().count()], 0);
         }
     }
     let mut out = String::new();

@@ -267,7 +267,14 @@ struct Parser {
     pos: usize,
     /// Where "found end of file" points: just past the last token.
     end: Pos,
+    /// How many bindings the one being read is inside.
+    depth: usize,
 }
+
+/// The deepest bindings may nest (`NAME:TYPE(arg = NAME:TYPE(...))`). CfgEdit's missions nest
+/// a few deep; the bound keeps a hostile file from exhausting the stack of the recursive
+/// reader (and of everything that walks what it read).
+pub const MAX_NESTING: usize = 64;
 
 /// An `instBP` of the file.
 enum Blueprint {
@@ -558,8 +565,20 @@ impl Parser {
         Ok(RawRule { from, to, trigger, params, editor })
     }
 
-    /// `NAME:TYPE( ... )<x,y>|label|`, having read nothing yet.
+    /// `NAME:TYPE( ... )<x,y>|label|`, having read nothing yet, at most [`MAX_NESTING`] deep.
     fn binding(&mut self) -> Result<Binding, ParseError> {
+        if self.depth >= MAX_NESTING {
+            return Err(self.here().error(format!(
+                "expected bindings nested at most {MAX_NESTING} deep, found one nested deeper"
+            )));
+        }
+        self.depth += 1;
+        let binding = self.binding_within();
+        self.depth -= 1;
+        binding
+    }
+
+    fn binding_within(&mut self) -> Result<Binding, ParseError> {
         let Name { text: name, at } = self.word("a binding `NAME:TYPE(...)`")?;
         self.punct(':')?;
         if self.is_punct('[') {
@@ -737,7 +756,7 @@ pub fn import_with(cat: &Catalogue, name: &str, text: &str) -> Result<Mission, P
     let toks = lex(text)?;
     // "found end of file" points just past the last token, not at trailing blank lines.
     let (line, col) = crate::error::line_col(text, text.trim_end().len());
-    let mut p = Parser { toks, pos: 0, end: Pos { line, col } };
+    let mut p = Parser { toks, pos: 0, end: Pos { line, col }, depth: 0 };
     let mut file =
         CdlFile { mission: Mission::new(name), blueprints: BTreeMap::new(), order: Vec::new(), group: None };
     while p.peek().is_some() {
@@ -1122,6 +1141,23 @@ mod tests {
             err("[ F:FSA( society[Start] = [ %a = 1, Stop ] ) ]"),
             "1:34: expected a value in braces for %a, such as {1.0}, found `1`"
         );
+    }
+
+    #[test]
+    fn bindings_nested_past_the_bound_are_refused_naming_the_place() {
+        let deep = |n: usize| {
+            let mut s = String::from("instBP $M from movement(\n");
+            for i in 0..n {
+                s.push_str(&format!("a{i} = B{i}:DRIVE_W_SPIN(\n"));
+            }
+            s.push_str("x = {1}");
+            s.push_str(&")".repeat(n + 1));
+            s.push_str(";\n");
+            s
+        };
+        let e = err(&deep(2_000));
+        assert_eq!(e, "66:7: expected bindings nested at most 64 deep, found one nested deeper");
+        assert!(!err(&deep(10)).contains("nested"), "a shallow file is read past its nesting");
     }
 
     #[test]

@@ -293,7 +293,7 @@ fn features_line(features: &[request::Feature]) -> String {
 /// A team's size, then a line per robot, ids padded to one width.
 fn summarise_team(out: &mut String, t: &Team, format: Format) {
     let _ = writeln!(out, "a team of {} ({})", plural(t.robots.len(), "robot", "robots"), format.describe());
-    let width = t.robots.iter().map(|r| r.id.chars().count()).max().unwrap_or(0);
+    let width = crate::columns::width(t.robots.iter().map(|r| r.id.chars().count()), 0);
     for r in &t.robots {
         let mut line = format!(
             "  {:width$}  {} at ({}, {}), speed {}, fuel {}%",

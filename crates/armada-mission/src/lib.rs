@@ -10,6 +10,7 @@
 
 pub mod catalogue;
 pub mod cdl;
+pub mod columns;
 pub mod document;
 pub mod error;
 pub mod export;

@@ -1,6 +1,7 @@
 //! A plan as a person reads it: who does what and why, each robot's FSA, what failed and how
 //! to fix it.
 
+use armada_mission::columns;
 use armada_mission::fsa::{Fsa, Params};
 use armada_mission::plan::{Plan, PlanStatus};
 use armada_mission::value::fmt_number;
@@ -57,14 +58,9 @@ pub fn plan_text(plan: &Plan) -> String {
         );
     }
     if !plan.assignments.is_empty() {
-        let tw = plan
-            .assignments
-            .iter()
-            .map(|a| format!("{} {}", a.task_id, a.task).len())
-            .max()
-            .unwrap_or(4)
-            .max(4);
-        let rw = plan.assignments.iter().map(|a| a.robot.len()).max().unwrap_or(5).max(5);
+        let tw =
+            columns::width(plan.assignments.iter().map(|a| format!("{} {}", a.task_id, a.task).len()), 4);
+        let rw = columns::width(plan.assignments.iter().map(|a| a.robot.len()), 5);
         let _ = writeln!(out, "\n  {:tw$}  {:rw$}  {:5}  why", "task", "robot", "bid");
         for a in &plan.assignments {
             let _ = writeln!(

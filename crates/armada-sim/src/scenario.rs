@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 mod check;
 pub mod synthetic;
 
-pub use check::ScenarioProblem;
+pub use check::{MAX_STEPS, ScenarioProblem};
 
 /// The version of the scenario document.
 pub const SCENARIO_VERSION: u32 = 1;

@@ -8,6 +8,10 @@ use crate::map::Map;
 use armada_mission::team::{Robot, VehicleType};
 use armada_runtime::Vec2;
 
+/// The most steps a rehearsal takes: two simulated days at the default step of 0.5 s. A tiny
+/// `dt` would otherwise make a run that never ends.
+pub const MAX_STEPS: u64 = 345_600;
+
 /// Why a scenario's parts do not fit together. (Each variant's fields are what its message
 /// names.)
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -19,6 +23,11 @@ pub enum ScenarioProblem {
     /// The time limit is not a positive number of seconds.
     #[error("expected a time_limit above 0, found {0}")]
     TimeLimit(f64),
+    /// More steps than a rehearsal takes (a tiny `dt`, a huge `time_limit`).
+    #[error(
+        "expected at most {MAX_STEPS} steps (time_limit / dt), found {time_limit} s / {dt:e} s: give a larger dt or a shorter time_limit"
+    )]
+    TooManySteps { time_limit: f64, dt: f64 },
     /// The radio's loss or latency is out of range.
     #[error("expected comms.loss from 0 to 1 and comms.latency of 0 or more")]
     Comms,
@@ -95,6 +104,9 @@ impl Scenario {
         }
         if !(self.time_limit > 0.0 && self.time_limit.is_finite()) {
             return Err(ScenarioProblem::TimeLimit(self.time_limit));
+        }
+        if self.time_limit / self.dt > MAX_STEPS as f64 {
+            return Err(ScenarioProblem::TooManySteps { time_limit: self.time_limit, dt: self.dt });
         }
         if !(0.0..=1.0).contains(&self.comms.loss) || self.comms.latency < 0.0 {
             return Err(ScenarioProblem::Comms);

@@ -4,6 +4,7 @@
 
 use crate::failure::Failure;
 use crate::io::{Input, io_reason, read_input, write_output};
+use armada_mission::columns;
 use armada_mission::document::{self, Document, Format};
 use armada_mission::validate::has_errors;
 use armada_sim::Metrics;
@@ -174,7 +175,7 @@ pub(crate) fn report(name: &str, seed: u64, m: &Metrics) -> String {
         m.robots_lost, m.messages_sent, m.messages_lost, m.reallocations
     );
     if !m.tasks.is_empty() {
-        let w = m.tasks.iter().map(|t| t.id.len()).max().unwrap_or(4).max(4);
+        let w = columns::width(m.tasks.iter().map(|t| t.id.len()), 4);
         let _ = writeln!(out, "\n  {:w$}  outcome", "task");
         for t in &m.tasks {
             let outcome = match &t.status {
@@ -208,7 +209,7 @@ pub(crate) fn report(name: &str, seed: u64, m: &Metrics) -> String {
             );
         }
     }
-    let w = m.robots.iter().map(|r| r.id.len()).max().unwrap_or(5).max(5);
+    let w = columns::width(m.robots.iter().map(|r| r.id.len()), 5);
     let _ =
         writeln!(out, "\n  {:w$}  {:>9}  {:>9}  {:>9}  end", "robot", "distance", "fuel used", "fuel left");
     for r in &m.robots {
