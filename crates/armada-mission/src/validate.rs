@@ -422,37 +422,129 @@ fn check_ways_out(report: &mut Report, cat: &Catalogue, place: &Place, fsa: &Fsa
     }
 }
 
-/// Finds sub-FSAs that run themselves, directly or through others.
+/// The most sub-FSAs a "runs itself" message names before it says how many more.
+const CYCLE_SHOWN: usize = 32;
+
+/// Finds sub-FSAs that run themselves, directly or through others: for each, in name order,
+/// the first path back to it a depth-first search finds. Only the sub-FSAs on a cycle are
+/// searched (the strongly connected groups of the run graph, found in linear time), and each
+/// search stays inside its group and remembers parents, not paths; so a chain of thousands of
+/// sub-FSAs costs no more than reading it.
 fn check_sub_fsa_cycles(report: &mut Report, mission: &Mission) {
     let runs: BTreeMap<&str, Vec<&str>> = mission
         .sub_fsas
         .iter()
         .map(|(name, f)| (name.as_str(), f.states.iter().filter_map(|s| s.run.as_deref()).collect()))
         .collect();
+    let group = cyclic_groups(&runs);
     for start in runs.keys() {
-        // Depth-first search for a path back to `start`.
-        let mut stack: Vec<(&str, Vec<&str>)> = vec![(start, vec![start])];
-        let mut visited: BTreeSet<&str> = BTreeSet::new();
-        while let Some((node, path)) = stack.pop() {
-            for next in runs.get(node).into_iter().flatten() {
-                if next == start {
-                    let mut cycle = path.clone();
-                    cycle.push(next);
+        let Some(&g) = group.get(start) else { continue };
+        let in_group = |n: &str| group.get(n) == Some(&g);
+        // Depth-first search for a path back to `start`, each node's parent the node that
+        // first reached it.
+        let mut stack: Vec<&str> = vec![start];
+        let mut parent: BTreeMap<&str, &str> = BTreeMap::new();
+        'search: while let Some(node) = stack.pop() {
+            for &next in runs.get(node).into_iter().flatten() {
+                if next == *start {
+                    let mut cycle = vec![next];
+                    let mut at = node;
+                    while at != *start {
+                        cycle.push(at);
+                        at = parent.get(at).copied().unwrap_or(start);
+                    }
+                    cycle.push(start);
+                    cycle.reverse();
                     report.error(
                         &Place(vec![PlacePart::SubFsa { name: start.to_string() }]),
-                        format!("runs itself: {}", cycle.join(" -> ")),
+                        format!("runs itself: {}", shown_cycle(&cycle)),
                     );
-                    stack.clear();
-                    break;
+                    break 'search;
                 }
-                if visited.insert(next) {
-                    let mut p = path.clone();
-                    p.push(next);
-                    stack.push((next, p));
+                if in_group(next) && next != *start && !parent.contains_key(next) {
+                    parent.insert(next, node);
+                    stack.push(next);
                 }
             }
         }
     }
+}
+
+/// A cycle's names joined by arrows, the middle left out past [`CYCLE_SHOWN`] names.
+fn shown_cycle(cycle: &[&str]) -> String {
+    if cycle.len() <= CYCLE_SHOWN {
+        return cycle.join(" -> ");
+    }
+    let head = cycle[..CYCLE_SHOWN - 2].join(" -> ");
+    let tail = cycle[cycle.len() - 2..].join(" -> ");
+    format!("{head} -> ... ({} more) -> {tail}", cycle.len() - CYCLE_SHOWN)
+}
+
+/// The sub-FSAs that lie on a cycle of the run graph (one that runs itself, directly or not),
+/// each with the number of its strongly connected group. Tarjan's algorithm, iterative so
+/// that a long chain cannot exhaust the stack.
+fn cyclic_groups<'a>(runs: &BTreeMap<&'a str, Vec<&'a str>>) -> BTreeMap<&'a str, usize> {
+    let mut index: BTreeMap<&str, usize> = BTreeMap::new();
+    let mut low: BTreeMap<&str, usize> = BTreeMap::new();
+    let mut on_stack: BTreeSet<&str> = BTreeSet::new();
+    let mut stack: Vec<&str> = Vec::new();
+    let mut groups: BTreeMap<&str, usize> = BTreeMap::new();
+    let mut next_group = 0;
+    for &root in runs.keys() {
+        if index.contains_key(root) {
+            continue;
+        }
+        // Each frame: a node and how many of its successors have been looked at.
+        let mut frames: Vec<(&str, usize)> = vec![(root, 0)];
+        index.insert(root, index.len());
+        low.insert(root, index[root]);
+        stack.push(root);
+        on_stack.insert(root);
+        while let Some(&mut (node, ref mut k)) = frames.last_mut() {
+            let succ: &[&str] = runs.get(node).map_or(&[], |v| v.as_slice());
+            if let Some(&next) = succ.get(*k) {
+                *k += 1;
+                if !runs.contains_key(next) {
+                    continue; // a sub-FSA that does not exist: named by another check
+                }
+                if !index.contains_key(next) {
+                    let i = index.len();
+                    index.insert(next, i);
+                    low.insert(next, i);
+                    stack.push(next);
+                    on_stack.insert(next);
+                    frames.push((next, 0));
+                } else if on_stack.contains(next) {
+                    let l = low[node].min(index[next]);
+                    low.insert(node, l);
+                }
+                continue;
+            }
+            frames.pop();
+            if let Some(&(up, _)) = frames.last() {
+                let l = low[up].min(low[node]);
+                low.insert(up, l);
+            }
+            if low[node] == index[node] {
+                let mut members = Vec::new();
+                while let Some(m) = stack.pop() {
+                    on_stack.remove(m);
+                    members.push(m);
+                    if m == node {
+                        break;
+                    }
+                }
+                let loops = members.len() > 1 || runs.get(node).is_some_and(|v| v.contains(&node));
+                if loops {
+                    for m in members {
+                        groups.insert(m, next_group);
+                    }
+                    next_group += 1;
+                }
+            }
+        }
+    }
+    groups
 }
 
 /// Validates a mission against the built-in catalogue: every problem, errors first within each
@@ -626,6 +718,57 @@ mod tests {
                 "error: sub-FSA \"Tasks\": runs itself: Tasks -> Tasks",
             ]
         );
+    }
+
+    /// A mission whose sub-FSAs `S0` .. `S{n-1}` each run the next; the last runs `S{back}` if
+    /// given.
+    fn chained(n: usize, back: Option<usize>) -> Mission {
+        let mut m = mission(vec![state("Start", "StartSubMission", &[])], vec![]);
+        m.robots[0].fsa.states[0].run = Some("S0".into());
+        m.robots[0].fsa.transitions.push(tr("Start", "Start", "Never", &[]));
+        for i in 0..n {
+            let mut s = state("A", "StartSubMission", &[]);
+            s.run = match (i + 1 < n, back) {
+                (true, _) => Some(format!("S{}", i + 1)),
+                (false, Some(b)) => Some(format!("S{b}")),
+                (false, None) => None,
+            };
+            if s.run.is_none() {
+                s.behavior = "Stop".into();
+            }
+            let mut sub = Fsa::new("A", vec![s], vec![]);
+            sub.transitions.push(tr("A", "A", "Never", &[]));
+            m.sub_fsas.insert(format!("S{i}"), sub);
+        }
+        m
+    }
+
+    #[test]
+    fn a_long_chain_of_sub_fsas_has_no_cycle_and_a_ring_names_each_member_once() {
+        let cycles =
+            |m: &Mission| messages(m).into_iter().filter(|d| d.contains("runs itself")).collect::<Vec<_>>();
+        assert!(cycles(&chained(10_000, None)).is_empty());
+        let ring = cycles(&chained(3, Some(0)));
+        assert_eq!(
+            ring,
+            [
+                "error: sub-FSA \"S0\": runs itself: S0 -> S1 -> S2 -> S0",
+                "error: sub-FSA \"S1\": runs itself: S1 -> S2 -> S0 -> S1",
+                "error: sub-FSA \"S2\": runs itself: S2 -> S0 -> S1 -> S2",
+            ]
+        );
+        // A tail into a ring: only the ring's members run themselves.
+        let tail = cycles(&chained(6, Some(4)));
+        assert_eq!(
+            tail,
+            [
+                "error: sub-FSA \"S4\": runs itself: S4 -> S5 -> S4",
+                "error: sub-FSA \"S5\": runs itself: S5 -> S4 -> S5"
+            ]
+        );
+        let long = cycles(&chained(100, Some(0)));
+        assert_eq!(long.len(), 100);
+        assert!(long[0].ends_with("S29 -> ... (69 more) -> S99 -> S0"), "{}", long[0]);
     }
 
     #[test]
