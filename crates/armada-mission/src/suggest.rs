@@ -6,34 +6,46 @@
 pub fn edit_distance(a: &str, b: &str) -> usize {
     let a: Vec<char> = a.to_lowercase().chars().collect();
     let b: Vec<char> = b.to_lowercase().chars().collect();
-    // d[i][j] = distance between a[..i] and b[..j]
-    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
-    for (i, row) in d.iter_mut().enumerate() {
-        row[0] = i;
-    }
-    for (j, cell) in d[0].iter_mut().enumerate() {
+    distance(&a, &b)
+}
+
+/// [`edit_distance`] of lower-cased characters, keeping three rows of the table (the swap
+/// looks two rows back), so memory is linear in the shorter string whatever the longer.
+fn distance(a: &[char], b: &[char]) -> usize {
+    let (a, b) = if a.len() < b.len() { (b, a) } else { (a, b) };
+    // rows[i % 3][j] = distance between a[..i] and b[..j]
+    let mut rows = vec![vec![0usize; b.len() + 1]; 3];
+    for (j, cell) in rows[0].iter_mut().enumerate() {
         *cell = j;
     }
     for i in 1..=a.len() {
+        let (cur, prev, back) = (i % 3, (i + 2) % 3, (i + 1) % 3);
+        rows[cur][0] = i;
         for j in 1..=b.len() {
             let cost = usize::from(a[i - 1] != b[j - 1]);
-            let mut best = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
+            let mut best = (rows[prev][j] + 1).min(rows[cur][j - 1] + 1).min(rows[prev][j - 1] + cost);
             if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
-                best = best.min(d[i - 2][j - 2] + 1);
+                best = best.min(rows[back][j - 2] + 1);
             }
-            d[i][j] = best;
+            rows[cur][j] = best;
         }
     }
-    d[a.len()][b.len()]
+    rows[a.len() % 3][b.len()]
 }
 
-/// The closest of `candidates` to `name`, if it is close enough to be a likely typo.
+/// The closest of `candidates` to `name`, if it is close enough to be a likely typo. A
+/// candidate whose length differs by more than the edits allowed is never measured (the
+/// distance is at least the difference), so a name megabytes long costs no more than reading it.
 pub fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     // One edit per three characters: short names get no guesses ("Z" is not a typo of "A").
     let limit = (name.chars().count() + 1) / 3;
+    let lowered: Vec<char> = name.to_lowercase().chars().collect();
     candidates
         .into_iter()
-        .map(|c| (edit_distance(name, c), c))
+        .filter_map(|c| {
+            let other: Vec<char> = c.to_lowercase().chars().collect();
+            (lowered.len().abs_diff(other.len()) <= limit).then(|| (distance(&lowered, &other), c))
+        })
         .filter(|(d, _)| *d <= limit)
         .min_by_key(|(d, _)| *d)
         .map(|(_, c)| c)
@@ -55,6 +67,28 @@ pub fn suggestion(likely: Option<&str>) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_rolling_rows_give_the_full_tables_distances() {
+        for (a, b, d) in [
+            ("", "", 0),
+            ("abc", "", 3),
+            ("Intercept", "intercpet", 1),
+            ("kitten", "sitting", 3),
+            ("ca", "abc", 3),
+            ("MaxVelocity", "MaxVelocty", 1),
+            ("abcdef", "badcfe", 3),
+        ] {
+            assert_eq!(edit_distance(a, b), d, "{a} / {b}");
+            assert_eq!(edit_distance(b, a), d, "{b} / {a}");
+        }
+    }
+
+    #[test]
+    fn a_name_megabytes_long_is_no_typo_of_a_short_one() {
+        let long = "InterceptTask".repeat(300_000);
+        assert_eq!(closest(&long, ["InterceptTask", "EODTask"]), None);
+    }
 
     #[test]
     fn close_names_are_suggested_and_far_ones_not() {
