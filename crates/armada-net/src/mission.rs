@@ -76,7 +76,7 @@ impl MissionSpec {
 
     /// The Contract Net setup, when the mission uses one.
     pub fn setup(&self) -> Option<CnpSetup> {
-        armada_sim::world::cnp_setup_of(&self.mission, &self.team, self.lesion)
+        armada_sim::executors::cnp_setup_of(&self.mission, &self.team, self.lesion)
     }
 
     /// The leader: the robot whose FSA injects tasks (it runs the Contract Net's initiators).

@@ -10,7 +10,7 @@ mod premission;
 mod runtime;
 
 pub use premission::{map_for_overlay, scenario_from_plan};
-pub use runtime::{RUNTIME_WORLDS, runtime_scenario, runtime_world_text};
+pub use runtime::{runtime_scenario, runtime_world_text};
 
 use crate::scenario::{Scenario, ScenarioError, ScenarioProblem};
 use armada_mission::plan::{Design, Plan};

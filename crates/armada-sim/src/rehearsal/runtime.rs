@@ -8,9 +8,6 @@ use crate::scenario::{Scenario, ScenarioFile};
 use armada_mission::plan::Plan;
 use armada_mission::vocabulary::vocabulary;
 
-/// The mission types (by command-line name) that have a world.
-pub const RUNTIME_WORLDS: [&str; 4] = ["nmc", "intercept", "track", "inspect"];
-
 /// The scenario file of a mission type's world (by command-line name). It names the plan
 /// being rehearsed as `plan.json` and its team as `plan.team.toml`.
 pub fn runtime_world_text(mission_type: &str) -> Option<&'static str> {
@@ -82,9 +79,7 @@ mod tests {
         for m in &vocabulary().mission_type {
             let text = runtime_world_text(&m.cli).unwrap_or_else(|| panic!("no world for {}", m.cli));
             ScenarioFile::parse(text).unwrap();
-            assert!(RUNTIME_WORLDS.contains(&m.cli.as_str()));
         }
-        assert_eq!(RUNTIME_WORLDS.len(), vocabulary().mission_type.len());
     }
 
     #[test]

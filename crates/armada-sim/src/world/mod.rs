@@ -26,12 +26,10 @@ mod think;
 #[cfg(test)]
 mod tests;
 
-pub use crate::executors::{cnp_setup, cnp_setup_of, robot_seed};
-pub use crate::fault::parse_fault;
 pub use entities::{Mine, Object, SimRobot, SimTask, Status, TaskStatus, Vessel};
 pub use outcome::{AuctionOutcome, Metrics, RobotOutcome, TaskOutcome, TraceRecord};
 
-use crate::executors::compiler;
+use crate::executors::{compiler, robot_seed};
 use crate::grid::Grid;
 use crate::remote::Remote;
 use crate::scenario::Scenario;

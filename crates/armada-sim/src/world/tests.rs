@@ -56,6 +56,24 @@ fn notice(text: &str) -> Carried<Notice> {
     Carried::Here(Notice { from: "a".into(), text: text.into(), object: None })
 }
 
+/// Vessel "v", moored at `at`.
+fn moored_vessel(at: [f64; 2]) -> VesselSpec {
+    VesselSpec {
+        id: "v".into(),
+        class: "Enemy_Vessel".into(),
+        route: vec![at],
+        speed: 0.0,
+        depart: 0.0,
+        looping: false,
+    }
+}
+
+/// A task "t" to track vessel "v" from within 50 for 10 s, by `by` if given.
+fn track_task(by: Option<&str>) -> TaskSpec {
+    let goal = TaskGoal::Track { vessel: "v".into(), distance: 50.0, duration: 10.0 };
+    TaskSpec { id: "t".into(), goal, by: by.map(String::from) }
+}
+
 fn go(velocity: Vec2) -> Command {
     Command { velocity, actions: Vec::new() }
 }
@@ -224,16 +242,8 @@ fn a_task_for_a_named_robot_is_not_done_by_another() {
 #[test]
 fn the_robot_keeping_watch_keeps_the_credit_while_it_stays_close() {
     let mut w = world_of(TWO_BOATS, |s| {
-        s.vessels.push(VesselSpec {
-            id: "v".into(),
-            class: "Enemy_Vessel".into(),
-            route: vec![[240.0, 100.0]],
-            speed: 0.0,
-            depart: 0.0,
-            looping: false,
-        });
-        let goal = TaskGoal::Track { vessel: "v".into(), distance: 50.0, duration: 10.0 };
-        s.tasks.push(TaskSpec { id: "t".into(), goal, by: None });
+        s.vessels.push(moored_vessel([240.0, 100.0]));
+        s.tasks.push(track_task(None));
     });
     let mut trace = Vec::new();
     // b (second in the team) starts the watch; a then comes as close, but b keeps it.
@@ -249,16 +259,8 @@ fn the_robot_keeping_watch_keeps_the_credit_while_it_stays_close() {
 #[test]
 fn a_watch_broken_off_starts_again() {
     let mut w = world_of(TWO_BOATS, |s| {
-        s.vessels.push(VesselSpec {
-            id: "v".into(),
-            class: "Enemy_Vessel".into(),
-            route: vec![[240.0, 100.0]],
-            speed: 0.0,
-            depart: 0.0,
-            looping: false,
-        });
-        let goal = TaskGoal::Track { vessel: "v".into(), distance: 50.0, duration: 10.0 };
-        s.tasks.push(TaskSpec { id: "t".into(), goal, by: Some("b".into()) });
+        s.vessels.push(moored_vessel([240.0, 100.0]));
+        s.tasks.push(track_task(Some("b")));
     });
     let mut trace = Vec::new();
     w.check_tasks(&mut trace);
