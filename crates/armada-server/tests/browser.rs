@@ -213,6 +213,12 @@ fn an_operator_plans_inspects_rehearses_repairs_and_assembles_in_the_browser() {
         "the plan as it was",
         "const v = document.querySelector('#metrics-verdict'); return document.querySelector('#playback-state').textContent === 'ready' && v && v.textContent.startsWith('failure');",
     );
+    // The undo ends after the re-run's repairs are found (slow on a loaded machine); its status
+    // comes last, and would otherwise overwrite the next step's.
+    d.wait_for(
+        "the undo to end",
+        "return document.querySelector('#status').textContent.startsWith('the repair is undone');",
+    );
 
     // The runtime wizard: a deployment point for a patrol boat, assembled into leader and bidder FSAs.
     d.click("#tabs button[data-tab=\"runtime\"]");
