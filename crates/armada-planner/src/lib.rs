@@ -18,5 +18,5 @@ pub mod render;
 pub mod runtime;
 
 pub use hybrid::plan_hybrid;
-pub use premission::{Options, PlanError, plan_premission};
+pub use premission::{Options, PlanError, check_document, check_request, plan_premission};
 pub use runtime::{RuntimeRequest, assemble_runtime};

@@ -7,18 +7,18 @@
 use armada_cbr::adapt::AdaptError;
 use armada_cbr::{Adaptation, CaseStore, Match, Query, RobotSlot, StoreError, adapt};
 use armada_cnp::{
-    Allocator, BidTerms, SpecError, TeamAllocation, TeamAssignment, TeamFailure, Terms, allocate_request,
+    Allocator, BidTerms, SpecError, TaskSpec, TeamAllocation, TeamAssignment, TeamFailure, Terms,
+    allocate_request,
 };
+use armada_mission::document::Document;
 use armada_mission::fsa::{Fsa, Params};
 use armada_mission::plan::{
     Assignment, BidTerm, Design, NearMiss, Plan, PlanStatus, Provenance, TaskFailure,
 };
 use armada_mission::request::{FeatureValue, Request, Task, validate_request};
-use armada_mission::suggest::did_you_mean;
 use armada_mission::team::{Robot, Team};
-use armada_mission::validate::{Diagnostic, has_errors};
+use armada_mission::validate::{Diagnostic, Place, PlacePart, Severity, has_errors};
 use armada_mission::value::{Value, fmt_number};
-use armada_mission::vocabulary::{FeatureScope, vocabulary};
 use std::collections::BTreeMap;
 
 /// How to plan.
@@ -41,18 +41,6 @@ pub enum PlanError {
     /// The request is not valid.
     #[error("the request is not valid: {}", .0.iter().filter(|d| d.severity == armada_mission::Severity::Error).map(|d| d.to_string()).collect::<Vec<_>>().join("; "))]
     InvalidRequest(Vec<Diagnostic>),
-    /// The request uses a feature the planner cannot interpret.
-    #[error(
-        "{place}: armada's vocabulary has no feature \"{feature}\"{suggestion}, so the planner cannot use it; use a feature of the vocabulary (armada validate lists them) or remove it"
-    )]
-    UnknownFeature {
-        /// Where: `task 2 "InterceptTask"` or `the globals`.
-        place: String,
-        /// The feature's name as the request spells it.
-        feature: String,
-        /// `; did you mean "X"?` or nothing.
-        suggestion: String,
-    },
     /// A task's constraints cannot be read as CNP constraints.
     #[error(transparent)]
     Spec(#[from] SpecError),
@@ -140,30 +128,31 @@ pub enum AdaptFailure {
     NoRobotFsa,
 }
 
-/// Checks that every feature the request uses is one the planner can interpret.
-fn check_vocabulary(request: &Request) -> Result<(), PlanError> {
-    let vocab = vocabulary();
-    let unknown = |scope: FeatureScope, name: &str, place: String| {
-        let known = vocab.features(scope).iter().map(|f| f.name.as_str());
-        match vocab.feature(scope, name) {
-            Some(_) => Ok(()),
-            None => Err(PlanError::UnknownFeature {
-                place,
-                feature: name.to_string(),
-                suggestion: did_you_mean(name, known),
-            }),
-        }
-    };
-    for g in &request.globals {
-        unknown(FeatureScope::Global, &g.name, "the globals".into())?;
-    }
-    for t in &request.tasks {
-        let place = format!("task {} \"{}\"", t.id, t.name);
-        for f in t.features.iter().chain(t.constraints.iter().flatten()) {
-            unknown(FeatureScope::Task, &f.name, place.clone())?;
+/// Every check planning applies to a request, in one list: the request's own validation
+/// (armada-mission: ids, values, the vocabulary's features, the planned globals' ranges),
+/// then each task's constraints read as the Contract Net reads them. `plan` refuses a request
+/// with an error here and `validate` reports the same list: one place decides.
+pub fn check_request(request: &Request) -> Vec<Diagnostic> {
+    let mut diagnostics = validate_request(request);
+    for task in &request.tasks {
+        if let Err(e) = TaskSpec::from_task(task) {
+            let place = Place::default()
+                .with(PlacePart::Task { id: task.id, name: task.name.clone() })
+                .with(PlacePart::Field { name: "constraints".into() })
+                .with(PlacePart::Feature { name: e.feature });
+            diagnostics.push(Diagnostic { severity: Severity::Error, place, message: e.message });
         }
     }
-    Ok(())
+    diagnostics
+}
+
+/// Every check a document gets before armada uses it: a request's are [`check_request`]'s
+/// (what planning applies), any other document's its own validation.
+pub fn check_document(doc: &Document) -> Vec<Diagnostic> {
+    match doc {
+        Document::Request(r) => check_request(r),
+        other => other.validate(),
+    }
 }
 
 /// The mission globals a request's global features give (the catalogue's names and types).
@@ -268,11 +257,10 @@ pub fn plan_premission(
     store: &dyn CaseStore,
     options: &Options,
 ) -> Result<Plan, PlanError> {
-    let diagnostics = validate_request(request);
+    let diagnostics = check_request(request);
     if has_errors(&diagnostics) {
         return Err(PlanError::InvalidRequest(diagnostics));
     }
-    check_vocabulary(request)?;
     let allocation = allocate(request, team, options)?;
     let retrieved = retrieve(request, &allocation, store)?;
     assemble(request, team, options, &allocation, retrieved)

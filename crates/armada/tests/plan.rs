@@ -161,10 +161,64 @@ fn a_feature_the_vocabulary_does_not_know_is_bad_input() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
+    let error = "error: task 1 \"InspectTask\", feature \"COLOUR\": armada's vocabulary has no such feature, so the planner cannot use it; use a feature of the vocabulary or remove it";
     assert_eq!(
         text(&out.stderr),
-        "armada: unknown-feature.feature.data: task 1 \"InspectTask\": armada's vocabulary has no feature \"COLOUR\", so the planner cannot use it; use a feature of the vocabulary (armada validate lists them) or remove it\n"
+        format!("armada: unknown-feature.feature.data: the request is not valid: {error}\n")
     );
+    // validate refuses it with the same words.
+    let out = plain(&data, &["validate", "unknown-feature.feature.data"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).starts_with(&format!("armada: unknown-feature.feature.data: {error}\n")));
+}
+
+/// `validate` and `plan` decide alike (one function, `armada_planner::check_request`): a
+/// MaxVelocity off the catalogue's range and a constraint option the Contract Net cannot read
+/// are refused by both, with the same error.
+#[test]
+fn validate_refuses_what_plan_refuses() {
+    let dir = scratch("agree");
+    let fig8 = std::fs::read_to_string(root().join("examples/fig8.toml")).unwrap();
+    let slow = fig8.replace("MaxVelocity = 5", "MaxVelocity = -5");
+    let cut = fig8.find("[task.constraints]").unwrap();
+    let (head, tail) = fig8.split_at(cut);
+    let stealth = format!("{head}{}", tail.replacen("\"NOT_STEALTHY\"", "\"NO_STEALTHY\"", 1));
+    let fd = std::fs::read_to_string(root().join("examples/fig8.feature.data")).unwrap();
+    let fd_stealth = fd.replace("\"NOT_STEALTHY\"", "\"NO_STEALTHY\"");
+    let cases = [
+        (
+            "slow.toml",
+            slow,
+            "error: feature \"MaxVelocity\": expected a number from 0.1 to 100 m/s, found -5",
+        ),
+        ("stealth.toml", stealth, ""),
+        (
+            "stealth.feature.data",
+            fd_stealth,
+            "error: task 2 \"InterceptTask\", field \"constraints\", feature \"MISSION_STEALTHINESS\": expected STEALTHY or NOT_STEALTHY, found \"NO_STEALTHY\"",
+        ),
+    ];
+    let team = root().join("examples/team.toml");
+    for (name, body, error) in cases {
+        assert_ne!(body, fig8, "{name} is changed");
+        std::fs::write(dir.join(name), body).unwrap();
+        let validate = plain(&dir, &["validate", name]);
+        let plan = plain(
+            &dir,
+            &["plan", name, "--team", team.to_str().unwrap(), "-o", "plan.json", "--db", "cases.db"],
+        );
+        assert_eq!(validate.status.code(), Some(2), "{name}: {}", text(&validate.stderr));
+        assert_eq!(plan.status.code(), Some(2), "{name}: {}", text(&plan.stderr));
+        assert!(!dir.join("plan.json").exists(), "{name}: no plan written");
+        if !error.is_empty() {
+            assert!(
+                text(&validate.stderr).contains(&format!("armada: {name}: {error}\n")),
+                "{}",
+                text(&validate.stderr)
+            );
+            assert!(text(&plan.stderr).contains(error), "{}", text(&plan.stderr));
+        }
+    }
 }
 
 #[test]

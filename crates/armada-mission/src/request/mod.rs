@@ -354,6 +354,8 @@ fn check_feature(report: &mut Report, place: &Place, f: &Feature, scope: Feature
             if let Some((lo, hi)) = scale.option_type().slider_range() {
                 if !value.is_finite() {
                     report.error(&at, "the slider value is not a finite number");
+                } else if let Some(e) = planned_global_error(scope, &f.name, *value) {
+                    report.error(&at, e);
                 } else if *value < lo || *value > hi {
                     report.warning(
                         &at,
@@ -380,10 +382,10 @@ fn check_feature(report: &mut Report, place: &Place, f: &Feature, scope: Feature
     match vocab.feature(scope, &f.name) {
         None => {
             let known = vocab.features(scope).iter().map(|s| s.name.as_str());
-            report.warning(
+            report.error(
                 &at,
                 format!(
-                    "armada's vocabulary has no such feature{}; it is kept but means nothing to the planner",
+                    "armada's vocabulary has no such feature{}, so the planner cannot use it; use a feature of the vocabulary or remove it",
                     did_you_mean(&f.name, known)
                 ),
             );
@@ -412,6 +414,21 @@ fn check_feature(report: &mut Report, place: &Place, f: &Feature, scope: Feature
             }
         }
     }
+}
+
+/// The globals the planner writes into every mission it adapts (armada-cbr's adaptation
+/// refuses values outside the catalogue's range), so request validation refuses them too.
+pub const PLANNED_GLOBALS: [&str; 2] = ["MaxVelocity", "Aggressiveness"];
+
+/// Why a global slider's value cannot be planned with, if it cannot: the catalogue's range
+/// decides, the same check the adaptation makes. MissionLab writes values off a slider's own
+/// scale, which is only a warning; off the catalogue's range no mission can be made.
+fn planned_global_error(scope: FeatureScope, name: &str, value: f64) -> Option<String> {
+    if scope != FeatureScope::Global || !PLANNED_GLOBALS.contains(&name) {
+        return None;
+    }
+    let spec = crate::catalogue::catalogue().global(name)?;
+    crate::catalogue::check_value(spec, &crate::value::Value::Float(value)).err().map(|e| e.to_string())
 }
 
 /// Checks a request's meaning: unique task ids, sound feature values, and the features and
@@ -495,7 +512,25 @@ mod tests {
     }
 
     #[test]
-    fn unknown_words_are_warnings_and_clashes_are_errors() {
+    fn a_planned_global_off_the_catalogues_range_is_an_error_off_its_slider_a_warning() {
+        let text = "global-feature 1 -5.00 1 2 \"MaxVelocity\"\noption 0 \"N/A\"\n\
+                    global-feature 2 50.00 1 1 \"Aggressiveness\"\noption 0 \"N/A\"\n";
+        assert_eq!(
+            messages(text),
+            [
+                "error: feature \"MaxVelocity\": expected a number from 0.1 to 100 m/s, found -5",
+                "error: feature \"Aggressiveness\": expected a number from 0.1 to 1, found 50",
+            ]
+        );
+        let text = "global-feature 1 50.00 1 2 \"MaxVelocity\"\noption 0 \"N/A\"\n";
+        assert_eq!(
+            messages(text),
+            ["warning: feature \"MaxVelocity\": 50 is off its slider's scale (1 to 10)"]
+        );
+    }
+
+    #[test]
+    fn unknown_task_types_are_warnings_and_unknown_features_and_clashes_are_errors() {
         let text = "global-feature 1 50.00 1 2 \"MaxVelocity\"\noption 0 \"N/A\"\n\
                     task 1 \"InterceptTsk\"\ncoordinate 1 2\n\
                     feature 0 0.00 2 0 \"ENVIRONMENT\"\noption 0 \"SEA\"\noption 1 \"AIR\"\n\
@@ -509,7 +544,7 @@ mod tests {
                 "error: task 1 \"InterceptTsk\": the feature \"ENVIRONMENT\" is given twice",
                 "warning: task 1 \"InterceptTsk\", feature \"ENVIRONMENT\": its options differ from armada's vocabulary: expected AIR, SURFACE, UNDERWATER, GROUND, found SEA, AIR",
                 "warning: task 1 \"InterceptTsk\", feature \"ENVIRONMENT\": its options differ from armada's vocabulary: expected AIR, SURFACE, UNDERWATER, GROUND, found AIR",
-                "warning: task 1 \"InterceptTsk\", feature \"COLOUR\": armada's vocabulary has no such feature; it is kept but means nothing to the planner",
+                "error: task 1 \"InterceptTsk\", feature \"COLOUR\": armada's vocabulary has no such feature, so the planner cannot use it; use a feature of the vocabulary or remove it",
             ]
         );
     }

@@ -71,7 +71,7 @@ pub struct DocumentBody {
 /// `POST /api/validate`.
 pub async fn validate(JsonBody(body): JsonBody<DocumentBody>) -> Result<Json<Value>, ApiError> {
     let (doc, format) = read("document", &body.document, body.name.as_deref())?;
-    let diagnostics = doc.validate();
+    let diagnostics = armada_planner::check_document(&doc);
     let errors = diagnostics.iter().filter(|d| d.severity == Severity::Error).count();
     Ok(Json(json!({
         "kind": kind_name(&doc),
@@ -89,7 +89,7 @@ pub async fn import(JsonBody(body): JsonBody<DocumentBody>) -> Result<Json<Value
         "kind": kind_name(&doc),
         "format": format.describe(),
         "summary": document::summary(&doc, format),
-        "diagnostics": doc.validate(),
+        "diagnostics": armada_planner::check_document(&doc),
         "document": to_json(&doc),
     })))
 }

@@ -128,10 +128,9 @@ pub fn plan_error(e: PlanError) -> ApiError {
         }
         PlanError::EmptyTeam | PlanError::NoBidders { .. } => ApiError::invalid("team", e.to_string()),
         PlanError::UnknownRobot { .. } => ApiError::invalid("deploy", e.to_string()),
-        PlanError::UnknownFeature { .. }
-        | PlanError::Spec(_)
-        | PlanError::NoCase { .. }
-        | PlanError::Adapt { .. } => ApiError::invalid("request", e.to_string()),
+        PlanError::Spec(_) | PlanError::NoCase { .. } | PlanError::Adapt { .. } => {
+            ApiError::invalid("request", e.to_string())
+        }
         PlanError::AdaptRuntime { .. } => ApiError::invalid("mission_type", e.to_string()),
     }
 }

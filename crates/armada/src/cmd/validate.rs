@@ -55,7 +55,8 @@ pub fn diagnostic_lines(name: &str, diagnostics: &[Diagnostic]) -> String {
 /// Runs `armada validate`.
 pub fn run(args: Args) -> Result<(), Failure> {
     let (input, format, doc) = load(&args.file)?;
-    let diagnostics = doc.validate();
+    // What planning checks, for a request: `validate` passes only what `plan` takes.
+    let diagnostics = armada_planner::check_document(&doc);
     let errors = has_errors(&diagnostics);
     if args.json {
         let out = json!({
