@@ -63,7 +63,7 @@ pub fn scenario(path: &str) -> Result<Scenario, ExampleError> {
         .resolve(&shown, &mut |p| {
             let full = format!("{dir}{p}");
             file(&full)
-                .map(|t| (format!("examples/{full}"), t.to_string()))
+                .map(|t| (format!("examples/{full}"), t.as_bytes().to_vec()))
                 .ok_or_else(|| format!("no such example file (the scenario {shown} names \"{p}\")"))
         })
         // The scenario error already names its file; keep its message whole.

@@ -27,6 +27,22 @@ impl ParseError {
         ParseError::new(line, column, message)
     }
 
+    /// Bytes read as UTF-8 text, or the line and column of the first byte that is not.
+    pub fn utf8(bytes: Vec<u8>) -> Result<String, ParseError> {
+        String::from_utf8(bytes).map_err(|e| {
+            let good = e.utf8_error().valid_up_to();
+            let bytes = e.as_bytes();
+            // Only the valid part is text; `valid_up_to` is a boundary of it.
+            let before = String::from_utf8_lossy(&bytes[..good]);
+            let (line, column) = line_col(&before, good);
+            ParseError::new(
+                line,
+                column,
+                format!("expected UTF-8 text, found the byte 0x{:02x}, which is not", bytes[good]),
+            )
+        })
+    }
+
     /// The error of a TOML parser (syntax or a serde mismatch), placed where toml says.
     pub fn from_toml(text: &str, err: &toml::de::Error) -> Self {
         let offset = err.span().map_or(0, |s| s.start);

@@ -421,8 +421,9 @@ pub enum MergeProblem {
 }
 
 /// Reads a file a scenario names: given its path relative to the scenario file, the path to
-/// show in messages and the text, or why it cannot be read.
-pub type Loader<'a> = dyn FnMut(&str) -> Result<(String, String), String> + 'a;
+/// show in messages and the file's bytes (the scenario reads them as UTF-8 and says where
+/// they are not), or why it cannot be read.
+pub type Loader<'a> = dyn FnMut(&str) -> Result<(String, Vec<u8>), String> + 'a;
 
 impl ScenarioFile {
     /// Reads a scenario file.
@@ -449,7 +450,11 @@ impl ScenarioFile {
     /// that the parts fit.
     pub fn resolve(self, file: &str, load: &mut Loader<'_>) -> Result<Scenario, ScenarioError> {
         let mut read = |path: &str| -> Result<(String, String), ScenarioError> {
-            load(path).map_err(|reason| ScenarioError::Read { file: path.to_string(), reason })
+            let (shown, bytes) =
+                load(path).map_err(|reason| ScenarioError::Read { file: path.to_string(), reason })?;
+            let text = ParseError::utf8(bytes)
+                .map_err(|error| ScenarioError::Parse { file: shown.clone(), error })?;
+            Ok((shown, text))
         };
         let (map, mut mines) = match &self.map {
             MapRef::Builtin(name) => builtin_map(name)

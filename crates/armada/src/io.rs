@@ -25,15 +25,8 @@ pub fn read_input(path: &str) -> Result<Input, Failure> {
     }
     let bytes = std::fs::read(path)
         .map_err(|e| Failure::bad_input(format!("{path}: cannot read: {}", io_reason(&e))))?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        let good = e.utf8_error().valid_up_to();
-        let prefix = String::from_utf8_lossy(&e.as_bytes()[..good]).into_owned();
-        let (line, column) = armada_mission::error::line_col(&prefix, good);
-        Failure::bad_input(format!(
-            "{path}:{line}:{column}: expected UTF-8 text, found the byte 0x{:02x}, which is not",
-            e.as_bytes()[good]
-        ))
-    })?;
+    let text = armada_mission::error::ParseError::utf8(bytes)
+        .map_err(|e| Failure::bad_input(format!("{path}:{e}")))?;
     Ok(Input { name: path.to_string(), path: path.to_string(), text })
 }
 

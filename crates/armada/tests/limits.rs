@@ -1,6 +1,6 @@
 //! Inputs past armada's bounds get a clear error and exit status 2, never a panic, an abort
 //! or a run that never ends: bindings nested 2,000 deep in a CDL file, a scenario whose step is
-//! 1e-300 s, ids tens of thousands of characters long in the tables armada prints.
+//! 1e-300 s, a file it names that is not UTF-8, ids tens of thousands of characters long in the tables armada prints.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
 
@@ -76,6 +76,31 @@ fn a_scenario_whose_step_is_tiny_is_refused_not_run_for_ever() {
     assert_eq!(
         refused(&out),
         "armada: tiny.toml: expected at most 345600 steps (time_limit / dt), found 60 s / 1e-300 s: give a larger dt or a shorter time_limit\n"
+    );
+}
+
+#[test]
+fn a_file_a_scenario_names_that_is_not_utf8_is_refused_at_its_line_and_column() {
+    let dir = scratch("utf8");
+    std::fs::write(
+        dir.join("team.toml"),
+        b"[[robot]]\nid = \"usv1\"\n# caf\xe9\nvehicle = \"USV\"\nposition = [100.0, 100.0]\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("mission.toml"),
+        "kind = \"mission\"\nname = \"m\"\n[[robot]]\nid = \"usv1\"\n[robot.fsa]\nstart = \"S\"\n[[robot.fsa.state]]\nid = \"S\"\nbehavior = \"Stop\"\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("s.toml"),
+        "kind = \"scenario\"\nversion = 1\nname = \"s\"\nmap = \"sea-mines\"\nteam = \"team.toml\"\nmission = \"mission.toml\"\ntime_limit = 60.0\n",
+    )
+    .unwrap();
+    let out = armada(&dir, &["simulate", "s.toml"]);
+    assert_eq!(
+        refused(&out),
+        "armada: team.toml:3:6: expected UTF-8 text, found the byte 0xe9, which is not\n"
     );
 }
 

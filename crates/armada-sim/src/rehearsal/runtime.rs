@@ -61,10 +61,10 @@ pub fn runtime_scenario(plan: &Plan) -> Result<Scenario, RehearsalError> {
     let plan_json = plan.to_json();
     let team_toml = plan.team.to_toml();
     file.resolve(&format!("the {cli} world"), &mut |p| match p {
-        "plan.json" => Ok(("plan.json".to_string(), plan_json.clone())),
-        "plan.team.toml" => Ok(("the plan's team".to_string(), team_toml.clone())),
+        "plan.json" => Ok(("plan.json".to_string(), plan_json.clone().into_bytes())),
+        "plan.team.toml" => Ok(("the plan's team".to_string(), team_toml.clone().into_bytes())),
         other => world_file(other)
-            .map(|(shown, text)| (shown.to_string(), text.to_string()))
+            .map(|(shown, text)| (shown.to_string(), text.as_bytes().to_vec()))
             .ok_or_else(|| format!("the built-in world names \"{other}\", which armada does not have")),
     })
     .map_err(RehearsalError::World)

@@ -18,7 +18,7 @@ pub fn load(name: &str) -> Scenario {
     ScenarioFile::parse(&text)
         .unwrap()
         .resolve(name, &mut |p| {
-            std::fs::read_to_string(dir.join(p)).map(|t| (p.to_string(), t)).map_err(|e| e.to_string())
+            std::fs::read(dir.join(p)).map(|t| (p.to_string(), t)).map_err(|e| e.to_string())
         })
         .unwrap()
 }

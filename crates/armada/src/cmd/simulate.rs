@@ -159,7 +159,7 @@ pub(crate) fn load_input(input: &Input, until: Option<f64>) -> Result<armada_sim
     file.resolve(&input.name, &mut |p| {
         let full = dir.join(p);
         let shown = full.display().to_string();
-        std::fs::read_to_string(&full).map(|t| (shown, t)).map_err(|e| io_reason(&e))
+        std::fs::read(&full).map(|t| (shown, t)).map_err(|e| io_reason(&e))
     })
     .map_err(Failure::bad_input)
 }
