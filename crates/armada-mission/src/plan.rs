@@ -318,6 +318,9 @@ impl Plan {
                 report.error(&place, format!("expected a bid above 0 and at most 1, found {}", a.bid));
             }
         }
+        if let Err(m) = self.team.check() {
+            report.error(&top.with(PlacePart::Field { name: "team".into() }), m);
+        }
         let mut d = report.diagnostics;
         if !self.robots.is_empty() || !self.sub_fsas.is_empty() {
             d.extend(validate_mission(&self.mission()));

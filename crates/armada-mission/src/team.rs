@@ -265,10 +265,17 @@ impl Team {
     /// robot at fault.
     pub fn from_json(text: &str) -> Result<Team, ParseError> {
         let team: Team = serde_json::from_str(text).map_err(|e| ParseError::from_json(&e))?;
+        team.check().map_err(|m| ParseError::new(1, 1, m))?;
+        Ok(team)
+    }
+
+    /// The first rule of a team file the team breaks (ids unique and bounded, values in range),
+    /// naming the robot; for a team that was not read from its file (a plan's own team).
+    pub fn check(&self) -> Result<(), String> {
         let mut ids: BTreeSet<&str> = BTreeSet::new();
-        for r in &team.robots {
+        for r in &self.robots {
             if !ids.insert(&r.id) {
-                return Err(ParseError::new(1, 1, format!("robot id \"{}\" is used twice", r.id)));
+                return Err(format!("robot id \"{}\" is used twice", r.id));
             }
             let fields = RobotFields {
                 id: &r.id,
@@ -281,10 +288,10 @@ impl Team {
                 payloads: &r.payloads,
             };
             if let Some((_, msg)) = fields.problem() {
-                return Err(ParseError::new(1, 1, format!("robot \"{}\": {msg}", r.id)));
+                return Err(format!("robot \"{}\": {msg}", r.id));
             }
         }
-        Ok(team)
+        Ok(())
     }
 
     /// The team file's TOML.
@@ -346,6 +353,10 @@ enum Field {
     Payload(usize),
 }
 
+/// The longest robot id, in bytes of UTF-8: the network's envelope gives its sender's id one
+/// length byte (armada-net's `wire`).
+pub const MAX_ROBOT_ID_BYTES: usize = 255;
+
 struct RobotFields<'a> {
     id: &'a str,
     position: Point,
@@ -362,6 +373,15 @@ impl RobotFields<'_> {
     fn problem(&self) -> Option<(Field, String)> {
         if self.id.trim().is_empty() {
             return Some((Field::Id, "expected a robot id, found an empty string".into()));
+        }
+        if self.id.len() > MAX_ROBOT_ID_BYTES {
+            return Some((
+                Field::Id,
+                format!(
+                    "expected a robot id of at most {MAX_ROBOT_ID_BYTES} bytes (every network message carries it), found one of {}",
+                    self.id.len()
+                ),
+            ));
         }
         if !self.position.iter().all(|c| c.is_finite()) {
             return Some((Field::Position, "expected finite map coordinates [x, y]".into()));

@@ -5,6 +5,7 @@
 use crate::config::check_chunk;
 use crate::error::NetError;
 use armada_mission::fsa::Mission;
+use armada_mission::team::MAX_ROBOT_ID_BYTES;
 use armada_mission::team::Team;
 use armada_runtime::CnpSetup;
 use armada_runtime::cnp_role::Role;
@@ -31,6 +32,13 @@ impl MissionSpec {
             team.robots.iter().map(|r| r.id.as_str()).chain(mission.robots.iter().map(|r| r.id.as_str()))
         {
             check_chunk(&format!("robot \"{id}\""), id).map_err(|e| NetError::Robot(e.to_string()))?;
+            if id.len() > MAX_ROBOT_ID_BYTES {
+                return Err(NetError::Robot(format!(
+                    "robot \"{}…\": expected an id of at most {MAX_ROBOT_ID_BYTES} bytes (every message carries it), found one of {}",
+                    id.chars().take(16).collect::<String>(),
+                    id.len()
+                )));
+            }
             if id == WORLD {
                 return Err(NetError::Robot(format!(
                     "robot \"{WORLD}\": expected another id (\"{WORLD}\" is the world process's), found \"{WORLD}\""

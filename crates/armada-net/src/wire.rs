@@ -108,7 +108,9 @@ pub enum WireError {
 /// Encodes a message published on `key_expr`, tagged when there is a key.
 pub fn encode(env: &Envelope, key_expr: &str, key: Option<&MissionKey>) -> Vec<u8> {
     let sender = env.sender.as_bytes();
-    let sender = &sender[..sender.len().min(255)];
+    // Teams refuse longer ids (armada_mission::team::MAX_ROBOT_ID_BYTES); the cut keeps the
+    // length byte true for any other sender.
+    let sender = &sender[..sender.len().min(armada_mission::team::MAX_ROBOT_ID_BYTES)];
     let mut out = Vec::with_capacity(4 + 4 + sender.len() + 20 + env.payload.len() + TAG_LEN);
     out.extend_from_slice(&MAGIC);
     out.push(VERSION);

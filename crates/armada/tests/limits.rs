@@ -1,6 +1,6 @@
 //! Inputs past armada's bounds get a clear error and exit status 2, never a panic, an abort
 //! or a run that never ends: bindings nested 2,000 deep in a CDL file, a scenario whose step is
-//! 1e-300 s, a file it names that is not UTF-8, ids tens of thousands of characters long in the tables armada prints.
+//! 1e-300 s, a file it names that is not UTF-8, a robot id longer than the network carries, names tens of thousands of characters long in the tables armada prints.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
 
@@ -104,23 +104,57 @@ fn a_file_a_scenario_names_that_is_not_utf8_is_refused_at_its_line_and_column() 
     );
 }
 
+/// The network's envelope carries its sender's id in 255 bytes at most: a longer robot id is
+/// refused by every command, not only by `run --processes` (whose world used to drop all
+/// such a robot's messages and report a failure with exit status 0).
 #[test]
-fn an_id_longer_than_the_formatters_widest_column_is_printed_whole() {
+fn a_robot_id_longer_than_the_network_carries_is_refused_by_every_command() {
+    let dir = scratch("robot-id");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let long = "a".repeat(300);
+    let team = std::fs::read_to_string(root.join("examples/team.toml")).unwrap();
+    std::fs::write(dir.join("team.toml"), team.replace("\"usv1\"", &format!("\"{long}\""))).unwrap();
+    let plan = std::fs::read_to_string(root.join("examples/scenarios/runtime-intercept.plan.json")).unwrap();
+    std::fs::write(dir.join("plan.json"), plan.replace("\"usv1\"", &format!("\"{long}\""))).unwrap();
+    let request = root.join("examples/shore-patrol.feature.data");
+    let planned = armada(&dir, &["plan", request.to_str().unwrap(), "--team", "team.toml", "-o", "out.json"]);
+    let expected =
+        "expected a robot id of at most 255 bytes (every network message carries it), found one of 300";
+    assert!(refused(&planned).contains(expected), "{}", stderr(&planned));
+    assert!(!dir.join("out.json").exists());
+    for command in
+        [&["validate", "plan.json"][..], &["simulate", "plan.json"], &["run", "--processes", "plan.json"]]
+    {
+        let out = armada(&dir, command);
+        let e = refused(&out);
+        assert!(
+            e.contains("expected a robot id of at most 255 bytes")
+                || e.contains("expected an id of at most 255 bytes"),
+            "{command:?}: {e}"
+        );
+    }
+}
+
+#[test]
+fn a_name_longer_than_the_formatters_widest_column_is_printed_whole() {
     let dir = scratch("ids");
     let long = "u".repeat(70_000);
-    let team = format!("[[robot]]\nid = \"{long}\"\nvehicle = \"USV\"\nposition = [100.0, 100.0]\n");
-    std::fs::write(dir.join("team.toml"), &team).unwrap();
-    let out = armada(&dir, &["validate", "team.toml"]);
-    let e = stderr(&out);
-    assert!(out.status.success(), "{e}");
-    let printed = String::from_utf8(out.stdout).unwrap();
-    assert!(printed.contains(&long), "the id is printed whole");
-    let request = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/fig8.feature.data");
-    let request = request.display().to_string();
-    let out = armada(&dir, &["plan", &request, "--team", "team.toml", "-o", "plan.json"]);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mission = format!(
+        "kind = \"mission\"\nname = \"m\"\n[[robot]]\nid = \"usv1\"\n[robot.fsa]\nstart = \"{long}\"\n[[robot.fsa.state]]\nid = \"{long}\"\nbehavior = \"Stop\"\n"
+    );
+    std::fs::write(dir.join("mission.toml"), mission).unwrap();
+    let out = armada(&dir, &["validate", "mission.toml"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(String::from_utf8(out.stdout).unwrap().contains(&long), "the state id is printed whole");
+    // A task of that name planned and rehearsed: the plan's tables print it whole.
+    let request = std::fs::read_to_string(root.join("examples/fig8.toml")).unwrap();
+    let request = request.replacen("name = \"InterceptTask\"", &format!("name = \"{long}\""), 1);
+    std::fs::write(dir.join("request.toml"), request).unwrap();
+    let team = root.join("examples/team.toml").display().to_string();
+    let out = armada(&dir, &["plan", "request.toml", "--team", &team, "-o", "plan.json"]);
     assert!(matches!(out.status.code(), Some(0 | 3)), "{}", stderr(&out));
     assert!(String::from_utf8(out.stdout).unwrap().contains(&long));
     let out = armada(&dir, &["simulate", "plan.json"]);
     assert!(out.status.success(), "{}", stderr(&out));
-    assert!(String::from_utf8(out.stdout).unwrap().contains(&long));
 }
