@@ -1,9 +1,11 @@
 //! A dense linear assignment solver: Jonker-Volgenant (1987), shortest augmenting paths with
 //! its column reduction, reduction transfer and augmenting row reduction as the start.
 //!
-//! [`solve`] finds, for a square cost matrix, the permutation of least total cost. The
-//! allocators build on it (maximisation, refusals and rectangular matrices are theirs).
-//! Plain `f64` arithmetic, no allocation beyond a few vectors of length `n`.
+//! [`solve`] finds, for a square cost matrix, the permutation of least total cost;
+//! [`solve_rectangular`], for a matrix with fewer rows than columns, the least-cost way to
+//! give every row its own column, without padding the matrix square (a 2 x 100,000 matrix
+//! padded would be 80 GB). The allocators build on them (maximisation and refusals are
+//! theirs). Plain `f64` arithmetic, no allocation beyond a few vectors of the sides' lengths.
 
 /// No row or column: a slot of the partial assignment not yet filled.
 const NONE: usize = usize::MAX;
@@ -258,6 +260,82 @@ fn augmentation(n: usize, costs: &[f64], free: &[usize], s: &mut State) {
     }
 }
 
+/// The least-cost assignment of every row of a `rows x cols` matrix (`rows <= cols`) to a
+/// column of its own: `row_to_col[i]` is row `i`'s column.
+///
+/// Shortest augmenting paths with row and column potentials, one row added at a time (a
+/// Dijkstra search over the columns from it): O(rows^2 x cols) time and O(cols) memory beside
+/// the matrix. `costs` is row-major, `rows * cols` finite numbers. Deterministic: ties go to
+/// the lowest column.
+pub fn solve_rectangular(rows: usize, cols: usize, costs: &[f64]) -> Vec<usize> {
+    debug_assert!(rows <= cols);
+    debug_assert_eq!(costs.len(), rows * cols);
+    // Column 0 of the potentials and links is a virtual column: the start of each search.
+    let mut row_price = vec![0.0f64; rows + 1];
+    let mut col_price = vec![0.0f64; cols + 1];
+    // The row (from 1) holding each column (from 1), 0 for none.
+    let mut holder = vec![0usize; cols + 1];
+    let mut came_from = vec![0usize; cols + 1];
+    let mut slack = vec![f64::INFINITY; cols + 1];
+    let mut reached = vec![false; cols + 1];
+    for row in 1..=rows {
+        holder[0] = row;
+        let mut col = 0usize;
+        slack.fill(f64::INFINITY);
+        reached.fill(false);
+        loop {
+            reached[col] = true;
+            let from = holder[col];
+            let line = &costs[(from - 1) * cols..from * cols];
+            let mut delta = f64::INFINITY;
+            let mut next = 0usize;
+            for j in 1..=cols {
+                if reached[j] {
+                    continue;
+                }
+                let reduced = line[j - 1] - row_price[from] - col_price[j];
+                if reduced < slack[j] {
+                    slack[j] = reduced;
+                    came_from[j] = col;
+                }
+                if slack[j] < delta {
+                    delta = slack[j];
+                    next = j;
+                }
+            }
+            if next == 0 {
+                // Only when a cost is not finite (not given here): leave the row unplaced.
+                break;
+            }
+            for j in 0..=cols {
+                if reached[j] {
+                    row_price[holder[j]] += delta;
+                    col_price[j] -= delta;
+                } else {
+                    slack[j] -= delta;
+                }
+            }
+            col = next;
+            if holder[col] == 0 {
+                // A free column: flip the path back to the virtual start.
+                while col != 0 {
+                    let prev = came_from[col];
+                    holder[col] = holder[prev];
+                    col = prev;
+                }
+                break;
+            }
+        }
+    }
+    let mut row_to_col = vec![NONE; rows];
+    for (j, &r) in holder.iter().enumerate().skip(1) {
+        if r != 0 {
+            row_to_col[r - 1] = j - 1;
+        }
+    }
+    row_to_col
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -316,5 +394,64 @@ mod tests {
             assert!(is_permutation(&x), "{costs:?}");
             assert_eq!(total(n, &costs, &x), brute(n, &costs), "{costs:?}");
         }
+    }
+
+    fn brute_rectangular(rows: usize, cols: usize, costs: &[f64]) -> f64 {
+        fn go(
+            cols: usize,
+            costs: &[f64],
+            rows: usize,
+            row: usize,
+            used: &mut Vec<bool>,
+            acc: f64,
+            best: &mut f64,
+        ) {
+            if row == rows {
+                *best = best.min(acc);
+                return;
+            }
+            for j in 0..cols {
+                if !used[j] {
+                    used[j] = true;
+                    go(cols, costs, rows, row + 1, used, acc + costs[row * cols + j], best);
+                    used[j] = false;
+                }
+            }
+        }
+        let mut best = f64::INFINITY;
+        go(cols, costs, rows, 0, &mut vec![false; cols], 0.0, &mut best);
+        best
+    }
+
+    #[test]
+    fn random_rectangular_matrices_match_brute_force() {
+        let mut seed: u64 = 0x2545f4914f6cdd1d;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for round in 0..3000 {
+            let rows = 1 + (next() % 5) as usize;
+            let cols = rows + (next() % 4) as usize;
+            let levels = if round % 2 == 0 { 3 } else { 1000 };
+            let costs: Vec<f64> = (0..rows * cols).map(|_| -((next() % levels) as f64)).collect();
+            let x = solve_rectangular(rows, cols, &costs);
+            let mut seen = vec![false; cols];
+            assert!(x.iter().all(|&j| j < cols && !std::mem::replace(&mut seen[j], true)), "{costs:?}");
+            let got: f64 = (0..rows).map(|i| costs[i * cols + x[i]]).sum();
+            assert_eq!(got, brute_rectangular(rows, cols, &costs), "{rows}x{cols} {costs:?}");
+        }
+    }
+
+    #[test]
+    fn a_long_thin_matrix_is_solved_without_padding() {
+        let cols = 100_000;
+        let costs: Vec<f64> = (0..2 * cols).map(|k| ((k * 7919) % 1000) as f64).collect();
+        let x = solve_rectangular(2, cols, &costs);
+        let best0 = (0..cols).map(|j| costs[j]).fold(f64::INFINITY, f64::min);
+        assert_eq!(costs[x[0]], best0);
+        assert_ne!(x[0], x[1]);
     }
 }

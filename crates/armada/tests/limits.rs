@@ -1,6 +1,6 @@
 //! Inputs past armada's bounds get a clear error and exit status 2, never a panic, an abort
 //! or a run that never ends: bindings nested 2,000 deep in a CDL file, a scenario whose step is
-//! 1e-300 s, a file it names that is not UTF-8, a robot id longer than the network carries, names tens of thousands of characters long in the tables armada prints.
+//! 1e-300 s, a file it names that is not UTF-8, a robot id longer than the network carries, a 100,000 x 2 bid matrix for the optimal allocator, names tens of thousands of characters long in the tables armada prints.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
 
@@ -133,6 +133,35 @@ fn a_robot_id_longer_than_the_network_carries_is_refused_by_every_command() {
             "{command:?}: {e}"
         );
     }
+}
+
+/// The optimal allocator on a long thin bid matrix: 100,000 tasks for 2 robots (and the
+/// other way round) used to be padded square (80 GB) and abort; the rectangular solver takes
+/// the shorter side as rows.
+#[test]
+fn the_optimal_allocator_takes_a_long_thin_matrix_without_padding_it() {
+    let dir = scratch("lap");
+    let bid = |k: usize| format!("0.{:03}", 1 + (k * 7919) % 998);
+    let tall: String = (0..100_000).map(|t| format!("{},{}\n", bid(2 * t), bid(2 * t + 1))).collect();
+    let wide: String = (0..2)
+        .map(|t| (0..100_000).map(|r| bid(t * 100_000 + r)).collect::<Vec<_>>().join(",") + "\n")
+        .collect();
+    std::fs::write(dir.join("tall.csv"), tall).unwrap();
+    std::fs::write(dir.join("wide.csv"), wide).unwrap();
+    let out = armada(&dir, &["allocate", "--bids", "tall.csv", "--allocator", "optimal"]);
+    // 99,998 tasks are left without a robot: exit 3, the allocation printed.
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    let printed = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(printed.lines().filter(|l| l.contains(" -> robot ")).count(), 2);
+    assert!(
+        printed.contains("(2 of 100000 tasks allocated by optimal)"),
+        "{}",
+        printed.lines().last().unwrap_or("")
+    );
+    let out = armada(&dir, &["allocate", "--bids", "wide.csv", "--allocator", "optimal"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let printed = String::from_utf8(out.stdout).unwrap();
+    assert!(printed.contains("(2 of 2 tasks allocated by optimal)"), "{printed}");
 }
 
 #[test]

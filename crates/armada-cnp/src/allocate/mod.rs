@@ -399,22 +399,40 @@ fn no_bids_reason(f: &Failure, robots: usize) -> UnassignedReason {
 /// with its terms for each positive cell (when the matrix came from robots' own bids).
 fn optimal(matrix: &BidMatrix, bids: Option<&[Option<Bid>]>) -> Allocation {
     let (n, m) = (matrix.tasks(), matrix.robots());
-    let s = n.max(m);
     let complete = matrix.bids.iter().all(|b| *b > 0.0);
     // Lifting every edge by more than the largest matching's size makes one more edge worth
     // more than any gain in total; not needed when every robot bids on every task.
     let lift = if complete { 0.0 } else { (n.min(m) + 1) as f64 };
-    let mut costs = vec![0.0f64; s * s];
-    for i in 0..n {
-        let row = matrix.row(i);
-        let out = &mut costs[i * s..i * s + m];
-        for (c, b) in out.iter_mut().zip(row) {
-            if *b > 0.0 {
-                *c = -(lift + b);
+    let cost = |task: usize, robot: usize| {
+        let b = matrix.get(task, robot);
+        if b > 0.0 { -(lift + b) } else { 0.0 }
+    };
+    // Each task's robot (or none). A matrix near square is padded square for Jonker-Volgenant
+    // (fast, and the padding at most doubles it); a long thin one goes to the rectangular
+    // solver with the shorter side as rows (100,000 robots for 2 tasks padded would be 80 GB).
+    let side = n.max(m);
+    let x: Vec<usize> = if side * side <= 2 * n * m {
+        let mut costs = vec![0.0f64; side * side];
+        for task in 0..n {
+            for robot in 0..m {
+                costs[task * side + robot] = cost(task, robot);
             }
         }
-    }
-    let x = lap::solve(s, &costs);
+        lap::solve(side, &costs)
+    } else if n < m {
+        let costs: Vec<f64> = (0..n * m).map(|k| cost(k / m, k % m)).collect();
+        lap::solve_rectangular(n, m, &costs)
+    } else {
+        let costs: Vec<f64> = (0..m * n).map(|k| cost(k % n, k / n)).collect();
+        let robot_to_task = lap::solve_rectangular(m, n, &costs);
+        let mut task_to_robot = vec![usize::MAX; n];
+        for (robot, &task) in robot_to_task.iter().enumerate() {
+            if let Some(slot) = task_to_robot.get_mut(task) {
+                *slot = robot;
+            }
+        }
+        task_to_robot
+    };
     let mut assignments = Vec::new();
     let mut unassigned = Vec::new();
     for (task, &robot) in x.iter().enumerate().take(n) {
