@@ -425,11 +425,13 @@ fn check_ways_out(report: &mut Report, cat: &Catalogue, place: &Place, fsa: &Fsa
 /// The most sub-FSAs a "runs itself" message names before it says how many more.
 const CYCLE_SHOWN: usize = 32;
 
-/// Finds sub-FSAs that run themselves, directly or through others: for each, in name order,
-/// the first path back to it a depth-first search finds. Only the sub-FSAs on a cycle are
-/// searched (the strongly connected groups of the run graph, found in linear time), and each
-/// search stays inside its group and remembers parents, not paths; so a chain of thousands of
-/// sub-FSAs costs no more than reading it.
+/// Finds sub-FSAs that run themselves, directly or through others. Only the sub-FSAs on a
+/// cycle are searched (the strongly connected groups of the run graph, found in linear time).
+/// In each group, a depth-first search from its first member (by name), staying inside the
+/// group and remembering parents, not paths, finds a path back to it; every member on that
+/// cycle is told the cycle from itself (a rotation, at most [`CYCLE_SHOWN`] names built), and
+/// any other member of the group is pointed at the first. So the check costs no more than
+/// reading the mission, for a chain or a ring of thousands of sub-FSAs alike.
 fn check_sub_fsa_cycles(report: &mut Report, mission: &Mission) {
     let runs: BTreeMap<&str, Vec<&str>> = mission
         .sub_fsas
@@ -437,47 +439,78 @@ fn check_sub_fsa_cycles(report: &mut Report, mission: &Mission) {
         .map(|(name, f)| (name.as_str(), f.states.iter().filter_map(|s| s.run.as_deref()).collect()))
         .collect();
     let group = cyclic_groups(&runs);
-    for start in runs.keys() {
-        let Some(&g) = group.get(start) else { continue };
-        let in_group = |n: &str| group.get(n) == Some(&g);
-        // Depth-first search for a path back to `start`, each node's parent the node that
-        // first reached it.
-        let mut stack: Vec<&str> = vec![start];
-        let mut parent: BTreeMap<&str, &str> = BTreeMap::new();
-        'search: while let Some(node) = stack.pop() {
-            for &next in runs.get(node).into_iter().flatten() {
-                if next == *start {
-                    let mut cycle = vec![next];
-                    let mut at = node;
-                    while at != *start {
-                        cycle.push(at);
-                        at = parent.get(at).copied().unwrap_or(start);
-                    }
-                    cycle.push(start);
-                    cycle.reverse();
-                    report.error(
-                        &Place(vec![PlacePart::SubFsa { name: start.to_string() }]),
-                        format!("runs itself: {}", shown_cycle(&cycle)),
-                    );
-                    break 'search;
-                }
-                if in_group(next) && next != *start && !parent.contains_key(next) {
-                    parent.insert(next, node);
-                    stack.push(next);
-                }
+    // Each group's members in name order; its first member's cycle, found once.
+    let mut members: BTreeMap<usize, Vec<&str>> = BTreeMap::new();
+    for (name, g) in &group {
+        members.entry(*g).or_default().push(name);
+    }
+    let mut messages: BTreeMap<&str, String> = BTreeMap::new();
+    for (g, names) in &members {
+        let Some(&first) = names.first() else { continue };
+        let cycle = cycle_back_to(first, &runs, |n| group.get(n) == Some(g));
+        // `cycle` is first -> ... -> first; each member on it hears it from itself.
+        let ring = &cycle[..cycle.len() - 1];
+        let mut on_cycle = BTreeSet::new();
+        for (k, &name) in ring.iter().enumerate() {
+            if on_cycle.insert(name) {
+                messages.insert(name, format!("runs itself: {}", shown_rotation(ring, k)));
             }
         }
+        for &name in names {
+            messages.entry(name).or_insert_with(|| {
+                format!("runs itself: it runs and is run by sub-FSA \"{first}\", whose cycle is named there")
+            });
+        }
+    }
+    for (name, message) in messages {
+        report.error(&Place(vec![PlacePart::SubFsa { name: name.to_string() }]), message);
     }
 }
 
-/// A cycle's names joined by arrows, the middle left out past [`CYCLE_SHOWN`] names.
-fn shown_cycle(cycle: &[&str]) -> String {
-    if cycle.len() <= CYCLE_SHOWN {
-        return cycle.join(" -> ");
+/// A path from `start` back to itself through sub-FSAs for which `inside` holds (`start`
+/// first and last): a depth-first search that records each node's parent.
+fn cycle_back_to<'a>(
+    start: &'a str,
+    runs: &BTreeMap<&'a str, Vec<&'a str>>,
+    inside: impl Fn(&str) -> bool,
+) -> Vec<&'a str> {
+    let mut stack: Vec<&str> = vec![start];
+    let mut parent: BTreeMap<&str, &str> = BTreeMap::new();
+    while let Some(node) = stack.pop() {
+        for &next in runs.get(node).into_iter().flatten() {
+            if next == start {
+                let mut cycle = vec![next];
+                let mut at = node;
+                while at != start {
+                    cycle.push(at);
+                    at = parent.get(at).copied().unwrap_or(start);
+                }
+                cycle.push(start);
+                cycle.reverse();
+                return cycle;
+            }
+            if inside(next) && !parent.contains_key(next) {
+                parent.insert(next, node);
+                stack.push(next);
+            }
+        }
     }
-    let head = cycle[..CYCLE_SHOWN - 2].join(" -> ");
-    let tail = cycle[cycle.len() - 2..].join(" -> ");
-    format!("{head} -> ... ({} more) -> {tail}", cycle.len() - CYCLE_SHOWN)
+    // A member of a strongly connected group always finds its way back; if not, itself alone.
+    vec![start, start]
+}
+
+/// The cycle `ring` (each name once, the first running the second ...) told from its `k`-th
+/// name, back to it, joined by arrows, the middle left out past [`CYCLE_SHOWN`] names; only
+/// the names shown are gathered.
+fn shown_rotation(ring: &[&str], k: usize) -> String {
+    let len = ring.len() + 1;
+    let at = |i: usize| ring[(k + i) % ring.len()];
+    if len <= CYCLE_SHOWN {
+        return (0..len).map(at).collect::<Vec<_>>().join(" -> ");
+    }
+    let head = (0..CYCLE_SHOWN - 2).map(at).collect::<Vec<_>>().join(" -> ");
+    let tail = (len - 2..len).map(at).collect::<Vec<_>>().join(" -> ");
+    format!("{head} -> ... ({} more) -> {tail}", len - CYCLE_SHOWN)
 }
 
 /// The sub-FSAs that lie on a cycle of the run graph (one that runs itself, directly or not),
@@ -764,6 +797,21 @@ mod tests {
             [
                 "error: sub-FSA \"S4\": runs itself: S4 -> S5 -> S4",
                 "error: sub-FSA \"S5\": runs itself: S5 -> S4 -> S5"
+            ]
+        );
+        // Two rings sharing S1: S2 is in the group but not on the cycle found from S0.
+        let mut eight = chained(3, Some(1));
+        if let Some(s1) = eight.sub_fsas.get_mut("S1") {
+            let mut back = state("B", "StartSubMission", &[]);
+            back.run = Some("S0".into());
+            s1.states.push(back);
+        }
+        assert_eq!(
+            cycles(&eight),
+            [
+                "error: sub-FSA \"S0\": runs itself: S0 -> S1 -> S0",
+                "error: sub-FSA \"S1\": runs itself: S1 -> S0 -> S1",
+                "error: sub-FSA \"S2\": runs itself: it runs and is run by sub-FSA \"S0\", whose cycle is named there",
             ]
         );
         let long = cycles(&chained(100, Some(0)));

@@ -1,6 +1,6 @@
 //! Inputs past armada's bounds get a clear error and exit status 2, never a panic, an abort
 //! or a run that never ends: bindings nested 2,000 deep in a CDL file, a scenario whose step is
-//! 1e-300 s, a file it names that is not UTF-8, a robot id longer than the network carries, a 100,000 x 2 bid matrix for the optimal allocator, names tens of thousands of characters long in the tables armada prints.
+//! 1e-300 s, a file it names that is not UTF-8, a robot id longer than the network carries, a 100,000 x 2 bid matrix for the optimal allocator, a ring of 3,000 sub-FSAs, names tens of thousands of characters long in the tables armada prints.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
 
@@ -162,6 +162,35 @@ fn the_optimal_allocator_takes_a_long_thin_matrix_without_padding_it() {
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let printed = String::from_utf8(out.stdout).unwrap();
     assert!(printed.contains("(2 of 2 tasks allocated by optimal)"), "{printed}");
+}
+
+/// 3,000 sub-FSAs each running the next, the last the first: the cycle check is near-linear
+/// and tells each member its cycle (it took 100 s: each member searched the whole ring).
+#[test]
+fn a_ring_of_three_thousand_sub_fsas_is_found_once() {
+    let dir = scratch("ring");
+    let n = 3000;
+    let mut text = String::from(
+        "kind = \"mission\"\nname = \"ring\"\n[[robot]]\nid = \"usv1\"\n[robot.fsa]\nstart = \"Start\"\n[[robot.fsa.state]]\nid = \"Start\"\nbehavior = \"StartSubMission\"\nrun = \"S0\"\n",
+    );
+    for i in 0..n {
+        let next = (i + 1) % n;
+        text.push_str(&format!(
+            "[sub_fsa.S{i}]\nstart = \"A\"\n[[sub_fsa.S{i}.state]]\nid = \"A\"\nbehavior = \"StartSubMission\"\nrun = \"S{next}\"\n"
+        ));
+    }
+    std::fs::write(dir.join("ring.toml"), text).unwrap();
+    let started = std::time::Instant::now();
+    let out = armada(&dir, &["validate", "ring.toml"]);
+    eprintln!("validate of a ring of {n} sub-FSAs: {:.2} s", started.elapsed().as_secs_f64());
+    let e = refused(&out);
+    assert_eq!(e.matches("runs itself").count(), n, "each member of the ring is told");
+    assert!(
+        e.contains("error: sub-FSA \"S0\": runs itself: S0 -> S1 -> S2 -> "),
+        "{}",
+        &e[..e.len().min(2000)]
+    );
+    assert!(e.contains("-> ... (2969 more) -> S2999 -> S0\n"), "the cycle is shortened");
 }
 
 #[test]
