@@ -80,7 +80,15 @@ impl Value {
 /// Formats a number the way people write it: `5` for 5.0, `0.25`, never `5.0000001` noise
 /// beyond what the value holds (Rust's shortest round-trip form).
 pub fn fmt_number(x: f64) -> String {
-    if x.fract() == 0.0 && x.abs() < 1e15 { format!("{}", x as i64) } else { format!("{x}") }
+    if x.fract() == 0.0 && x.abs() < 1e15 {
+        format!("{}", x as i64)
+    } else if x.is_finite() && (x.abs() >= 1e15 || x.abs() < 1e-6) {
+        // Rust writes every digit of 1e300 (and every zero of 1e-300); the exponent says it in
+        // a few characters.
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
 }
 
 impl fmt::Display for Value {

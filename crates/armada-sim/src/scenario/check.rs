@@ -6,6 +6,7 @@ use super::{Scenario, TaskGoal};
 use crate::fault::{UnknownFault, parse_fault};
 use crate::map::Map;
 use armada_mission::team::{Robot, VehicleType};
+use armada_mission::value::fmt_number;
 use armada_runtime::Vec2;
 
 /// The most steps a rehearsal takes: two simulated days at the default step of 0.5 s. A tiny
@@ -18,21 +19,23 @@ pub const MAX_STEPS: u64 = 345_600;
 #[allow(missing_docs)]
 pub enum ScenarioProblem {
     /// The time step is out of range.
-    #[error("expected dt from above 0 to 10 seconds, found {0}")]
+    #[error("expected dt from above 0 to 10 seconds, found {}", fmt_number(*.0))]
     Step(f64),
     /// The time limit is not a positive number of seconds.
-    #[error("expected a time_limit above 0, found {0}")]
+    #[error("expected a time_limit above 0, found {}", fmt_number(*.0))]
     TimeLimit(f64),
     /// More steps than a rehearsal takes (a tiny `dt`, a huge `time_limit`).
     #[error(
-        "expected at most {MAX_STEPS} steps (time_limit / dt), found {time_limit} s / {dt:e} s: give a larger dt or a shorter time_limit"
+        "expected at most {MAX_STEPS} steps (time_limit / dt), found {} s / {} s: give a larger dt or a shorter time_limit",
+        fmt_number(*time_limit),
+        fmt_number(*dt)
     )]
     TooManySteps { time_limit: f64, dt: f64 },
     /// The radio's loss or latency is out of range.
     #[error("expected comms.loss from 0 to 1 and comms.latency of 0 or more")]
     Comms,
     /// The random fault rate is out of range.
-    #[error("expected fault_rate from 0 to 1 per robot per second, found {0}")]
+    #[error("expected fault_rate from 0 to 1 per robot per second, found {}", fmt_number(*.0))]
     FaultRate(f64),
     /// The mission has an FSA for a robot the team lacks.
     #[error(
