@@ -169,14 +169,21 @@ fn a_file_that_is_not_a_database_is_refused_and_untouched() {
         &text,
         "is not an armada case library: it is not an SQLite database at all (give --db a new path, or the path of an armada case library)",
     );
-    // A file that starts like SQLite but is not one.
+    // A file that starts like SQLite but is not one: its header is garbled.
     let fake = dir.join("fake.db");
     let mut bytes = b"SQLite format 3\0".to_vec();
     bytes.extend((0..4096u32).map(|i| (i * 7 % 251) as u8));
     std::fs::write(&fake, &bytes).unwrap();
     let before = std::fs::read(&fake).unwrap();
     let err = SqliteStore::open_with(&fake, Timestamp(0), true).unwrap_err();
-    assert!(matches!(err, StoreError::Refused { .. } | StoreError::Database { .. }), "{err}");
+    assert!(matches!(err, StoreError::Damaged { .. }), "{err}");
+    assert!(
+        err.to_string().starts_with(&format!(
+            "{}: the case library is damaged: its header (the first 100 bytes) is garbled: the page size reads 7,",
+            fake.display()
+        )),
+        "{err}"
+    );
     assert_eq!(std::fs::read(&fake).unwrap(), before);
 }
 
@@ -223,6 +230,21 @@ fn a_library_from_a_newer_armada_is_refused_and_untouched() {
             "was written by a newer armada: its case library schema is version {}, and this armada reads versions up to {SCHEMA_VERSION}; upgrade armada to open it",
             SCHEMA_VERSION + 7
         ),
+    );
+}
+
+#[test]
+fn an_sqlite_file_without_tables_is_not_seeded_over() {
+    let dir = TempDir::new("notables");
+    let path = dir.join("blank.db");
+    {
+        let conn = rusqlite::Connection::open(&path).unwrap();
+        conn.pragma_update(None, "user_version", 7).unwrap();
+    }
+    assert!(std::fs::metadata(&path).unwrap().len() > 0);
+    assert_refused_untouched(
+        &path,
+        "is an SQLite database but not an armada case library (it has no tables; armada makes a new library only in a missing or empty file); give --db a new path, or the path of an armada case library",
     );
 }
 

@@ -132,7 +132,7 @@ impl From<armada_cbr::StoreError> for ApiError {
                 err
             }
             E::Index(_) => ApiError::invalid("case", e.to_string()),
-            E::Refused { .. } | E::Database { .. } => ApiError::internal(e.to_string()),
+            E::Refused { .. } | E::Damaged { .. } | E::Database { .. } => ApiError::internal(e.to_string()),
         }
     }
 }

@@ -6,6 +6,10 @@
 //! warnings are allowed) and either happens whole or not at all.
 
 #[cfg(feature = "sqlite")]
+pub mod damage;
+#[cfg(feature = "sqlite")]
+pub mod salvage;
+#[cfg(feature = "sqlite")]
 pub mod sqlite;
 
 use crate::case::{Case, CaseKind, Rating, Verdict};
@@ -81,6 +85,20 @@ pub enum StoreError {
         path: String,
         /// Why, and what to do.
         message: String,
+    },
+    /// The file is (or was) a case library but is damaged: SQLite's quick_check found faults, or
+    /// its header is garbled, or it is cut short. It was not written; `armada cases salvage`
+    /// copies what can still be read into a new library.
+    #[error(
+        "{path}: the case library is damaged: {problem}\n\
+         it was left as it was (armada neither reads nor writes a damaged library); to copy the cases \
+         it can still read into a new library: armada cases salvage --db {path} -o NEW.db"
+    )]
+    Damaged {
+        /// The file, as given.
+        path: String,
+        /// What is wrong with it.
+        problem: String,
     },
     /// The database failed: it could not be opened, read or written (not a problem of the input).
     #[error("{path}: {message}")]

@@ -6,25 +6,35 @@
 //!   refused with a message saying which, and is left byte for byte as it was: the first 100
 //!   bytes are read as plain file bytes, then only reads run until the file is known to be an
 //!   armada library this build can open.
+//! - **Checked when opened.** A library whose header is garbled, whose file is shorter than its
+//!   header says, or in which SQLite's `quick_check` finds faults is refused as damaged
+//!   ([`StoreError::Damaged`], naming the faults and `armada cases salvage`), for every use, reads
+//!   and writes alike, and left as it was ([`super::damage`] reads the header; [`super::salvage`]
+//!   copies what can be read into a new library).
 //! - **Schema.** The `schema_version` table records each migration applied; [`MIGRATIONS`]
 //!   take an older library up to [`SCHEMA_VERSION`], all in one transaction.
 //! - **Durable writes.** WAL journal with `synchronous = FULL`: a write that returned has
 //!   reached the disk. Every write is one transaction, so a crash leaves each write whole or
 //!   absent.
-//! - **Seeded.** A new library gets the built-in cases in the transaction that creates it.
+//! - **Seeded only where nothing was.** Only a missing or empty file becomes a new library (an
+//!   SQLite file without tables is refused like any other that is not armada's); it gets the
+//!   built-in cases in the transaction that creates it, made under a rollback journal before
+//!   the switch to WAL, so a crash part way leaves the file empty again.
 //!
 //! Only index data (ids, kinds, features, weights, ratings) is loaded on open; a case's
 //! document is read when asked for.
 
+use super::damage::{
+    Header, HeaderProblem, SqliteHeader, quick_check_problem, quick_check_stopped, read_header,
+};
 use super::{CaseStore, CaseSummary, StoreError, check_batch, check_insertable, not_found};
 use crate::case::{Case, CaseKind, Rating, Verdict};
 use crate::index::{CaseIndex, IndexEntry, ValueRef};
 use crate::time::Timestamp;
-use rusqlite::{Connection, ErrorCode, OpenFlags, OptionalExtension, params};
+use rusqlite::{Connection, ErrorCode, OpenFlags, OptionalExtension, TransactionBehavior, params};
 use serde::de::{Deserialize, Deserializer, MapAccess, Visitor};
 use std::borrow::Cow;
 use std::fmt;
-use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -87,51 +97,44 @@ pub fn system_now() -> Timestamp {
     Timestamp(secs)
 }
 
-/// What the first bytes of a file say it is.
-enum Header {
-    /// No file, or an empty one: a new library.
-    New,
-    /// An SQLite database with this application id.
-    Sqlite(i32),
-}
-
-/// Why the first bytes of a file refuse it.
-#[derive(Debug, thiserror::Error)]
-enum HeaderError {
-    /// The file is there but cannot be read.
-    #[error("cannot read: {0}")]
-    Unreadable(#[source] std::io::Error),
-    /// The file is not an SQLite database.
-    #[error(
-        "is not an armada case library: it is not an SQLite database at all \
-         (give --db a new path, or the path of an armada case library)"
-    )]
-    NotSqlite,
-}
-
-fn read_header(path: &Path) -> Result<Header, HeaderError> {
-    let mut f = match std::fs::File::open(path) {
-        Ok(f) => f,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Header::New),
-        Err(e) => return Err(HeaderError::Unreadable(e)),
-    };
-    let mut head = Vec::with_capacity(100);
-    f.by_ref().take(100).read_to_end(&mut head).map_err(HeaderError::Unreadable)?;
-    if head.is_empty() {
-        return Ok(Header::New);
-    }
-    if head.len() < 100 || &head[..16] != b"SQLite format 3\0" {
-        return Err(HeaderError::NotSqlite);
-    }
-    Ok(Header::Sqlite(i32::from_be_bytes([head[68], head[69], head[70], head[71]])))
-}
-
 fn db_err(path: &Path, e: impl std::fmt::Display) -> StoreError {
     StoreError::Database { path: path.display().to_string(), message: e.to_string() }
 }
 
 fn refused(path: &Path, message: impl Into<String>) -> StoreError {
     StoreError::Refused { path: path.display().to_string(), message: message.into() }
+}
+
+pub(super) fn damaged(path: &Path, problem: impl Into<String>) -> StoreError {
+    StoreError::Damaged { path: path.display().to_string(), problem: problem.into() }
+}
+
+/// SQLite's error as a refusal where it says the file is damaged or not a database; else a
+/// database failure.
+fn read_err(path: &Path, e: rusqlite::Error) -> StoreError {
+    match e.sqlite_error_code() {
+        Some(ErrorCode::DatabaseCorrupt) => damaged(path, format!("SQLite cannot read it: {e}")),
+        Some(ErrorCode::NotADatabase) => {
+            refused(path, "is not an armada case library: SQLite cannot read it as a database")
+        }
+        _ => db_err(path, e),
+    }
+}
+
+/// The header's verdict on a file, as a store error.
+fn header_err(path: &Path, e: HeaderProblem) -> StoreError {
+    match e {
+        HeaderProblem::Damaged(problem) => damaged(path, problem),
+        other => refused(path, other.to_string()),
+    }
+}
+
+/// A verdict as the feedback table (and its rating column) names it.
+fn verdict_name(verdict: Verdict) -> &'static str {
+    match verdict {
+        Verdict::Good => "good",
+        Verdict::Bad => "bad",
+    }
 }
 
 fn kind_of(name: &str) -> Option<CaseKind> {
@@ -146,10 +149,14 @@ impl SqliteStore {
 
     /// Opens the library at `path`; a new one is created `now`, seeded with the built-in
     /// cases if `seed`.
+    ///
+    /// Only a missing or empty file becomes a new library. Any other file is checked before
+    /// anything is written to it (its header, then what it is, then SQLite's `quick_check`)
+    /// and refused, untouched, if it is not a sound armada library this build can open.
     pub fn open_with(path: impl AsRef<Path>, now: Timestamp, seed: bool) -> Result<SqliteStore, StoreError> {
         let path = path.as_ref().to_path_buf();
-        let header = read_header(&path).map_err(|e| refused(&path, e.to_string()))?;
-        if let Header::Sqlite(app) = header {
+        let header = read_header(&path).map_err(|e| header_err(&path, e))?;
+        if let Header::Sqlite(SqliteHeader { application_id: app, .. }) = header {
             if app != 0 && app != APPLICATION_ID {
                 return Err(refused(
                     &path,
@@ -168,14 +175,20 @@ impl SqliteStore {
             | OpenFlags::SQLITE_OPEN_NO_MUTEX;
         let conn = Connection::open_with_flags(&path, flags).map_err(|e| db_err(&path, e))?;
         conn.busy_timeout(BUSY_TIMEOUT).map_err(|e| db_err(&path, e))?;
-        let version = inspect(&conn, &path)?;
+        let version = inspect(&conn, &path, header == Header::New)?;
+        if version > 0 {
+            quick_check(&conn, &path)?;
+        }
         let mut store = SqliteStore { conn, path, index: CaseIndex::new() };
-        // From here on the file is known to be ours (or new): writes may begin.
-        store.conn.pragma_update(None, "journal_mode", "WAL").map_err(|e| db_err(&store.path, e))?;
+        // From here on the file is known to be a sound library of ours (or new): writes may begin.
         store.conn.pragma_update(None, "synchronous", "FULL").map_err(|e| db_err(&store.path, e))?;
         if version < SCHEMA_VERSION {
-            store.migrate(version, now, seed)?;
+            // A new library is made in one transaction under a rollback journal, before WAL: a
+            // crash part way leaves the file empty again (the journal undoes it), never a
+            // half-made database that the next open would have to refuse.
+            store.migrate(now, seed)?;
         }
+        store.conn.pragma_update(None, "journal_mode", "WAL").map_err(|e| read_err(&store.path, e))?;
         store.load_index()?;
         Ok(store)
     }
@@ -220,13 +233,53 @@ impl SqliteStore {
         Ok(out)
     }
 
+    /// Records verdicts (case id, verdict, when) in one transaction, as they were recorded
+    /// elsewhere: salvage copies a damaged library's history with it. The ratings are not
+    /// moved (a case's rating is copied with the case).
+    pub(super) fn insert_feedback(
+        &mut self,
+        rows: &[(String, Verdict, Timestamp)],
+    ) -> Result<(), StoreError> {
+        let path = self.path.clone();
+        let tx = self.conn.transaction().map_err(|e| db_err(&path, e))?;
+        for (id, verdict, at) in rows {
+            tx.execute(
+                "INSERT INTO feedback (case_id, verdict, at) VALUES (?1, ?2, ?3)",
+                params![id, verdict_name(*verdict), at.0],
+            )
+            .map_err(|e| db_err(&path, e))?;
+        }
+        tx.commit().map_err(|e| db_err(&path, e))
+    }
+
     fn err(&self, e: impl std::fmt::Display) -> StoreError {
         db_err(&self.path, e)
     }
 
-    fn migrate(&mut self, from: i64, now: Timestamp, seed: bool) -> Result<(), StoreError> {
+    fn migrate(&mut self, now: Timestamp, seed: bool) -> Result<(), StoreError> {
         let path = self.path.clone();
-        let tx = self.conn.transaction().map_err(|e| db_err(&path, e))?;
+        let tx = self
+            .conn
+            .transaction_with_behavior(TransactionBehavior::Immediate)
+            .map_err(|e| db_err(&path, e))?;
+        // Another process may have made or migrated the library since it was inspected.
+        let has_versions = tx
+            .query_row(
+                "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'schema_version'",
+                [],
+                |r| r.get::<_, i64>(0),
+            )
+            .map_err(|e| read_err(&path, e))?;
+        let from = if has_versions == 0 {
+            0
+        } else {
+            tx.query_row("SELECT max(version) FROM schema_version", [], |r| r.get::<_, Option<i64>>(0))
+                .map_err(|e| read_err(&path, e))?
+                .unwrap_or(0)
+        };
+        if from >= SCHEMA_VERSION {
+            return Ok(());
+        }
         if from == 0 {
             tx.pragma_update(None, "application_id", APPLICATION_ID).map_err(|e| db_err(&path, e))?;
         }
@@ -258,11 +311,12 @@ impl SqliteStore {
                     "SELECT id, name, kind, index_json, weights_json, good, bad \
                      FROM cases INDEXED BY cases_index_data ORDER BY id",
                 )
-                .map_err(|e| self.err(e))?;
-            let mut rows = stmt.query([]).map_err(|e| self.err(e))?;
-            while let Some(row) = rows.next().map_err(|e| self.err(e))? {
+                .map_err(|e| read_err(&self.path, e))?;
+            let mut rows = stmt.query([]).map_err(|e| read_err(&self.path, e))?;
+            while let Some(row) = rows.next().map_err(|e| read_err(&self.path, e))? {
                 load_entry(&mut index, row).map_err(|e| match e {
-                    LoadError::Row(message) => self.err(message),
+                    // A row quick_check passed but whose content does not read: damage too.
+                    LoadError::Row(message) => damaged(&self.path, message),
                     LoadError::Index(e) => StoreError::Index(e),
                 })?;
             }
@@ -272,15 +326,11 @@ impl SqliteStore {
     }
 }
 
-/// Reads what the open file is, with reads only: its schema version (0 for a new file), or
-/// why it is refused.
-fn inspect(conn: &Connection, path: &Path) -> Result<i64, StoreError> {
-    let not_db = |e: rusqlite::Error| match e.sqlite_error_code() {
-        Some(ErrorCode::NotADatabase) => {
-            refused(path, "is not an armada case library: SQLite cannot read it as a database")
-        }
-        _ => db_err(path, e),
-    };
+/// Reads what the open file is, with reads only: its schema version (0 for a new library), or
+/// why it is refused. `empty` says the file was missing or empty before SQLite opened it: only
+/// then may a database without tables become a new library.
+fn inspect(conn: &Connection, path: &Path, empty: bool) -> Result<i64, StoreError> {
+    let not_db = |e: rusqlite::Error| read_err(path, e);
     let app: i32 = conn.query_row("PRAGMA application_id", [], |r| r.get(0)).map_err(not_db)?;
     let mut stmt = conn
         .prepare(
@@ -290,15 +340,19 @@ fn inspect(conn: &Connection, path: &Path) -> Result<i64, StoreError> {
     let tables: Vec<String> =
         stmt.query_map([], |r| r.get(0)).map_err(not_db)?.collect::<Result<_, _>>().map_err(not_db)?;
     if app != APPLICATION_ID {
-        if tables.is_empty() {
+        if tables.is_empty() && empty {
             return Ok(0);
         }
+        let has = if tables.is_empty() {
+            "it has no tables; armada makes a new library only in a missing or empty file".to_string()
+        } else {
+            format!("it has the tables {}", tables.join(", "))
+        };
         return Err(refused(
             path,
             format!(
-                "is an SQLite database but not an armada case library (it has the tables {}); \
-                 give --db a new path, or the path of an armada case library",
-                tables.join(", ")
+                "is an SQLite database but not an armada case library ({has}); \
+                 give --db a new path, or the path of an armada case library"
             ),
         ));
     }
@@ -310,7 +364,7 @@ fn inspect(conn: &Connection, path: &Path) -> Result<i64, StoreError> {
     }
     let version: i64 = conn
         .query_row("SELECT max(version) FROM schema_version", [], |r| r.get::<_, Option<i64>>(0))
-        .map_err(|e| db_err(path, e))?
+        .map_err(not_db)?
         .unwrap_or(0);
     if version > SCHEMA_VERSION {
         return Err(refused(
@@ -322,6 +376,36 @@ fn inspect(conn: &Connection, path: &Path) -> Result<i64, StoreError> {
         ));
     }
     Ok(version)
+}
+
+/// SQLite's `quick_check` on an open library: a damaged one is refused, naming the first faults.
+/// It reads every page of the file once (it skips only the checks that indexes match their
+/// tables), so it costs about a tenth of loading the index; see `tests/open_cost.rs`.
+fn quick_check(conn: &Connection, path: &Path) -> Result<(), StoreError> {
+    let rows = |sql: &str| -> rusqlite::Result<Vec<String>> {
+        conn.prepare(sql)?.query_map([], |r| r.get(0))?.collect()
+    };
+    match rows("PRAGMA quick_check(4)") {
+        Ok(found) => match quick_check_problem(&found) {
+            None => Ok(()),
+            Some(problem) => Err(damaged(path, problem)),
+        },
+        Err(e) if e.sqlite_error_code() == Some(ErrorCode::DatabaseCorrupt) => {
+            // Some faults stop quick_check rather than being listed: find the tables it stops
+            // in (or lists faults in) when run on each alone.
+            let tables = rows("SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY rowid")
+                .map_err(|e| read_err(path, e))?;
+            let damaged_tables: Vec<String> = tables
+                .into_iter()
+                .filter(|t| {
+                    let one = rows(&format!("PRAGMA quick_check(\"{}\")", t.replace('"', "\"\"")));
+                    !matches!(one.as_deref(), Ok([ok]) if ok == "ok")
+                })
+                .collect();
+            Err(damaged(path, quick_check_stopped(&e.to_string(), &damaged_tables)))
+        }
+        Err(e) => Err(read_err(path, e)),
+    }
 }
 
 /// Why a row of the cases table did not load.
@@ -518,10 +602,10 @@ impl CaseStore for SqliteStore {
                 ))
             })
             .optional()
-            .map_err(|e| self.err(e))?;
+            .map_err(|e| read_err(&self.path, e))?;
         let Some((doc, good, bad, created, updated)) = row else { return Err(not_found(&self.index, id)) };
         let mut case = Case::from_toml(&doc, Timestamp(created))
-            .map_err(|e| self.err(format!("case \"{id}\" in the library does not read: {e}")))?;
+            .map_err(|e| damaged(&self.path, format!("case \"{id}\" in the library does not read: {e}")))?;
         case.rating = Rating { good, bad };
         case.created = Timestamp(created);
         case.updated = Timestamp(updated);
@@ -596,10 +680,7 @@ impl CaseStore for SqliteStore {
 
     fn rate(&mut self, id: &str, verdict: Verdict, now: Timestamp) -> Result<Rating, StoreError> {
         let path = self.path.clone();
-        let column = match verdict {
-            Verdict::Good => "good",
-            Verdict::Bad => "bad",
-        };
+        let column = verdict_name(verdict);
         let tx = self.conn.transaction().map_err(|e| db_err(&path, e))?;
         let rating = tx
             .query_row(
