@@ -1,11 +1,12 @@
 //! `armada cases list | show ID | add FILE | add --from-plan PLAN --robot R | remove ID |
-//! import FILE.(toml|cbl) | export DIR | query KEY=VALUE ... | rate ID good|bad [--db PATH]
-//! [--json]`: the CBR case library.
+//! import FILE.(toml|cbl) | export DIR | query KEY=VALUE ... | rate ID good|bad |
+//! salvage -o NEW.db [--db PATH] [--json]`: the CBR case library.
 //!
 //! The library is an SQLite file: `--db PATH`, else `$ARMADA_DB`, else
-//! `$XDG_DATA_HOME/armada/cases.db`, else `~/.local/share/armada/cases.db`. A new file is
-//! seeded with the built-in expert cases. Bad input (an unknown case, a malformed file, a file
-//! that is not a case library) exits 2 with a message naming it.
+//! `$XDG_DATA_HOME/armada/cases.db`, else `~/.local/share/armada/cases.db`. A missing or empty
+//! file is seeded with the built-in expert cases. Bad input (an unknown case, a malformed file,
+//! a file that is not a case library, a damaged library) exits 2 with a message naming it;
+//! `salvage` copies the cases a damaged library still holds into a new one.
 
 use super::validate::{counts, diagnostic_lines, load};
 use crate::failure::Failure;
@@ -111,6 +112,15 @@ pub enum Action {
         #[arg(value_parser = ["good", "bad"])]
         verdict: String,
     },
+    /// Copy every case that can still be read from a damaged library (--db) into a new one.
+    ///
+    /// The damaged file is only read (a copy of it is opened); the new library must not exist.
+    /// Says how many cases were copied and which could not be read.
+    Salvage {
+        /// The new library to write (refused if the file exists).
+        #[arg(short, long, value_name = "NEW.db")]
+        output: String,
+    },
 }
 
 /// Where the library is when `--db` is not given.
@@ -135,13 +145,57 @@ fn failure(e: StoreError) -> Failure {
     }
 }
 
-/// Opens the case library: `--db PATH`, else the default place.
+/// The case library's path: `--db PATH`, else the default place.
+fn db_path(db: Option<&str>) -> Result<PathBuf, Failure> {
+    match db {
+        Some(p) => Ok(PathBuf::from(p)),
+        None => default_db(),
+    }
+}
+
+/// Opens the case library: `--db PATH`, else the default place. A damaged library, or a file
+/// that is not one, is refused here (exit 2), for every command that reads cases.
 pub(crate) fn open(db: Option<&str>) -> Result<SqliteStore, Failure> {
-    let path = match db {
-        Some(p) => PathBuf::from(p),
-        None => default_db()?,
-    };
-    SqliteStore::open(&path).map_err(failure)
+    SqliteStore::open(db_path(db)?).map_err(failure)
+}
+
+/// `armada cases salvage -o NEW.db`: the readable cases of the library into a new one.
+fn salvage(db: Option<&str>, output: &str, json_out: bool) -> Result<String, Failure> {
+    let damaged = db_path(db)?;
+    let report =
+        armada_cbr::store::salvage::salvage(&damaged, Path::new(output), system_now()).map_err(failure)?;
+    if json_out {
+        return Ok(json_text(&json!({
+            "output": output,
+            "copied": report.copied,
+            "lost": report.lost,
+            "verdicts": report.verdicts,
+            "header_rebuilt": report.header_rebuilt,
+        })));
+    }
+    let found = report.copied.len() + report.lost.len();
+    let plural = |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+    let mut out = format!(
+        "salvaged {} of {} from {} into {output}, with {}\n",
+        report.copied.len(),
+        plural(found, "case", "cases"),
+        damaged.display(),
+        plural(report.verdicts, "verdict", "verdicts"),
+    );
+    if report.header_rebuilt {
+        out.push_str("its header was garbled: a copy of the file was read with the header rebuilt\n");
+    }
+    if !report.lost.is_empty() {
+        let _ = writeln!(out, "could not read {}:", plural(report.lost.len(), "case", "cases"));
+        for lost in &report.lost {
+            let who = lost
+                .id
+                .as_deref()
+                .map_or_else(|| format!("row {}", lost.row), |id| format!("{id} (row {})", lost.row));
+            let _ = writeln!(out, "  {who}: {}", lost.why);
+        }
+    }
+    Ok(out)
 }
 
 fn json_text(v: &serde_json::Value) -> String {
@@ -183,6 +237,10 @@ fn insert(store: &mut SqliteStore, file: &str, cases: Vec<Case>) -> Result<Strin
 
 /// Runs `armada cases`.
 pub fn run(args: Args) -> Result<(), Failure> {
+    if let Action::Salvage { output } = &args.action {
+        // Salvage reads a library that `open` would refuse.
+        return write_output(None, &salvage(args.db.as_deref(), output, args.json)?);
+    }
     let mut store = open(args.db.as_deref())?;
     let out = match args.action {
         Action::List => {
@@ -269,6 +327,10 @@ pub fn run(args: Args) -> Result<(), Failure> {
             } else {
                 format!("{id}: rating {rating}\n")
             }
+        }
+        // Handled above, before the library is opened; never reached.
+        Action::Salvage { .. } => {
+            return Err(Failure::Internal("cases salvage: the library was opened".into()));
         }
     };
     write_output(None, &out)
