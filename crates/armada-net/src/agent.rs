@@ -21,7 +21,7 @@
 use crate::bus::{Bus, Incoming, Received};
 use crate::config::NetConfig;
 use crate::error::NetError;
-use crate::log::Log;
+use crate::log::{DropKind, Log};
 use crate::mission::{MissionSpec, WORLD};
 use crate::wire::{Frame, Kind, Phase, Ref, Report, SentCnp, Status, Telemetry, Uplink};
 use armada_cnp::{
@@ -388,7 +388,9 @@ impl Agent<'_> {
     }
 
     fn drop_msg(&self, key: &str, from: &str, why: &str) {
-        self.bus.log().warn(&format!("dropped a message on {key} from \"{from}\": {why}"));
+        self.bus.log().dropped(DropKind::NotTaken, from, || {
+            format!("dropped a message on {key} from \"{from}\": {why}")
+        });
     }
 
     fn on_cnp(&mut self, r: &Received, at: Ref) {

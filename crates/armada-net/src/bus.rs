@@ -11,7 +11,7 @@ use crate::auth::{MissionKey, Replay, ReplayGuard};
 use crate::config::NetConfig;
 use crate::error::NetError;
 use crate::keys::Keys;
-use crate::log::Log;
+use crate::log::{DropKind, Log};
 use crate::wire::{self, Envelope, Kind, Stamp};
 use std::collections::BTreeSet;
 use std::sync::mpsc;
@@ -261,7 +261,8 @@ impl Bus {
             Ok(e) => e,
             Err(e) => {
                 let from = sender_hint(bytes);
-                self.log.warn(&format!("dropped a message on {key}{from}: {e}"));
+                let sender = from.trim_start_matches(" from \"").trim_end_matches('"');
+                self.log.dropped(e.drop_kind(), sender, || format!("dropped a message on {key}{from}: {e}"));
                 return None;
             }
         };
@@ -270,10 +271,12 @@ impl Bus {
         }
         if let Some(known) = &self.senders {
             if !known.contains(&env.sender) {
-                self.log.warn(&format!(
-                    "dropped a message on {key} from \"{}\": not a process of this mission",
-                    env.sender
-                ));
+                self.log.dropped(DropKind::Stranger, &env.sender, || {
+                    format!(
+                        "dropped a message on {key} from \"{}\": not a process of this mission",
+                        env.sender
+                    )
+                });
                 return None;
             }
         }
@@ -282,7 +285,9 @@ impl Bus {
                 Replay::OldLife => "a replay (from an earlier life of its sender)",
                 Replay::Seen => "a replay (its number was seen already)",
             };
-            self.log.warn(&format!("dropped a message on {key} from \"{}\": {why}", env.sender));
+            self.log.dropped(DropKind::Replay, &env.sender, || {
+                format!("dropped a message on {key} from \"{}\": {why}", env.sender)
+            });
             return None;
         }
         Some(Received { key: key.to_string(), env })

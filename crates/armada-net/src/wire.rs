@@ -16,6 +16,7 @@
 //! the number are the replay counter: see [`crate::auth::ReplayGuard`].
 
 use crate::auth::MissionKey;
+use crate::log::DropKind;
 use armada_runtime::Event;
 /// The runtime's types a frame and a report carry (for drivers written against this crate).
 pub use armada_runtime::world::{Action, Command, Perception};
@@ -103,6 +104,22 @@ pub enum WireError {
     /// A tag that does not hold.
     #[error("its tag does not hold (made without the mission key, or altered)")]
     BadTag,
+}
+
+impl WireError {
+    /// How the log groups a message dropped for this error.
+    pub fn drop_kind(&self) -> DropKind {
+        match self {
+            WireError::Version(_) => DropKind::Version,
+            WireError::Untagged => DropKind::Untagged,
+            WireError::BadTag => DropKind::BadTag,
+            WireError::Truncated(_)
+            | WireError::Magic
+            | WireError::Kind(_)
+            | WireError::Sender
+            | WireError::Trailing(_) => DropKind::NotArmada,
+        }
+    }
 }
 
 /// Encodes a message published on `key_expr`, tagged when there is a key.

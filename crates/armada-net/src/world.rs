@@ -14,7 +14,7 @@
 use crate::bus::{Bus, Incoming};
 use crate::config::NetConfig;
 use crate::error::NetError;
-use crate::log::Log;
+use crate::log::{DropKind, Log};
 use crate::mission::{MissionSpec, WORLD};
 use crate::wire::{Frame, Kind, Lockstep, Phase, Ref, Status, Uplink};
 use armada_cnp::AgentId;
@@ -260,10 +260,12 @@ impl Exchanger<'_> {
                 let keys = self.bus.keys();
                 let robot = keys.robot_of(&r.key, "command")?.to_string();
                 if r.env.kind != Kind::Uplink || r.env.sender != robot {
-                    self.bus.log().warn(&format!(
-                        "dropped a message on {} from \"{}\": only robot {robot} answers on its command key",
-                        r.key, r.env.sender
-                    ));
+                    self.bus.log().dropped(DropKind::NotTaken, &r.env.sender, || {
+                        format!(
+                            "dropped a message on {} from \"{}\": only robot {robot} answers on its command key",
+                            r.key, r.env.sender
+                        )
+                    });
                     return None;
                 }
                 match serde_json::from_slice::<Uplink>(&r.env.payload) {
@@ -280,7 +282,9 @@ impl Exchanger<'_> {
                     }
                     Ok(Uplink::Tick(report)) => Some(Answer { robot, report: Box::new(report) }),
                     Err(e) => {
-                        self.bus.log().warn(&format!("dropped a message on {} from \"{robot}\": {e}", r.key));
+                        self.bus.log().dropped(DropKind::NotTaken, &robot, || {
+                            format!("dropped a message on {} from \"{robot}\": {e}", r.key)
+                        });
                         None
                     }
                 }
