@@ -341,6 +341,8 @@ mod tests {
         let totals = lines.last().unwrap();
         assert_eq!(totals, "dropped 200,007 messages in all: 200,000 with a bad tag; 7 that were replays");
         assert_eq!(lines.len(), 10 + 7 + 6 + 1);
+        let bytes: usize = lines.iter().map(|l| l.len() + 1).sum();
+        println!("200,000 forgeries and 7 replays over 60 s: {} lines, {bytes} bytes", lines.len());
     }
 
     #[test]
