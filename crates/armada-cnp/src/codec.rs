@@ -133,6 +133,10 @@ pub fn encode_into(msg: &Message, out: &mut Vec<u8>) {
                 w.byte(3);
                 w.bid(bid);
             }
+            Report::Holding(task) => {
+                w.byte(4);
+                w.task(task);
+            }
         },
         Body::Failure(f) => match f.as_ref() {
             FailureContent::Renege { needs, reason, target } => {
@@ -394,9 +398,10 @@ impl Reader<'_> {
             1 => Ok(Report::Result(self.string("the result")?)),
             2 => Ok(Report::Progress),
             3 => Ok(Report::Challenge(self.bid()?)),
+            4 => Ok(Report::Holding(Arc::new(self.task()?))),
             c => Err(DecodeError::Invalid {
                 at,
-                expected: "an inform kind 0 (done), 1 (result), 2 (progress) or 3 (challenge)",
+                expected: "an inform kind 0 (done), 1 (result), 2 (progress), 3 (challenge) or 4 (holding)",
                 found: c.to_string(),
             }),
         }

@@ -536,6 +536,30 @@ impl Initiator {
         i
     }
 
+    /// An initiator that takes over a contract another initiator made, now gone (the runtime
+    /// leader lost and succeeded): `contractor` says it holds `task` from `round` of the gone
+    /// initiator's auction ([`Report::Holding`]), and from now on the contract is watched as
+    /// any award, in the conversation of the same task and round with `me`. It sends the
+    /// contractor a renewal at once (accept-proposal, its reply-by the progress deadline, quoting
+    /// nothing) and tells no event: the award was the gone initiator's. Instead of
+    /// [`Initiator::start`].
+    pub fn adopted(
+        me: AgentId,
+        task: TaskSpec,
+        participants: impl IntoIterator<Item = AgentId>,
+        config: InitiatorConfig,
+        contractor: AgentId,
+        round: u32,
+        now: Instant,
+    ) -> Initiator {
+        let mut i = Initiator::new(me, task, participants, config);
+        i.next_round = round.saturating_add(1);
+        let deadline = i.config.progress_timeout.map(|t| now + t);
+        i.send(round, Receivers::One(contractor), None, deadline, Body::AcceptProposal(i.task.clone()));
+        i.state = State::Awarded { round, contractor, deadline, challenge: None };
+        i
+    }
+
     /// Sends the first CFP.
     pub fn start(&mut self, now: Instant) {
         if matches!(self.state, State::Idle) {
@@ -646,7 +670,8 @@ impl Initiator {
                         let nu = self.reply(msg, Body::NotUnderstood(text), None);
                         self.outbox.push(nu);
                     }
-                    Report::Progress => {
+                    // A contractor that tells again what it holds is at work on it.
+                    Report::Progress | Report::Holding(_) => {
                         // Progress quoting the challenge: the contractor keeps the task.
                         if let State::Awarded { challenge: Some(c), .. } = &self.state {
                             if let Challenge::Offered { asked: Some(q), .. } = c.as_ref() {

@@ -199,6 +199,11 @@ pub enum Report {
     /// contractor holds. A contractor much worse placed yields the task
     /// ([`FailureContent::Yielded`]); one that keeps it answers with progress.
     Challenge(Bid),
+    /// From a contractor to the initiator that succeeds its gone one (the runtime leader lost):
+    /// the contractor holds this task, awarded in this round (the conversation's) by the gone
+    /// initiator, and goes on with it. The successor watches the contract from then on
+    /// ([`Initiator::adopted`](crate::Initiator::adopted)).
+    Holding(Arc<TaskSpec>),
 }
 
 /// A moving target as a contractor last saw it: where it is as of the message, and how it
@@ -328,6 +333,7 @@ impl Message {
                 FailureContent::Yielded { .. } | FailureContent::Lapsed => true,
             },
             Body::Inform(Report::Challenge(b)) => b.is_sound(),
+            Body::Inform(Report::Holding(t)) => t.is_sound(),
             _ => true,
         };
         receivers && body

@@ -38,6 +38,10 @@ use crate::time::{Duration, Instant};
 use std::collections::VecDeque;
 use std::sync::Arc;
 
+/// How many progress intervals a contract handed to a successor initiator
+/// ([`Participant::transfer`]) holds before the successor's first renewal must have come.
+const TRANSFER_LEASE: u64 = 5;
+
 /// How many ended conversations a participant remembers (to answer late awards).
 const FINISHED_MEMORY: usize = 64;
 
@@ -358,6 +362,43 @@ impl<B: Bidder> Participant<B> {
     ) -> Result<(), NotHeld> {
         let content = FailureContent::Renege { needs, reason: reason.into(), target: Some(target) };
         self.end_contract(now, conversation, Body::Failure(Box::new(content)))
+    }
+
+    /// Hands the contracts held with initiator `from`, which is gone (the runtime leader lost),
+    /// to its successor `to`: each is held on in the conversation of the same task and round with
+    /// `to`, which an inform (holding, with the task) tells, and whose renewals extend the lease
+    /// from then on (a lease restarts from `now` for [`TRANSFER_LEASE`] progress intervals: the
+    /// gone initiator can renew it no more). Open bids with `from` are left to lapse. Returns the conversations moved, old
+    /// and new, in the order held; nothing is told as an event.
+    pub fn transfer(
+        &mut self,
+        now: Instant,
+        from: AgentId,
+        to: AgentId,
+    ) -> Vec<(ConversationId, ConversationId)> {
+        let mut moved = Vec::new();
+        for i in 0..self.open.len() {
+            let old = self.open[i].id;
+            if old.initiator != from {
+                continue;
+            }
+            let Open::Contracted { task, lease, next_report, .. } = &mut self.open[i].open else { continue };
+            if lease.is_some_and(|d| now >= d) {
+                continue;
+            }
+            let new = ConversationId { initiator: to, ..old };
+            if let Some(l) = lease.as_mut() {
+                *l = now + Duration(self.config.progress_interval.0.saturating_mul(TRANSFER_LEASE));
+            }
+            if next_report.is_some() {
+                *next_report = Some(now + self.config.progress_interval);
+            }
+            let task = task.clone();
+            self.open[i].id = new;
+            self.send_to(new, None, Body::Inform(Report::Holding(task)));
+            moved.push((old, new));
+        }
+        moved
     }
 
     /// Cancels a contract or an open bid.
@@ -766,6 +807,36 @@ mod tests {
         p.handle_timeout(Instant(3000));
         assert_eq!(events(&mut p), vec![ParticipantEvent::Expired { conversation: conv }]);
         assert_eq!(p.contracts(Instant(3000)).count(), 0);
+    }
+
+    #[test]
+    fn a_contract_handed_to_a_successor_is_renewed_and_completed_with_it() {
+        use crate::initiator::{Initiator, InitiatorConfig};
+        const SUCCESSOR: AgentId = AgentId(101);
+        let config = ParticipantConfig { progress_interval: Duration(1000), ..ParticipantConfig::default() };
+        let mut p = bidding(0.5, config);
+        let conv = contracted(&mut p, Some(3000));
+        assert!(p.transfer(Instant(2000), AgentId(7), SUCCESSOR).is_empty(), "not that initiator's");
+        let moved = p.transfer(Instant(2000), LEADER, SUCCESSOR);
+        let new = ConversationId { initiator: SUCCESSOR, ..conv };
+        assert_eq!(moved, vec![(conv, new)]);
+        let told = sent(&mut p);
+        assert_eq!(told.len(), 1);
+        assert_eq!((told[0].conversation, told[0].receivers.as_slice()), (new, &[SUCCESSOR][..]));
+        let Body::Inform(Report::Holding(task)) = &told[0].body else { panic!("{:?}", told[0]) };
+        assert!(events(&mut p).is_empty(), "the contract goes on");
+        // Past the gone leader's lease: the transfer's holds.
+        assert_eq!(p.contracts(Instant(6000)).map(|(c, _)| c).collect::<Vec<_>>(), vec![new]);
+        let icfg = InitiatorConfig { progress_timeout: Some(Duration(10_000)), ..InitiatorConfig::default() };
+        let mut i = Initiator::adopted(SUCCESSOR, (**task).clone(), [ME], icfg, ME, new.round, Instant(2100));
+        let renewal = i.poll_transmit().expect("a renewal");
+        assert!(i.poll_event().is_none(), "the award was the gone leader's");
+        assert_eq!((i.contractor(), renewal.conversation), (Some(ME), new));
+        p.handle_message(Instant(2200), &renewal);
+        assert_eq!(p.contracts(Instant(11_000)).count(), 1, "renewed until 12.1 s");
+        p.complete(Instant(11_000), new, Report::Done).unwrap();
+        i.handle_message(Instant(11_100), &sent(&mut p).pop().unwrap());
+        assert!(matches!(i.poll_event(), Some(crate::InitiatorEvent::Ended(crate::Outcome::Done { .. }))));
     }
 
     #[test]
