@@ -40,6 +40,11 @@ pub struct Mission {
     /// Named FSAs that a state can run (a behavioural assemblage such as CNP_ExecuteWonTask).
     #[serde(default, rename = "sub_fsa", skip_serializing_if = "BTreeMap::is_empty")]
     pub sub_fsas: BTreeMap<String, Fsa>,
+    /// The runtime design's leader failover: the robots that may take over the leader's FSA
+    /// when the leader is lost, in the order they do (the first still alive leads). Empty: no
+    /// robot takes over. The runtime assembler fills it (a plan's `successors`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub successors: Vec<String>,
 }
 
 fn mission_kind() -> String {
@@ -61,6 +66,7 @@ impl Mission {
             globals: Params::new(),
             robots: Vec::new(),
             sub_fsas: BTreeMap::new(),
+            successors: Vec::new(),
         }
     }
 

@@ -190,6 +190,12 @@ pub struct Plan {
     /// sub-FSA name).
     #[serde(default)]
     pub provenance: BTreeMap<String, Provenance>,
+    /// The runtime design's leader failover: the robots, in order, that take over the
+    /// leader's FSA when the leader is lost (the first of them still alive leads; the
+    /// assembler lists every bidder, by id). Empty: nobody takes over (the other designs,
+    /// and runtime plans made before failover).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub successors: Vec<String>,
     /// The team the plan was made for.
     pub team: Team,
     /// The request it was made from (pre-mission and hybrid).
@@ -217,6 +223,7 @@ impl Plan {
             robots: BTreeMap::new(),
             sub_fsas: BTreeMap::new(),
             provenance: BTreeMap::new(),
+            successors: Vec::new(),
             team,
             request: None,
         }
@@ -228,6 +235,7 @@ impl Plan {
         let mut m = Mission::new(self.name.clone());
         m.globals = self.globals.clone();
         m.sub_fsas = self.sub_fsas.clone();
+        m.successors = self.successors.clone();
         let mut ids: Vec<&String> =
             self.team.robots.iter().map(|r| &r.id).filter(|id| self.robots.contains_key(*id)).collect();
         // FSAs for robots the team file lacks (a leader added by the mission type) come after.

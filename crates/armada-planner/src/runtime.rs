@@ -176,6 +176,9 @@ pub fn assemble_runtime(
             team.robot(NOTIONAL_LEADER).map(|r| r.position).unwrap_or([0.0, 0.0])
         ));
     }
+    // Leader failover: every bidder runs FSAs of the same primitives as the leader's, so any
+    // may take it over; the first alive by id leads (plan.robots is ordered by id).
+    plan.successors = plan.robots.keys().filter(|id| **id != leader_id).cloned().collect();
     build_task_fsas(&mut plan, &leader_id, store)?;
     plan.status = PlanStatus::Ok;
     Ok(plan)

@@ -226,7 +226,8 @@ pub struct FaultSpec {
     /// World seconds.
     pub at: f64,
     /// What: `drive` (it stops), `radio` (it goes silent), `fuel_leak` (it loses fuel fast),
-    /// or `sensor:NAME` (it loses that sensor).
+    /// `sensor:NAME` (it loses that sensor), or `killed` (it is lost at once, its liveliness
+    /// gone: a lost runtime leader is succeeded).
     pub kind: String,
 }
 
@@ -575,6 +576,11 @@ fn merge_missions(mut whole: Mission, part: Mission) -> Result<Mission, MergePro
     }
     for (k, v) in part.globals {
         whole.globals.entry(k).or_insert(v);
+    }
+    for s in part.successors {
+        if !whole.successors.contains(&s) {
+            whole.successors.push(s);
+        }
     }
     Ok(whole)
 }
