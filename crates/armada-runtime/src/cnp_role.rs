@@ -50,7 +50,19 @@ pub struct CnpSetup {
     /// The pre-mission awards a hybrid plan hands over, by contractor (its leader's
     /// CNP_InjectTask states name them).
     pub preawards: BTreeMap<String, Vec<Preaward>>,
+    /// The leader at the start: the first robot (in the mission's order) whose own FSA injects
+    /// tasks (CNP_InjectTask); the robot whose loss starts the failover.
+    pub leader: Option<String>,
+    /// Leader failover: the mission's `successors` that are agents, in order (the first alive
+    /// takes over the leader's FSA when the leader is lost). Empty when lesioned: the baseline
+    /// has no failover.
+    pub successors: Vec<String>,
 }
+
+/// How many task ids each successor has for the tasks it injects itself: successor k (from 1,
+/// its place in [`CnpSetup::successors`]) numbers them from `k * SUCCESSOR_TASK_IDS + 1`, so
+/// they never meet the ids of the tasks it adopts from the leader it succeeds.
+pub const SUCCESSOR_TASK_IDS: u32 = 10_000;
 
 /// A task a hybrid plan awarded before the mission: the contractor expects its leader's award
 /// in this conversation and stands by this bid.
@@ -88,7 +100,28 @@ impl CnpSetup {
             yield_margin: (!lesion).then_some(YIELD_MARGIN),
             ..ParticipantConfig::default()
         };
-        CnpSetup { agents, profiles, lesion, initiator, participant, preawards }
+        let leader = mission
+            .robots
+            .iter()
+            .find(|r| r.fsa.states.iter().any(|s| s.behavior == "CNP_InjectTask"))
+            .map(|r| r.id.clone());
+        let successors = if lesion {
+            Vec::new()
+        } else {
+            mission.successors.iter().filter(|s| agents.contains_key(*s)).cloned().collect()
+        };
+        CnpSetup { agents, profiles, lesion, initiator, participant, preawards, leader, successors }
+    }
+
+    /// Who leads once the robots `gone` are lost: the first robot of
+    /// [`CnpSetup::successors`] not among them (the leader itself, if it is not gone). The same
+    /// rule on the same ids gives every robot the same answer.
+    pub fn leader_after(&self, gone: &[String]) -> Option<&str> {
+        let alive = |id: &&String| !gone.contains(id);
+        match self.leader.as_ref().filter(alive) {
+            Some(l) => Some(l.as_str()),
+            None => self.successors.iter().find(alive).map(String::as_str),
+        }
     }
 
     /// The robot id of an agent id, if it is one of the setup's agents.
@@ -202,6 +235,30 @@ pub enum CnpEvent {
         task: u32,
         /// What it lost (`lost its SONAR, its drive failed`), as its leader was told.
         reason: String,
+    },
+    /// This robot took over the leader's FSA and auctions: the leader it succeeds was lost.
+    TookOver {
+        /// The robot it succeeds.
+        after: String,
+    },
+    /// The leader that took over watches a task of the one it succeeds: its contractor goes on
+    /// with it, or (the successor's own contract, which it gives up to lead) it is auctioned
+    /// again.
+    Adopted {
+        /// The task's id, as the lost leader numbered it.
+        task: u32,
+        /// The task type.
+        name: String,
+        /// The contractor that goes on with it; none when it is auctioned again.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        robot: Option<String>,
+    },
+    /// This robot told the leader that took over that it holds a task of the lost one.
+    HandedOver {
+        /// The task's id, as the lost leader numbered it.
+        task: u32,
+        /// The new leader.
+        to: String,
     },
     /// This robot yielded a task to a much better placed one.
     Yielded {
@@ -487,6 +544,27 @@ impl BidderRole {
     }
 }
 
+impl BidderRole {
+    /// Hands the contract held with the lost leader `from` to its successor `to` (see
+    /// [`Participant::transfer`]).
+    fn transfer(
+        &mut self,
+        setup: &CnpSetup,
+        now: Instant,
+        from: AgentId,
+        to: AgentId,
+        events: &mut Vec<CnpEvent>,
+    ) {
+        for (old, new) in self.part.transfer(now, from, to) {
+            if let Some(c) = self.contract.as_mut().filter(|c| c.conversation == old) {
+                c.conversation = new;
+            }
+            let to = setup.robot_of(to).unwrap_or("?").to_string();
+            events.push(CnpEvent::HandedOver { task: old.task.0, to });
+        }
+    }
+}
+
 /// How far from where a moving target should be an object may be and still be taken for it
 /// (map units).
 const TARGET_GATE: f64 = 300.0;
@@ -500,7 +578,14 @@ struct Injected {
     outcome: Option<Outcome>,
     /// Whether a CNP_IsAuctionFailed transition has taken its failure.
     failure_seen: bool,
+    /// For a task taken over from a lost leader: whether a CNP_InjectTask of this leader's
+    /// FSA has claimed it yet (see [`LeaderRole::claim_adopted`]).
+    adopted: Option<bool>,
 }
+
+/// How close (map units) a task injected by a leader that took over must be to a task it
+/// adopted, of the same type and at rest, to be that task rather than a new one.
+const SAME_PLACE: f64 = 1.0;
 
 /// The leader's side: one initiator machine per task injected.
 pub struct LeaderRole {
@@ -519,13 +604,97 @@ pub struct LeaderRole {
     freed: Vec<AgentId>,
     /// The target as last saved (CNP_SaveTargetLocation), for the next task injected.
     saved: Option<TargetFix>,
+    /// Tasks of a lost leader taken over since the last flush, for the events.
+    adoptions: Vec<Adoption>,
+    /// The robot this leader took over from, until the flush tells it.
+    took_over: Option<String>,
+}
+
+/// A task of a lost leader that a leader which took over now watches.
+struct Adoption {
+    task: u32,
+    name: String,
+    /// Its contractor, which goes on with it; none when it is auctioned again.
+    contractor: Option<AgentId>,
 }
 
 impl LeaderRole {
+    /// Watches a task of the lost leader that `contractor` says it holds, from `round` of the
+    /// lost leader's auction; one it watches already hears of it as progress.
+    fn adopt(&mut self, now: Instant, m: &Message, task: &TaskSpec) {
+        if m.conversation.initiator != self.me || self.tasks.iter().any(|t| t.init.task().id == task.id) {
+            return;
+        }
+        let participants = self.participants.iter().copied();
+        let init = Initiator::adopted(
+            self.me,
+            task.clone(),
+            participants,
+            self.config,
+            m.sender,
+            m.conversation.round,
+            now,
+        );
+        self.adoptions.push(Adoption {
+            task: task.id.0,
+            name: task.name.clone(),
+            contractor: Some(m.sender),
+        });
+        self.next_id = self.next_id.max(task.id.0.saturating_add(1));
+        // In front: the FSA's triggers watch the latest task it injected, not these.
+        let t = Injected {
+            init,
+            name: task.name.clone(),
+            outcome: None,
+            failure_seen: false,
+            adopted: Some(false),
+        };
+        self.tasks.insert(0, t);
+    }
+
+    /// Auctions again, as this leader's, a task of the lost leader that no contractor goes on
+    /// with (the successor's own contract, given up to lead).
+    fn reauction_adopted(&mut self, now: Instant, task: &TaskSpec) {
+        let mut init = Initiator::new(self.me, task.clone(), self.participants.iter().copied(), self.config);
+        init.start(now);
+        self.adoptions.push(Adoption { task: task.id.0, name: task.name.clone(), contractor: None });
+        let t = Injected {
+            init,
+            name: task.name.clone(),
+            outcome: None,
+            failure_seen: false,
+            adopted: Some(false),
+        };
+        self.tasks.insert(0, t);
+    }
+
+    /// The adopted task a CNP_InjectTask of `name` at `at` is, if one is: the first not yet
+    /// claimed and not ended of that type, at the same place ([`SAME_PLACE`]) or moving (a
+    /// moving target's place has changed since). It is claimed, and moved last, for the FSA's
+    /// triggers.
+    fn claim_adopted(&mut self, name: &str, at: Vec2) -> bool {
+        let found = self.tasks.iter().position(|t| {
+            let spec = t.init.task();
+            let here = spec.location.is_some_and(|p| Vec2::from_point(p).dist(at) <= SAME_PLACE);
+            t.adopted == Some(false)
+                && t.outcome.is_none()
+                && t.name == name
+                && (here || spec.velocity.is_some())
+        });
+        let Some(i) = found else { return false };
+        let mut t = self.tasks.remove(i);
+        t.adopted = Some(true);
+        self.tasks.push(t);
+        true
+    }
+
     /// Hands each running task's initiator the messages of its conversation and the time, and
     /// has robots freed since the last tick challenge the running contracts.
     fn handle(&mut self, now: Instant, inbox: &[Message]) {
         for m in inbox {
+            if let Body::Inform(Report::Holding(task)) = &m.body {
+                self.adopt(now, m, task);
+            }
             for t in self.tasks.iter_mut().filter(|t| t.outcome.is_none()) {
                 if m.conversation.task == t.init.task().id {
                     t.init.handle_message(now, m);
@@ -550,6 +719,12 @@ impl LeaderRole {
     /// Sends the initiators' messages and takes in their events.
     fn flush(&mut self, setup: &CnpSetup, comms: &mut dyn Comms, events: &mut Vec<CnpEvent>) {
         let name = |a: AgentId| setup.robot_of(a).unwrap_or("?").to_string();
+        if let Some(after) = self.took_over.take() {
+            events.push(CnpEvent::TookOver { after });
+        }
+        for a in self.adoptions.drain(..) {
+            events.push(CnpEvent::Adopted { task: a.task, name: a.name, robot: a.contractor.map(name) });
+        }
         for t in &mut self.tasks {
             while let Some(m) = t.init.poll_transmit() {
                 comms.send_cnp(m);
@@ -610,6 +785,15 @@ impl LeaderRole {
 
     /// Puts a task up for auction, or starts a pre-mission one awarded; see [`Role::inject`].
     fn inject(&mut self, now: Instant, inject: &Inject<'_>, here: Vec2, events: &mut Vec<CnpEvent>) {
+        let (at, v) = match location(inject.constraints) {
+            Some(p) => (p, Vec2::ZERO),
+            None => self.saved.map_or((here, Vec2::ZERO), |fix| (fix.position, fix.velocity)),
+        };
+        // A leader that took over injects again the tasks its FSA meets anew: those it adopted
+        // are watched already.
+        if inject.awarded_to.is_none() && self.claim_adopted(inject.name, at) {
+            return;
+        }
         let id = match inject.task_id.trim().parse::<u32>() {
             Ok(n) if inject.awarded_to.is_some() => n,
             _ => self.next_id,
@@ -617,10 +801,6 @@ impl LeaderRole {
         self.next_id = self.next_id.max(id + 1);
         let id = TaskId(id);
         let mut spec = TaskSpec::new(id, inject.name);
-        let (at, v) = match location(inject.constraints) {
-            Some(p) => (p, Vec2::ZERO),
-            None => self.saved.map_or((here, Vec2::ZERO), |fix| (fix.position, fix.velocity)),
-        };
         spec.location = Some(at.point());
         if v.len() > 1e-9 {
             spec.velocity = Some(v.point());
@@ -638,7 +818,13 @@ impl LeaderRole {
                 init
             }
         };
-        self.tasks.push(Injected { init, name: inject.name.to_string(), outcome: None, failure_seen: false });
+        self.tasks.push(Injected {
+            init,
+            name: inject.name.to_string(),
+            outcome: None,
+            failure_seen: false,
+            adopted: None,
+        });
     }
 }
 
@@ -714,7 +900,48 @@ impl Role {
             challenges: !setup.lesion,
             freed: Vec::new(),
             saved: None,
+            adoptions: Vec::new(),
+            took_over: None,
         }))
+    }
+
+    /// The failover, for a robot that learns the leader `lost` is gone and who succeeds it:
+    /// `me` takes the leader's part, if it is the successor (a bidder gives up its contract,
+    /// which it auctions again as the new leader, to the robots not `gone`); a bidder hands the
+    /// contract it holds with the lost leader to the successor. Whether `me` took over.
+    pub fn fail_over(
+        &mut self,
+        setup: &CnpSetup,
+        now: Instant,
+        lost: &str,
+        successor: &str,
+        gone: &[String],
+        events: &mut Vec<CnpEvent>,
+    ) -> bool {
+        let (Some(&from), Some(&to)) = (setup.agents.get(lost), setup.agents.get(successor)) else {
+            return false;
+        };
+        let me = match self {
+            Role::Bidder(b) => b.part.id(),
+            Role::Leader(l) => l.me,
+        };
+        if me != to {
+            if let Role::Bidder(b) = self {
+                b.transfer(setup, now, from, to, events);
+            }
+            return false;
+        }
+        let own = self.won_task().cloned();
+        let rank = setup.successors.iter().position(|s| s == successor).map_or(1, |k| k as u32 + 1);
+        let Some(Role::Leader(mut leader)) = Role::leader(setup, successor) else { return false };
+        leader.participants.retain(|a| setup.robot_of(*a).is_none_or(|r| !gone.iter().any(|g| g == r)));
+        leader.next_id = rank.saturating_mul(SUCCESSOR_TASK_IDS).saturating_add(1);
+        leader.took_over = Some(lost.to_string());
+        if let Some(task) = own {
+            leader.reauction_adopted(now, &task);
+        }
+        *self = Role::Leader(leader);
+        true
     }
 
     /// Brings the bidder's profile up to date with what the robot perceives of itself, and
@@ -1185,6 +1412,94 @@ params = { task_name = "EODTask", task_id = "4" }
         assert!(r.stealthy && r.sensors.contains(Sensor::from_name("SONAR").unwrap()));
         assert_eq!(location("TARGET_LOCATION_X:2:*,TARGET_LOCATION_Y:2:*"), None);
         assert_eq!(location("TARGET_LOCATION_X:2:10,TARGET_LOCATION_Y:2:-5"), Some(Vec2::new(10.0, -5.0)));
+    }
+
+    #[test]
+    fn the_first_successor_alive_leads_and_the_lesioned_baseline_names_none() {
+        let text = r#"
+kind = "mission"
+name = "t"
+successors = ["usv2", "usv1", "nobody"]
+
+[[robot]]
+id = "boss"
+[robot.fsa]
+start = "A"
+[[robot.fsa.state]]
+id = "A"
+behavior = "CNP_InjectTask"
+params = { task_name = "EODTask" }
+"#;
+        let mission = Mission::from_toml(text).unwrap();
+        let team = Team {
+            robots: ["boss", "usv1", "usv2"].map(|id| Robot::new(id, VehicleType::Usv, [0.0, 0.0])).to_vec(),
+        };
+        let setup = CnpSetup::new(&mission, &team, false);
+        assert_eq!(setup.leader.as_deref(), Some("boss"));
+        assert_eq!(setup.successors, ["usv2", "usv1"], "in the plan's order; only robots of the team");
+        let gone = |ids: &[&str]| ids.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        assert_eq!(setup.leader_after(&gone(&[])), Some("boss"));
+        assert_eq!(setup.leader_after(&gone(&["usv2"])), Some("boss"), "a successor lost leads nothing");
+        assert_eq!(setup.leader_after(&gone(&["boss"])), Some("usv2"));
+        assert_eq!(setup.leader_after(&gone(&["boss", "usv2"])), Some("usv1"));
+        assert_eq!(setup.leader_after(&gone(&["boss", "usv1", "usv2"])), None);
+        assert!(CnpSetup::new(&mission, &team, true).successors.is_empty(), "no failover when lesioned");
+    }
+
+    #[test]
+    fn a_contractor_hands_its_task_to_the_successor_which_watches_it_to_the_end() {
+        let mut net = Net::won(false);
+        let setup = CnpSetup { successors: vec!["heir".into()], ..net.setup.clone() };
+        let heir_agent = AgentId(9);
+        let mut setup = setup;
+        setup.agents.insert("heir".into(), heir_agent);
+        let mut heir = Role::leader(&setup, "heir").unwrap();
+        let (mut events, now) = (Vec::new(), instant(4.0));
+        assert!(!net.bidder.fail_over(&setup, now, "boss", "heir", &["boss".into()], &mut events));
+        assert_eq!(events, [CnpEvent::HandedOver { task: 1, to: "heir".into() }]);
+        let told = std::mem::take(&mut net.bidder_radio.cnp_outbox);
+        let mut radio = Mailbox::default();
+        net.bidder.flush(&setup, &mut radio, &mut events);
+        let told: Vec<Message> = told.into_iter().chain(radio.cnp_outbox).collect();
+        assert!(told.iter().any(|m| matches!(m.body, Body::Inform(Report::Holding(_)))), "{told:?}");
+        heir.handle(instant(4.1), &told);
+        let mut heir_radio = Mailbox::default();
+        heir.flush(&setup, &mut heir_radio, &mut events);
+        assert!(events.contains(&CnpEvent::Adopted {
+            task: 1,
+            name: "InterceptTask".into(),
+            robot: Some("usv1".into())
+        }));
+        // Its FSA's CNP_InjectTask of the same task at the same place is that task, not a new one.
+        let inject = Inject {
+            name: "InterceptTask",
+            task_id: "",
+            constraints: "TARGET_LOCATION_X:2:200,TARGET_LOCATION_Y:2:0",
+            awarded_to: None,
+        };
+        let before = events.len();
+        heir.inject(instant(4.2), &inject, Vec2::ZERO, &mut events);
+        assert_eq!(events.len(), before, "no task injected: {:?}", &events[before..]);
+        // The successor's renewal reaches the contractor, which completes the task with it.
+        net.bidder.handle(instant(4.2), &heir_radio.cnp_outbox);
+        net.bidder.complete(instant(5.0));
+        let mut done = Mailbox::default();
+        net.bidder.flush(&setup, &mut done, &mut events);
+        heir.handle(instant(5.1), &done.cnp_outbox);
+        heir.flush(&setup, &mut heir_radio, &mut events);
+        assert!(events.contains(&CnpEvent::Ended {
+            task: 1,
+            name: "InterceptTask".into(),
+            done: true,
+            detail: "usv1".into()
+        }));
+        assert_eq!(
+            heir.holds(CnpTrigger::TaskCompletionNotified, "InterceptTask", true),
+            Some(Consume::Nothing)
+        );
+        // A task done is not claimed again: the next at that place is a new one.
+        heir.inject(instant(6.0), &inject, Vec2::ZERO, &mut events);
+        assert!(events.iter().any(|e| matches!(e, CnpEvent::Injected { task: 2, .. })), "{events:?}");
     }
 
     #[test]

@@ -192,6 +192,9 @@ pub struct Executor {
     /// For each anchored task FSA, the slot in `fsas` where its copy moved to the won task's
     /// place is kept (one slot per task FSA, reused by each task won).
     relocated: BTreeMap<usize, usize>,
+    /// For a robot that may succeed the leader (the mission's `successors`), the leader's FSA,
+    /// compiled: it replaces the robot's own when the robot takes over.
+    lead_fsa: Option<Arc<CFsa>>,
 }
 
 /// A robot's part in the runtime Contract Net.
@@ -202,6 +205,10 @@ struct CnpPart {
     events: Vec<CnpEvent>,
     /// Whether the won task is being given up because its target was lost.
     lost_target: bool,
+    /// Who leads now, as far as this robot knows: [`CnpSetup::leader_after`] the robots gone.
+    leader: Option<String>,
+    /// The robots whose liveliness has gone, by id, sorted.
+    gone: Vec<String>,
 }
 
 /// Which part a robot's FSA takes in the Contract Net.
@@ -583,14 +590,54 @@ impl Executor {
         events
     }
 
-    /// Brings the Contract Net role up to date: the robot's state, the messages that arrived
-    /// and the time, and sends what that makes it send.
+    /// Brings the Contract Net role up to date: the robots lost (the failover), the robot's
+    /// state, the messages that arrived and the time, and sends what that makes it send.
     fn take_in_cnp(&mut self, now: f64, p: &Perception, comms: &mut dyn Comms) {
+        let lost = comms.lost_robots();
+        if !lost.is_empty() {
+            self.fail_over(now, lost);
+        }
         if let Some(part) = &mut self.cnp {
             part.role.update(p, now);
             let inbox = comms.receive_cnp();
             part.role.handle(cnp_role::instant(now), &inbox);
             part.role.flush(&part.setup, comms, &mut part.events);
+        }
+    }
+
+    /// Leader failover: notes the robots `lost`; if the leader is among them, its successor
+    /// ([`CnpSetup::leader_after`]) is this robot, which takes over (its FSA becomes the
+    /// leader's, entered at its start this tick, and its role the leader's), or another, to
+    /// which this robot hands the contract it holds with the lost leader.
+    fn fail_over(&mut self, now: f64, lost: Vec<String>) {
+        let Some(part) = &mut self.cnp else { return };
+        for id in lost {
+            if !part.gone.contains(&id) {
+                part.gone.push(id);
+            }
+        }
+        part.gone.sort();
+        let next = part.setup.leader_after(&part.gone).map(String::from);
+        let (Some(old), Some(new)) = (part.leader.clone(), next.clone()) else {
+            part.leader = next;
+            return;
+        };
+        part.leader = next;
+        if old == new {
+            return;
+        }
+        let took = part.role.fail_over(
+            &part.setup,
+            cnp_role::instant(now),
+            &old,
+            &new,
+            &part.gone,
+            &mut part.events,
+        );
+        if let (true, Some(lead)) = (took, self.lead_fsa.clone()) {
+            self.fsas[0] = lead;
+            self.stack.clear();
+            self.surveys.clear();
         }
     }
 
@@ -954,6 +1001,7 @@ impl<'m> Compiler<'m> {
         let main = self.robot_fsa(rm)?;
         let fsas = self.fsas_of(robot, main, &rm.fsa)?;
         let cnp = self.cnp_part(robot, &rm.fsa)?;
+        let lead_fsa = self.lead_fsa(robot)?;
         Ok(Executor {
             robot: robot.to_string(),
             fsas,
@@ -967,7 +1015,21 @@ impl<'m> Compiler<'m> {
             surveys: BTreeMap::new(),
             cnp,
             relocated: BTreeMap::new(),
+            lead_fsa,
         })
+    }
+
+    /// The leader's FSA, compiled, for a robot that may succeed the leader.
+    fn lead_fsa(&mut self, robot: &str) -> Result<Option<Arc<CFsa>>, RuntimeError> {
+        let Some(setup) = &self.cnp else { return Ok(None) };
+        if !setup.successors.iter().any(|s| s == robot) {
+            return Ok(None);
+        }
+        let mission = self.mission;
+        match setup.leader.as_deref().filter(|l| *l != robot).and_then(|l| mission.robot(l)) {
+            Some(rm) => self.robot_fsa(rm).map(Some),
+            None => Ok(None),
+        }
     }
 
     /// The robot's own FSA, compiled: from the cache, or validated and compiled now.
@@ -1041,7 +1103,14 @@ impl<'m> Compiler<'m> {
                 "takes part in the Contract Net, but the team has no such robot to bid with",
             )
         })?;
-        Ok(Some(Box::new(CnpPart { setup: setup.clone(), role, events: Vec::new(), lost_target: false })))
+        Ok(Some(Box::new(CnpPart {
+            setup: setup.clone(),
+            role,
+            events: Vec::new(),
+            lost_target: false,
+            leader: setup.leader.clone(),
+            gone: Vec::new(),
+        })))
     }
 }
 

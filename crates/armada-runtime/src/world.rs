@@ -318,6 +318,12 @@ pub trait Comms {
     fn send_cnp(&mut self, message: armada_cnp::Message);
     /// The Contract Net messages that have arrived for this robot since the last call.
     fn receive_cnp(&mut self) -> Vec<armada_cnp::Message>;
+    /// The robots whose liveliness has gone since the last call, by id: the network's news
+    /// (a robot destroyed, its process killed), which reaches every robot running, not the
+    /// radio's. The runtime leader's loss starts the failover. None by default.
+    fn lost_robots(&mut self) -> Vec<String> {
+        Vec::new()
+    }
 }
 
 /// A radio for one tick as plain buffers: what arrived, handed over as the tick asks for it,
@@ -333,6 +339,9 @@ pub struct Mailbox {
     pub cnp_inbox: Vec<armada_cnp::Message>,
     /// The Contract Net messages the tick sent, for the owner to deliver to their receivers.
     pub cnp_outbox: Vec<armada_cnp::Message>,
+    /// The robots whose liveliness went since the last tick (see [`Comms::lost_robots`]),
+    /// emptied when the executor takes them.
+    pub lost: Vec<String>,
 }
 
 impl Comms for Mailbox {
@@ -347,6 +356,9 @@ impl Comms for Mailbox {
     }
     fn receive_cnp(&mut self) -> Vec<armada_cnp::Message> {
         std::mem::take(&mut self.cnp_inbox)
+    }
+    fn lost_robots(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.lost)
     }
 }
 
