@@ -51,7 +51,26 @@ impl World {
                     a.ended = true;
                 }
             }
+            CnpEvent::Adopted { task, name, .. } => {
+                // A task of the lost leader is followed on; one the world never saw injected
+                // starts here.
+                if !self.auctions.contains_key(task) {
+                    let outcome = AuctionOutcome {
+                        task: *task,
+                        name: name.clone(),
+                        at: None,
+                        injected: now,
+                        contractors: Vec::new(),
+                        reallocated: Vec::new(),
+                        done: false,
+                        detail: String::new(),
+                    };
+                    self.auctions.insert(*task, Auction { outcome, ended: false });
+                }
+            }
             CnpEvent::Won { .. }
+            | CnpEvent::TookOver { .. }
+            | CnpEvent::HandedOver { .. }
             | CnpEvent::Reneged { .. }
             | CnpEvent::Yielded { .. }
             | CnpEvent::Bid { .. } => {}

@@ -100,6 +100,11 @@ pub struct SimRobot {
     pub leader: bool,
     /// The mines its teammates have reported to it (a leader's), by index, sorted.
     pub(super) reported_mines: Vec<usize>,
+    /// The mines it has sensed itself and not seen neutralised, by index, sorted: what it
+    /// reports to a leader that takes over (kept only in a world with leader failover).
+    pub(super) contacts: Vec<usize>,
+    /// The robots whose liveliness went since its last tick, for its next (a local robot's).
+    pub(super) lost_news: Vec<String>,
     /// Whether its FSA runs outside the world (see [`super::World::make_remote`]).
     pub remote: bool,
     pub(super) remote_report: RemoteReport,
@@ -133,6 +138,8 @@ impl SimRobot {
             tests: Vec::new(),
             leader: r.leader,
             reported_mines: Vec::new(),
+            contacts: Vec::new(),
+            lost_news: Vec::new(),
             remote: false,
             remote_report: RemoteReport::default(),
             remote_inbox: RemoteInbox::default(),

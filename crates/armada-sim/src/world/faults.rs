@@ -1,12 +1,13 @@
 //! Faults: those the scenario schedules strike at their time; at a fault rate, each active
 //! robot is struck at random (drive, radio, a fuel leak or its first sensor), drawn from the
 //! world's random stream in robot order. A fault strikes a robot once; a sensor fault takes the
-//! sensor out.
+//! sensor out. A robot killed (scheduled only) is lost at once, and every other robot learns
+//! that its liveliness went at its next tick.
 
 use super::World;
 use super::entities::Status;
 use super::outcome::TraceRecord;
-use crate::fault::{fault_name, parse_fault};
+use crate::fault::{FaultKind, fault_name, parse_fault};
 use armada_mission::team::Sensor;
 use armada_runtime::world::Fault;
 use rand_core::RngCore;
@@ -28,10 +29,10 @@ impl World {
             }
             let (robot, kind) = (f.robot.clone(), f.kind.clone());
             self.fault_next += 1;
-            if let (Some(i), Ok(fault)) =
-                (self.robots.iter().position(|r| *r.id == *robot), parse_fault(&kind))
-            {
-                self.strike(i, fault, trace);
+            match (self.robots.iter().position(|r| *r.id == *robot), parse_fault(&kind)) {
+                (Some(i), Ok(FaultKind::Robot(fault))) => self.strike(i, fault, trace),
+                (Some(i), Ok(FaultKind::Killed)) => self.kill(i, trace),
+                _ => {}
             }
         }
     }
@@ -52,6 +53,22 @@ impl World {
                     },
                 };
                 self.strike(i, fault, trace);
+            }
+        }
+    }
+
+    /// Robot `robot` is destroyed: lost, and its liveliness gone for every other robot.
+    fn kill(&mut self, robot: usize, trace: &mut Vec<TraceRecord>) {
+        if self.robots[robot].is_lost() {
+            return;
+        }
+        let id = self.robots[robot].id.clone();
+        self.robots[robot].status = Status::Lost { reason: "killed".into() };
+        self.robots[robot].work = None;
+        trace.push(TraceRecord::World { t: self.time, what: format!("lost: {id} (killed)") });
+        for (j, r) in self.robots.iter_mut().enumerate() {
+            if j != robot && r.status == Status::Active {
+                r.lost_news.push(id.to_string());
             }
         }
     }

@@ -96,6 +96,9 @@ pub struct World {
     /// each, which the perception memo keys on).
     mine_class: Arc<str>,
     robot_class: Arc<str>,
+    /// Whether a lost runtime leader may be succeeded (the mission names successors and the
+    /// design is not lesioned): the robots' own contacts are then kept for a successor.
+    failover: bool,
 }
 
 /// A uniform draw from [0, 1) of 53 bits.
@@ -132,7 +135,9 @@ impl World {
         for (i, m) in scenario.mines.iter().enumerate() {
             mine_grid.insert(i, Vec2::from_point(m.position));
         }
+        let failover = cnp.as_ref().is_some_and(|c| !c.successors.is_empty());
         Ok(World {
+            failover,
             agent_robot,
             auctions: BTreeMap::new(),
             reallocations: 0,

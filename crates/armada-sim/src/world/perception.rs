@@ -225,9 +225,56 @@ impl World {
         p.faults.clone_from(&r.faults);
     }
 
+    /// A robot that took over as leader: from now on it hears contact reports, and the
+    /// teammates within radio reach report to it every mine they have sensed so far (and not
+    /// seen neutralised): the lost leader's picture is rebuilt from theirs.
+    pub(super) fn take_lead(&mut self, l: usize) {
+        let mut known = self.robots[l].contacts.clone();
+        for j in 0..self.robots.len() {
+            if self.hears(j, l) && !self.robots[j].is_lost() {
+                known.extend(self.robots[j].contacts.iter().copied());
+            }
+        }
+        known.sort_unstable();
+        known.dedup();
+        let mines = &self.mines;
+        known.retain(|&k| !mines[k].neutralized);
+        let r = &mut self.robots[l];
+        r.leader = true;
+        r.reported_mines = known;
+    }
+
+    /// Every running robot's own contacts, for a leader that takes over (only in a world with
+    /// leader failover: nothing else reads them).
+    fn log_contacts(&mut self) {
+        for i in 0..self.robots.len() {
+            let r = &self.robots[i];
+            let reach = sensors::reach(&r.sensors, Kind::Mine);
+            if r.status != Status::Active || reach <= 0.0 {
+                continue;
+            }
+            let pos = r.position;
+            let mut found = Vec::new();
+            self.mine_grid.near(pos, reach, |k| {
+                if !self.mines[k].neutralized && self.mines[k].position.dist2(pos) <= reach * reach {
+                    found.push(k);
+                }
+            });
+            let mines = &self.mines;
+            let contacts = &mut self.robots[i].contacts;
+            contacts.extend(found);
+            contacts.sort_unstable();
+            contacts.dedup();
+            contacts.retain(|&k| !mines[k].neutralized);
+        }
+    }
+
     /// Contact reports: a leader hears of the mines its teammates within radio reach sense,
     /// and keeps them in its picture until they are neutralised.
     pub(super) fn gather_reports(&mut self) {
+        if self.failover {
+            self.log_contacts();
+        }
         for l in 0..self.robots.len() {
             if !self.robots[l].leader || self.robots[l].status != Status::Active {
                 continue;

@@ -77,7 +77,8 @@ impl World {
         let mut exec: Box<Executor> = self.robots[i].exec.take()?;
         let inbox = std::mem::take(&mut self.robots[i].inbox);
         let cnp_inbox = std::mem::take(&mut self.robots[i].cnp_inbox);
-        let mut radio = Mailbox { inbox, cnp_inbox, ..Mailbox::default() };
+        let lost = std::mem::take(&mut self.robots[i].lost_news);
+        let mut radio = Mailbox { inbox, cnp_inbox, lost, ..Mailbox::default() };
         let mut body = WorldBody { world: &*self, robot: i, command: Command::default() };
         let events = exec.tick(now, &mut body, &mut radio);
         let command = std::mem::take(&mut body.command);
@@ -95,6 +96,9 @@ impl World {
         let now = self.time;
         for e in &events {
             if let Event::Cnp(c) = e {
+                if matches!(c, armada_runtime::CnpEvent::TookOver { .. }) {
+                    self.take_lead(i);
+                }
                 self.follow_auction(now, c);
             }
         }

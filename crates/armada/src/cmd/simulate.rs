@@ -45,7 +45,7 @@ pub struct Rehearsal {
     /// reallocation (a task stays with the robot that won it).
     #[arg(long)]
     pub lesion: bool,
-    /// A fault to strike: ROBOT=KIND@SECONDS, KIND drive, radio, fuel_leak or sensor:NAME
+    /// A fault to strike: ROBOT=KIND@SECONDS, KIND drive, radio, fuel_leak, sensor:NAME or killed
     /// (uuv1=drive@30). May be given more than once.
     #[arg(long, value_name = "ROBOT=KIND@T")]
     pub fault: Vec<String>,
