@@ -28,7 +28,7 @@ use rand_core::{RngCore, SeedableRng};
 use serde::Serialize;
 
 /// A scenario of the experiment: its name on the command line, its example file, what it is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ScenarioChoice {
     /// Its name (`--scenario NAME`).
     pub name: &'static str,
@@ -36,6 +36,11 @@ pub struct ScenarioChoice {
     pub file: &'static str,
     /// What it rehearses.
     pub about: &'static str,
+    /// The name of its "leader lost" condition: the scenario with its leader killed mid-run.
+    pub leader_lost: &'static str,
+    /// When the leader is killed in that condition, mission seconds: after the first tasks
+    /// are auctioned, well before a run ends.
+    pub leader_lost_at: f64,
 }
 
 /// The experiment's scenarios: naval mine countermeasures, vessel interception, target
@@ -45,16 +50,22 @@ pub const SCENARIOS: [ScenarioChoice; 3] = [
         name: "nmc",
         file: "scenarios/runtime-nmc.toml",
         about: "naval mine countermeasures: the leader auctions a neutralisation for each mine the survey finds on the sea-mines map",
+        leader_lost: "nmc-leader-lost",
+        leader_lost_at: 120.0,
     },
     ScenarioChoice {
         name: "intercept",
         file: "scenarios/runtime-intercept.toml",
         about: "vessel interception: the leader auctions the interception of a vessel making for the shore map's pier",
+        leader_lost: "intercept-leader-lost",
+        leader_lost_at: 10.0,
     },
     ScenarioChoice {
         name: "track",
         file: "scenarios/runtime-track.toml",
         about: "target tracking: the leader auctions the tracking of a patrolling vessel, to be watched for five minutes",
+        leader_lost: "track-leader-lost",
+        leader_lost_at: 120.0,
     },
 ];
 
@@ -274,10 +285,11 @@ pub fn run_condition(scenario: &Scenario, seed: u64, lesion: bool) -> Result<Met
     Ok(armada_sim::run(scenario, seed, false, None).map(|(m, _)| m)?)
 }
 
-/// A condition: a scenario at a fault rate under a design.
+/// A condition: a scenario at a fault rate under a design, or a scenario's "leader lost"
+/// condition (its leader killed mid-run, no random faults) under a design.
 #[derive(Debug, Clone)]
 pub struct Condition {
-    /// The scenario's name.
+    /// The scenario's name, or its "leader lost" condition's ([`ScenarioChoice::leader_lost`]).
     pub scenario: &'static str,
     /// Its index in [`SCENARIOS`] (its random streams).
     pub scenario_index: usize,
@@ -442,8 +454,32 @@ pub fn conditions(config: &Config) -> Result<Vec<Condition>, ExperimentError> {
                 });
             }
         }
+        // The leader lost: the same trials (the scenario's streams), the runtime design's
+        // successor taking over against the baseline's none.
+        let world = leader_lost(&base, choice.leader_lost_at);
+        for design in Design::ALL {
+            out.push(Condition {
+                scenario: choice.leader_lost,
+                scenario_index: si,
+                fault_rate: 0.0,
+                design,
+                world: world.clone(),
+            });
+        }
     }
     Ok(out)
+}
+
+/// The scenario with its leader (the robot the team marks `leader`) killed at `at` seconds
+/// and no random faults.
+pub fn leader_lost(base: &Scenario, at: f64) -> Scenario {
+    let mut world = base.clone();
+    world.fault_rate = 0.0;
+    if let Some(leader) = world.team.robots.iter().find(|r| r.leader) {
+        let robot = leader.id.clone();
+        world.faults.push(armada_sim::scenario::FaultSpec { robot, at, kind: "killed".into() });
+    }
+    world
 }
 
 /// Runs the experiment: every condition's trials in parallel (on the current rayon pool),
@@ -718,11 +754,17 @@ fn completion_chart(
 
 fn notes(config: &Config) -> Vec<String> {
     vec![format!(
-        "{} trials per condition; seed {}; fault rates {} per robot per second; scenarios {}. Every bidder starts at a random point of the map where its vehicle may be (off land for boats, submarines and aircraft); the leader and the survey boat keep their places. Success rates carry 95% Wilson score intervals; the other figures a mean ± the 95% half-width by Student's t (n - 1 degrees of freedom). Trial t of a scenario has the same seed under every fault rate and design (common random numbers).",
+        "{} trials per condition; seed {}; fault rates {} per robot per second; scenarios {}. Each scenario's \"leader lost\" condition (SCENARIO-leader-lost) kills its leader mid-run ({}; no random faults): the runtime design's first live successor takes over, the lesioned baseline has no failover. Every bidder starts at a random point of the map where its vehicle may be (off land for boats, submarines and aircraft); the leader and the survey boat keep their places. Success rates carry 95% Wilson score intervals; the other figures a mean ± the 95% half-width by Student's t (n - 1 degrees of freedom). Trial t of a scenario has the same seed under every fault rate and design (common random numbers).",
         config.runs,
         config.seed,
         config.fault_rates.iter().map(|r| rate_text(*r)).collect::<Vec<_>>().join(", "),
-        config.scenarios.join(", ")
+        config.scenarios.join(", "),
+        SCENARIOS
+            .iter()
+            .filter(|s| config.scenarios.iter().any(|n| n == s.name))
+            .map(|s| format!("{} at {} s", s.name, s.leader_lost_at))
+            .collect::<Vec<_>>()
+            .join(", ")
     )]
 }
 
@@ -777,7 +819,8 @@ mod tests {
         let all = Config { scenarios: vec!["intercept".into(), "track".into()], ..alone.clone() };
         let (a, _) = run(&alone, &|| {}).unwrap();
         let (b, _) = run(&all, &|| {}).unwrap();
-        assert_eq!(a[..], b[4..]);
+        // Four conditions a scenario (one fault rate and the leader lost, two designs each).
+        assert_eq!(a[..], b[8..]);
     }
 
     #[test]
@@ -797,15 +840,33 @@ mod tests {
     fn the_designs_share_their_seeds_and_only_the_runtime_design_reallocates() {
         let c = Config { scenarios: vec!["intercept".into()], runs: 6, fault_rates: vec![0.01], seed: 5 };
         let (runs, _) = run(&c, &|| {}).unwrap();
-        assert_eq!(runs.len(), 12);
+        assert_eq!(runs.len(), 24, "the fault rate and the leader lost, two designs each");
         for t in 0..6 {
             let (a, b) = (&runs[t], &runs[6 + t]);
             assert_eq!((a.design, b.design, a.trial, a.seed), (Design::Runtime, Design::Lesioned, t, b.seed));
             assert_eq!(b.reallocations, 0, "the lesioned baseline never reallocates");
+            let lost = &runs[12 + t];
+            assert_eq!((lost.scenario, lost.seed), ("intercept-leader-lost", a.seed), "the same trials");
         }
         assert!(
             runs[..6].iter().any(|r| r.reallocations > 0),
             "at this fault rate some runtime run reallocates"
+        );
+    }
+
+    #[test]
+    fn with_the_nmc_leader_lost_the_runtime_design_fails_over_and_the_baseline_does_not() {
+        let c = Config { scenarios: vec!["nmc".into()], runs: 3, fault_rates: vec![0.0], seed: 1 };
+        let (runs, _) = run(&c, &|| {}).unwrap();
+        let lost: Vec<&Run> = runs.iter().filter(|r| r.scenario == "nmc-leader-lost").collect();
+        assert_eq!(lost.len(), 6);
+        assert!(lost.iter().all(|r| r.robots_lost >= 1), "the leader is killed in every run");
+        let wins = |d: Design| lost.iter().filter(|r| r.design == d && r.success).count();
+        assert!(
+            wins(Design::Runtime) > wins(Design::Lesioned),
+            "runtime {} lesioned {}",
+            wins(Design::Runtime),
+            wins(Design::Lesioned)
         );
     }
 }
