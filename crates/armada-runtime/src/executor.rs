@@ -593,15 +593,17 @@ impl Executor {
     /// Brings the Contract Net role up to date: the robots lost (the failover), the robot's
     /// state, the messages that arrived and the time, and sends what that makes it send.
     fn take_in_cnp(&mut self, now: f64, p: &Perception, comms: &mut dyn Comms) {
-        let lost = comms.lost_robots();
-        if !lost.is_empty() {
-            self.fail_over(now, lost);
-        }
         if let Some(part) = &mut self.cnp {
             part.role.update(p, now);
             let inbox = comms.receive_cnp();
             part.role.handle(cnp_role::instant(now), &inbox);
             part.role.flush(&part.setup, comms, &mut part.events);
+        }
+        // After the messages: an award that came with the news is held, and handed over (or,
+        // the successor's, auctioned again).
+        let lost = comms.lost_robots();
+        if !lost.is_empty() {
+            self.fail_over(now, lost);
         }
     }
 
