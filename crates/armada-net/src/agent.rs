@@ -16,7 +16,10 @@
 //! Contract Net messages only from the plan's leader, the leader only from the team's robots;
 //! every Contract Net message must name its envelope's sender as its sender. The rest is
 //! dropped and logged. The leader watches its contractors' liveliness: one whose process
-//! leaves the network is taken to have reneged, and its task is auctioned again.
+//! leaves the network is taken to have reneged, and its task is auctioned again. Every robot
+//! watches the leader's: when it goes, the first live robot of the plan's successors leads
+//! (the same rule in every process, `CnpSetup::leader_after`), its executor takes over the
+//! leader's FSA and the others hand it their contracts and take messages from it from then on.
 
 use crate::bus::{Bus, Incoming, Received};
 use crate::config::NetConfig;
@@ -153,6 +156,8 @@ pub fn run_agent(
         injected: Vec::new(),
         held: BTreeMap::new(),
         alive: BTreeSet::new(),
+        gone: Vec::new(),
+        lost_news: Vec::new(),
         world_gone_since: None,
         framed: false,
         ready_at: None,
@@ -214,6 +219,11 @@ struct Agent<'o> {
     /// The leader's contracts, by contractor.
     held: BTreeMap<String, BTreeSet<ConversationId>>,
     alive: BTreeSet<String>,
+    /// The robots of the plan whose processes left the network, sorted: the leader failover's
+    /// rule reads them.
+    gone: Vec<String>,
+    /// Those not yet told to the executor (its next tick's [`Mailbox::lost`]).
+    lost_news: Vec<String>,
     world_gone_since: Option<Instant>,
     framed: bool,
     ready_at: Option<Instant>,
@@ -438,6 +448,7 @@ impl Agent<'_> {
             return;
         }
         self.alive.remove(&id);
+        self.fail_over(&id);
         if !self.is_leader {
             return;
         }
@@ -462,6 +473,31 @@ impl Agent<'_> {
                 })),
             });
         }
+    }
+
+    /// A robot of the plan left the network: its executor is told at its next tick, and if it
+    /// led, who leads now (this robot, perhaps) is worked out by the rule every process uses.
+    fn fail_over(&mut self, id: &str) {
+        let Some(setup) = &self.setup else { return };
+        if !setup.agents.contains_key(id) || self.gone.iter().any(|g| g == id) {
+            return;
+        }
+        self.gone.push(id.to_string());
+        self.gone.sort();
+        self.lost_news.push(id.to_string());
+        let next = setup.leader_after(&self.gone).map(String::from);
+        if next == self.leader {
+            return;
+        }
+        let was = self.leader.clone().unwrap_or_default();
+        self.leader = next.clone();
+        self.is_leader = next.as_deref() == Some(self.opts.robot.as_str());
+        let now = match &next {
+            Some(n) if self.is_leader => format!("this robot ({n}) takes over as the leader"),
+            Some(n) => format!("{n} takes over as the leader"),
+            None => "no successor is left to lead".to_string(),
+        };
+        self.bus.log().warn(&format!("the leader {was} left the network: {now}"));
     }
 
     fn maybe_ready(&mut self) -> Result<(), NetError> {
@@ -526,7 +562,8 @@ impl Agent<'_> {
             }
         };
         cnp_in.append(&mut self.injected);
-        let mut radio = Mailbox { inbox: notices, cnp_inbox: cnp_in, ..Mailbox::default() };
+        let lost = std::mem::take(&mut self.lost_news);
+        let mut radio = Mailbox { inbox: notices, cnp_inbox: cnp_in, lost, ..Mailbox::default() };
         let Frame { step, t, perception, .. } = frame;
         let mut body = ViewBody::new(perception);
         let events = self.exec.tick(t, &mut body, &mut radio);

@@ -369,6 +369,13 @@ fn auction_line(robot: &str, event: &CnpEvent) -> Option<String> {
         CnpEvent::Ended { task, name, done: false, detail } => {
             format!("task {task} ({name}) failed: {detail}")
         }
+        CnpEvent::TookOver { after } => format!("{robot} took over as the leader after {after} was lost"),
+        CnpEvent::Adopted { task, name, robot: Some(holder) } => {
+            format!("{robot} took over task {task} ({name}), which {holder} goes on with")
+        }
+        CnpEvent::Adopted { task, name, robot: None } => {
+            format!("{robot} auctions again task {task} ({name}), which it held")
+        }
         _ => return None,
     })
 }

@@ -537,3 +537,37 @@ fn armada_run_goes_on_when_a_contractor_is_killed_and_its_task_is_done_by_anothe
     assert_eq!(first["done"], true, "{first:#}");
     assert!(processes_naming(&mission).is_empty(), "no orphans: {:#?}", processes_naming(&mission));
 }
+
+#[test]
+fn armada_run_goes_on_when_the_leader_is_killed_and_a_successor_finishes_the_mission() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let file = example("runtime-nmc.toml");
+    let mission = format!("test-run-kill-leader-{}", std::process::id());
+    let mut run = Proc::start(
+        "run",
+        &["run", &file, "--processes", "--json", "--pace", "40", "--mission", &mission, "--timeout", "150"]
+            .map(String::from),
+        None,
+    );
+    run.wait_line(Duration::from_secs(60), |l| l.contains("task 2 awarded to"));
+    let pid = std::fs::read_dir("/proc")
+        .unwrap()
+        .flatten()
+        .find_map(|e| {
+            let line =
+                String::from_utf8_lossy(&std::fs::read(e.path().join("cmdline")).ok()?).replace('\0', " ");
+            (line.contains(&mission) && line.contains(" lead "))
+                .then(|| e.file_name().to_string_lossy().into_owned())
+        })
+        .expect("the leader's process");
+    assert!(Command::new("kill").args(["-KILL", &pid]).status().unwrap().success());
+    let status = run.wait_exit(Duration::from_secs(180));
+    assert!(status.success(), "armada run: {status}; {:#?}", run.seen());
+    let lines = run.seen();
+    assert!(lines.iter().any(|l| l.contains("c2's process was killed (signal 9)")), "{lines:#?}");
+    assert!(lines.iter().any(|l| l.contains("eod1 took over as the leader after c2 was lost")), "{lines:#?}");
+    let metrics: serde_json::Value = serde_json::from_str(&run.stdout()).unwrap();
+    assert_eq!(metrics["success"], true, "{metrics:#}");
+    assert_eq!(metrics["robots_lost"], 1, "{metrics:#}");
+    assert!(processes_naming(&mission).is_empty(), "no orphans: {:#?}", processes_naming(&mission));
+}
