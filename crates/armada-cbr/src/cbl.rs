@@ -41,6 +41,7 @@ use crate::time::Timestamp;
 use armada_mission::catalogue::{ParamType, PrimitiveKind, catalogue};
 use armada_mission::fsa::{Editor, Fsa, Mission, Params, RobotMission, State, Transition};
 use armada_mission::{ParseError, Value};
+use armada_mission::error::excerpt;
 use std::collections::{BTreeMap, BTreeSet};
 
 /// One parameter as the file writes it, with its line.
@@ -132,7 +133,7 @@ impl<'a> Lines<'a> {
         match self.peek() {
             Some((line, k, r)) => {
                 let found = if r.is_empty() { k.to_string() } else { format!("{k} {r}") };
-                ParseError::new(line, 1, format!("expected {expected}, found `{found}`"))
+                ParseError::new(line, 1, format!("expected {expected}, found `{}`", excerpt(&found)))
             }
             None => {
                 ParseError::new(self.last_line, 1, format!("expected {expected}, found the end of the file"))
@@ -319,7 +320,7 @@ fn parse_node(
                                     ParseError::new(
                                         line,
                                         1,
-                                        format!("expected a plan number (0, 1 ...), found `{v}`"),
+                                        format!("expected a plan number (0, 1 ...), found `{}`", excerpt(v)),
                                     )
                                 })?;
                                 l.indexes.push((i, line));

@@ -26,6 +26,7 @@
 
 use crate::catalogue::{Catalogue, ParamType, PrimitiveKind, catalogue};
 use crate::error::ParseError;
+use crate::error::excerpt;
 use crate::fsa::{Editor, Fsa, Mission, Params, RobotMission, State, Transition};
 use crate::value::Value;
 use std::collections::{BTreeMap, BTreeSet};
@@ -511,7 +512,7 @@ impl Parser {
                 other => {
                     p.pos -= 1;
                     return Err(p.here().error(format!(
-                        "expected an FSA entry (`society[...]` or `rules[...]`), found `{other}`, which armada's CDL import does not read"
+                        "expected an FSA entry (`society[...]` or `rules[...]`), found `{}`, which armada's CDL import does not read", excerpt(other)
                     )));
                 }
             }
@@ -600,7 +601,7 @@ impl Parser {
         let inner = self.word("the robot's name")?.text;
         if inner != name {
             return Err(at.error(format!(
-                "expected the robot's name `{name}` again inside DEFAULT_ROBOT(...), found `{inner}`"
+                "expected the robot's name `{name}` again inside DEFAULT_ROBOT(...), found `{}`", excerpt(&inner)
             )));
         }
         self.punct(':')?;
@@ -823,7 +824,7 @@ impl CdlFile {
             "vehicle" => vehicle(args, editor, at.line)?,
             other => {
                 return Err(from.at.error(format!(
-                    "expected a blueprint of type movement or vehicle, found `{other}`, which armada's CDL import does not read"
+                    "expected a blueprint of type movement or vehicle, found `{}`, which armada's CDL import does not read", excerpt(other)
                 )));
             }
         };
@@ -993,7 +994,8 @@ fn movement(cat: &Catalogue, args: Vec<Arg>, line: usize) -> Result<Blueprint, P
     if drive.kind != "DRIVE_W_SPIN" {
         return Err(drive.at.error(format!(
             "expected a DRIVE_W_SPIN drive, found `{}:{}`, which armada's CDL import does not read",
-            drive.name, drive.kind
+            excerpt(&drive.name),
+            excerpt(&drive.kind)
         )));
     }
     let BindingBody::Args(dargs) = drive.body else {
@@ -1064,12 +1066,13 @@ fn vehicle(args: Vec<Arg>, editor: Editor, line: usize) -> Result<Blueprint, Par
             ("bound_to", ArgValue::Binding(b)) => {
                 return Err(b.at.error(format!(
                     "expected a DEFAULT_ROBOT, found `{}:{}`, which armada's CDL import does not read",
-                    b.name, b.kind
+                    excerpt(&b.name),
+                    excerpt(&b.kind)
                 )));
             }
             (_, ArgValue::Empty) => {}
             (n, _) => {
-                return Err(at.error(format!("expected only `bound_to` in a vehicle, found `{n}`")));
+                return Err(at.error(format!("expected only `bound_to` in a vehicle, found `{}`", excerpt(n))));
             }
         }
     }

@@ -114,10 +114,27 @@ pub fn plain_serde_message(msg: &str) -> String {
     msg.to_string()
 }
 
+/// The most characters of found text a message repeats: a line of 100,000 brackets is named
+/// by its start and its length, not echoed whole.
+pub const MAX_EXCERPT: usize = 80;
+
+/// Found text as a message repeats it: whole up to [`MAX_EXCERPT`] characters, else its first
+/// 60 and how many more there are.
+pub fn excerpt(text: &str) -> std::borrow::Cow<'_, str> {
+    match text.char_indices().nth(MAX_EXCERPT) {
+        None => std::borrow::Cow::Borrowed(text),
+        Some(_) => {
+            let cut = text.char_indices().nth(60).map_or(text.len(), |(i, _)| i);
+            let more = text[cut..].chars().count();
+            std::borrow::Cow::Owned(format!("{}... ({more} more characters)", &text[..cut]))
+        }
+    }
+}
+
 /// Describes a piece of found text for a message: `"abc"`, or `end of file`.
 pub fn found(text: Option<&str>) -> String {
     match text {
-        Some(t) => format!("`{t}`"),
+        Some(t) => format!("`{}`", excerpt(t)),
         None => "end of file".to_string(),
     }
 }
@@ -125,6 +142,16 @@ pub fn found(text: Option<&str>) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn long_found_text_is_shortened_to_its_start_and_length() {
+        assert_eq!(excerpt("GoTo"), "GoTo");
+        let eighty = "é".repeat(80);
+        assert_eq!(excerpt(&eighty), eighty.as_str());
+        let long = "[".repeat(100_000);
+        assert_eq!(excerpt(&long), format!("{}... (99940 more characters)", "[".repeat(60)));
+        assert_eq!(found(Some(&long)).len(), 60 + "``... (99940 more characters)".len());
+    }
 
     #[test]
     fn line_and_column_count_characters_from_one() {

@@ -126,6 +126,16 @@ mod tests {
     }
 
     #[test]
+    fn numbers_far_from_one_are_written_with_an_exponent() {
+        assert_eq!(fmt_number(1e300), "1e300");
+        assert_eq!(fmt_number(-1e-300), "-1e-300");
+        assert_eq!(fmt_number(1.5e15), "1.5e15");
+        assert_eq!(fmt_number(999_999_999_999_999.0), "999999999999999");
+        assert_eq!(fmt_number(0.000_001), "0.000001");
+        assert_eq!(fmt_number(0.0), "0");
+    }
+
+    #[test]
     fn points_are_lists_of_two_numbers() {
         assert_eq!(Value::point([1.0, 2.0]).as_point(), Some([1.0, 2.0]));
         let mixed = Value::List(vec![Value::Int(1), Value::Float(2.5)]);

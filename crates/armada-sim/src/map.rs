@@ -6,6 +6,7 @@
 //! polygons. Everything that is not land is water.
 
 use armada_mission::error::ParseError;
+use armada_mission::error::excerpt;
 use armada_runtime::Vec2;
 use serde::{Deserialize, Serialize};
 
@@ -148,7 +149,7 @@ impl Map {
 fn number(tok: &str, line: usize, col: usize, what: &str) -> Result<f64, ParseError> {
     match tok.parse::<f64>() {
         Ok(x) if x.is_finite() => Ok(x),
-        _ => Err(ParseError::new(line, col, format!("expected {what} (a number), found `{tok}`"))),
+        _ => Err(ParseError::new(line, col, format!("expected {what} (a number), found `{}`", excerpt(tok)))),
     }
 }
 
@@ -240,7 +241,7 @@ pub fn parse_overlay(name: &str, text: &str) -> Result<Map, ParseError> {
                     line,
                     *col,
                     format!(
-                        "expected an overlay line (SCENARIO, SITE, MISSION-AREA, ORIGIN, PP, OBJECT, LOAD-MAP, HEIGHTMAP), found `{other}`"
+                        "expected an overlay line (SCENARIO, SITE, MISSION-AREA, ORIGIN, PP, OBJECT, LOAD-MAP, HEIGHTMAP), found `{}`", excerpt(other)
                     ),
                 ));
             }

@@ -1,6 +1,6 @@
 //! Inputs past armada's bounds get a clear error and exit status 2, never a panic, an abort
 //! or a run that never ends: bindings nested 2,000 deep in a CDL file, a scenario whose step is
-//! 1e-300 s, a file it names that is not UTF-8, a robot id longer than the network carries, a 100,000 x 2 bid matrix for the optimal allocator, a ring of 3,000 sub-FSAs, names tens of thousands of characters long in the tables armada prints.
+//! 1e-300 s, a file it names that is not UTF-8, a robot id longer than the network carries, a 100,000 x 2 bid matrix for the optimal allocator, a ring of 3,000 sub-FSAs, names tens of thousands of characters long in the tables armada prints, a task name of 3.9 MB, JSON and TOML nested 100,000 deep, a line of 100,000 characters in an error.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
 
@@ -77,6 +77,18 @@ fn a_scenario_whose_step_is_tiny_is_refused_not_run_for_ever() {
         refused(&out),
         "armada: tiny.toml: expected at most 345600 steps (time_limit / dt), found 60 s / 1e-300 s: give a larger dt or a shorter time_limit\n"
     );
+    let scenario = std::fs::read_to_string(dir.join("tiny.toml")).unwrap();
+    for (line, expected) in [
+        ("dt = 1e300", "expected dt from above 0 to 10 seconds, found 1e300"),
+        ("dt = 0.5\nfault_rate = 2.0", "expected fault_rate from 0 to 1 per robot per second, found 2"),
+        ("dt = 0.5\nfault_rate = -1e-9", "expected fault_rate from 0 to 1 per robot per second, found -1e-9"),
+    ] {
+        std::fs::write(dir.join("bad.toml"), scenario.replace("dt = 1e-300", line)).unwrap();
+        for command in ["validate", "simulate"] {
+            let out = armada(&dir, &[command, "bad.toml"]);
+            assert_eq!(refused(&out), format!("armada: bad.toml: {expected}\n"), "{command} {line}");
+        }
+    }
 }
 
 #[test]
@@ -215,4 +227,65 @@ fn a_name_longer_than_the_formatters_widest_column_is_printed_whole() {
     assert!(String::from_utf8(out.stdout).unwrap().contains(&long));
     let out = armada(&dir, &["simulate", "plan.json"]);
     assert!(out.status.success(), "{}", stderr(&out));
+}
+
+#[test]
+fn a_task_name_megabytes_long_is_planned_without_a_search_for_what_it_meant() {
+    // 3.9 MB: the did-you-mean once built a table of every pair of characters (19 s, 1 GB per
+    // plan); a task name outside the vocabulary is a warning, and the plan is made.
+    let dir = scratch("huge-name");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let huge = "x".repeat(3_900_000);
+    let request = std::fs::read_to_string(root.join("examples/fig8.toml")).unwrap();
+    let request = request.replacen("name = \"InterceptTask\"", &format!("name = \"{huge}\""), 1);
+    std::fs::write(dir.join("request.toml"), request).unwrap();
+    let team = root.join("examples/team.toml").display().to_string();
+    let started = std::time::Instant::now();
+    for command in [&["validate", "request.toml"][..], &["plan", "request.toml", "--team", &team, "-o", "plan.json"]] {
+        let out = armada(&dir, command);
+        let e = stderr(&out);
+        assert!(out.status.success(), "{}", &e[..e.len().min(300)]);
+        let said = format!("{}{e}", String::from_utf8_lossy(&out.stdout));
+        assert!(said.contains("warning: task 2"), "{}", &said[..said.len().min(300)]);
+        assert!(!said.contains("did you mean"), "{}", &said[..said.len().min(300)]);
+    }
+    assert!(dir.join("plan.json").exists());
+    eprintln!("validate and plan of a 3.9 MB task name: {:.2} s", started.elapsed().as_secs_f64());
+}
+
+#[test]
+fn json_and_toml_nested_deeply_are_refused_at_their_place() {
+    let dir = scratch("nesting");
+    let n = 100_000;
+    let json = format!("{{\"kind\":\"mission\",\"x\":{}{}}}", "[".repeat(n), "]".repeat(n));
+    std::fs::write(dir.join("deep.json"), json).unwrap();
+    std::fs::write(dir.join("deep.toml"), format!("kind = \"mission\"\nx = {}{}\n", "[".repeat(n), "]".repeat(n)))
+        .unwrap();
+    std::fs::write(dir.join("tables.toml"), format!("kind = \"mission\"\nx = {}1{}\n", "{a=".repeat(n), "}".repeat(n)))
+        .unwrap();
+    for (file, expected) in [
+        ("deep.json", "armada: deep.json:1:149: recursion limit exceeded\n"),
+        ("deep.toml", "armada: deep.toml:2:85: cannot recurse further; max recursion depth met\n"),
+        ("tables.toml", "armada: tables.toml:2:245: cannot recurse further; max recursion depth met\n"),
+    ] {
+        assert_eq!(refused(&armada(&dir, &["validate", file])), expected, "{file}");
+    }
+}
+
+#[test]
+fn a_line_of_a_hundred_thousand_characters_is_named_not_echoed() {
+    let dir = scratch("echo");
+    std::fs::write(dir.join("brackets.feature.data"), "[".repeat(100_000)).unwrap();
+    assert_eq!(
+        refused(&armada(&dir, &["validate", "brackets.feature.data"])),
+        format!(
+            "armada: brackets.feature.data:1:1: expected a line kind (overlay, cnp, global-feature, task, coordinate, geo-coordinate, via-point, feature, task-constraints, robot-constraints), found `{}... (99940 more characters)`\n",
+            "[".repeat(60)
+        )
+    );
+    std::fs::write(dir.join("bids.csv"), format!("0.5,{}\n", "9".repeat(200_000))).unwrap();
+    assert_eq!(
+        refused(&armada(&dir, &["allocate", "--bids", "bids.csv"])),
+        format!("armada: bids.csv:1:5: expected a bid from 0 to 1, found {}... (199940 more characters)\n", "9".repeat(60))
+    );
 }

@@ -2,6 +2,7 @@
 //! each cell a bid from 0 (refuse) to 1.
 
 use super::{BidMatrix, MatrixError};
+use armada_mission::error::excerpt;
 
 /// A bid matrix's CSV could not be read: the line and column, and what was wrong there.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -44,13 +45,13 @@ pub enum CsvProblem {
     /// A cell holds a number outside 0 to 1, as written.
     #[error("expected a bid from 0 to 1, found {found}")]
     OutOfRange {
-        /// The cell's text.
+        /// The cell's text (its start, if long: `armada_mission::error::excerpt`).
         found: String,
     },
     /// A cell holds something not written as a number (`nan` and `inf` among them), as written.
     #[error("expected a bid from 0 to 1, found `{found}`")]
     NotANumber {
-        /// The cell's text.
+        /// The cell's text (its start, if long: `armada_mission::error::excerpt`).
         found: String,
     },
     /// The rows read do not make a bid matrix.
@@ -118,8 +119,8 @@ fn parse_bid(value: &str) -> Result<f64, CsvProblem> {
     let numeric = value.chars().all(|c| c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E'));
     match value.parse::<f64>() {
         Ok(b) if numeric && (0.0..=1.0).contains(&b) => Ok(if b == 0.0 { 0.0 } else { b }),
-        Ok(_) if numeric => Err(CsvProblem::OutOfRange { found: value.to_string() }),
-        _ => Err(CsvProblem::NotANumber { found: value.to_string() }),
+        Ok(_) if numeric => Err(CsvProblem::OutOfRange { found: excerpt(value).into_owned() }),
+        _ => Err(CsvProblem::NotANumber { found: excerpt(value).into_owned() }),
     }
 }
 

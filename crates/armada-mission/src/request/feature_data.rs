@@ -14,6 +14,7 @@
 
 use super::{CnpMode, Feature, FeatureValue, Request, RobotConstraints, SliderScale, Task};
 use crate::error::ParseError;
+use crate::error::excerpt;
 use crate::value::Point;
 use crate::vocabulary::OptionType;
 use std::fmt::Write as _;
@@ -174,7 +175,7 @@ impl<'a> Args<'a> {
     fn quoted(&mut self, what: &str) -> Result<&'a Tok, ParseError> {
         let t = self.take(what)?;
         if !t.quoted {
-            return Err(self.err_at(Some(t), format!("expected {what} in double quotes, found `{}`", t.text)));
+            return Err(self.err_at(Some(t), format!("expected {what} in double quotes, found `{}`", excerpt(&t.text))));
         }
         Ok(t)
     }
@@ -187,7 +188,7 @@ impl<'a> Args<'a> {
         let tok = self.word(what)?;
         match tok.text.parse::<f64>() {
             Ok(value) if value.is_finite() => Ok(Read { value, tok }),
-            _ => Err(self.err_at(Some(tok), format!("expected {what} (a number), found `{}`", tok.text))),
+            _ => Err(self.err_at(Some(tok), format!("expected {what} (a number), found `{}`", excerpt(&tok.text)))),
         }
     }
 
@@ -196,7 +197,7 @@ impl<'a> Args<'a> {
         match tok.text.parse::<u32>() {
             Ok(value) => Ok(Read { value, tok }),
             Err(_) => {
-                Err(self.err_at(Some(tok), format!("expected {what} (a whole number), found `{}`", tok.text)))
+                Err(self.err_at(Some(tok), format!("expected {what} (a whole number), found `{}`", excerpt(&tok.text))))
             }
         }
     }
@@ -206,7 +207,7 @@ impl<'a> Args<'a> {
             None => Ok(()),
             Some(t) => Err(self.err_at(
                 Some(t),
-                format!("expected the end of this `{}` line, found `{}`", self.kind, t.text),
+                format!("expected the end of this `{}` line, found `{}`", self.kind, excerpt(&t.text)),
             )),
         }
     }
@@ -243,7 +244,7 @@ impl<'a> Reader<'a> {
             return Err(ParseError::new(
                 head.line,
                 head.col,
-                format!("expected a line kind ({LINE_KINDS}), found the quoted string \"{}\"", head.text),
+                format!("expected a line kind ({LINE_KINDS}), found the quoted string \"{}\"", excerpt(&head.text)),
             ));
         }
         let mut args = Args::new(line);
@@ -295,7 +296,7 @@ impl<'a> Reader<'a> {
             other => Err(ParseError::new(
                 head.line,
                 head.col,
-                format!("expected a line kind ({LINE_KINDS}), found `{other}`"),
+                format!("expected a line kind ({LINE_KINDS}), found `{}`", excerpt(other)),
             )),
         }
     }
@@ -326,7 +327,7 @@ impl<'a> Reader<'a> {
                 format!(
                     "expected a CNP mode (CNP_MODE_DISABLED, CNP_MODE_PREMISSION, CNP_MODE_RUNTIME, \
                      CNP_MODE_PREMISSION_AND_RUNTIME), found `{}`",
-                    t.text
+                    excerpt(&t.text)
                 ),
             )
         })?);
@@ -473,7 +474,7 @@ impl<'a> Reader<'a> {
                 opener,
                 || format!("expected {count} `{kind}` lines in this block, found {n} before the end of file"),
                 |head| {
-                    format!("expected `{kind}` ({} of {count} in the block), found `{}`", n + 1, head.text)
+                    format!("expected `{kind}` ({} of {count} in the block), found `{}`", n + 1, excerpt(&head.text))
                 },
             )?;
             let head = &line.toks[0];
@@ -560,7 +561,7 @@ impl<'a> Reader<'a> {
                     format!(
                         "expected `option {k} \"...\"` ({} of {count} for feature \"{name}\"), found `{}`",
                         k + 1,
-                        head.text
+                        excerpt(&head.text)
                     )
                 },
             )?;
@@ -670,7 +671,7 @@ fn polygon(label: &str, tok: &Tok) -> Result<Vec<Point>, ParseError> {
                     tok.line,
                     tok.col,
                     format!(
-                        "expected a zone as corner coordinates \"x1 y1 x2 y2 x3 y3 ...\", found `{part}` in it"
+                        "expected a zone as corner coordinates \"x1 y1 x2 y2 x3 y3 ...\", found `{}` in it", excerpt(part)
                     ),
                 ));
             }
