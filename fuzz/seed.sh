@@ -18,4 +18,26 @@ seed cbl_import "$ml"/*.cbl cases/*.toml
 seed maps_and_scenarios "$ml"/*.ovl "$ml"/mine_land.txt examples/scenarios/*.toml
 seed cnp_bids_csv examples/bids.csv crates/armada/tests/data/allocate/*
 mkdir -p fuzz/corpus/cnp_decode fuzz/corpus/cnp_machines fuzz/corpus/net_wire
+# The hostile inputs of issue 24 (crates/armada/tests/limits.rs holds each as a test): made
+# here, not kept in git. repeat N TEXT prints TEXT N times.
+repeat() { local i; for ((i = 0; i < $1; i++)); do printf '%s' "$2"; done; }
+hostile=fuzz/corpus/documents
+{ printf 'instBP $M from movement(\n'; for ((i = 0; i < 2000; i++)); do printf 'a%d = B%d:DRIVE_W_SPIN(\n' $i $i; done
+  repeat 2001 ')'; printf ';\n'; } > fuzz/corpus/cdl_import/hostile-nested-2000.cdl
+cp fuzz/corpus/cdl_import/hostile-nested-2000.cdl "$hostile/hostile-nested-2000.cdl"
+{ printf '{"kind":"mission","x":'; repeat 5000 '['; repeat 5000 ']'; printf '}'; } > "$hostile/hostile-deep.json"
+{ printf 'kind = "mission"\nx = '; repeat 5000 '['; repeat 5000 ']'; printf '\n'; } > "$hostile/hostile-deep.toml"
+{ printf 'kind = "mission"\nname = "ring"\n[[robot]]\nid = "usv1"\n[robot.fsa]\nstart = "Start"\n'
+  printf '[[robot.fsa.state]]\nid = "Start"\nbehavior = "StartSubMission"\nrun = "S0"\n'
+  for ((i = 0; i < 300; i++)); do
+    printf '[sub_fsa.S%d]\nstart = "A"\n[[sub_fsa.S%d.state]]\nid = "A"\nbehavior = "StartSubMission"\nrun = "S%d"\n' \
+      $i $i $(((i + 1) % 300))
+  done; } > "$hostile/hostile-ring.toml"
+sed 's/name = "InterceptTask"/name = "'"$(repeat 70000 u)"'"/' examples/fig8.toml > "$hostile/hostile-long-name.toml"
+printf '[[robot]]\nid = "%s"\nvehicle = "USV"\nposition = [1.0, 1.0]\n' "$(repeat 300 r)" > "$hostile/hostile-long-id.toml"
+sed 's/^MaxVelocity = 5/MaxVelocity = -5/' examples/fig8.toml > "$hostile/hostile-max-velocity.toml"
+repeat 100000 '[' > fuzz/corpus/request_feature_data/hostile-brackets.feature.data
+printf 'kind = "scenario"\nversion = 1\nname = "tiny"\nmap = "sea-mines"\nteam = "t.toml"\nmission = "m.toml"\ntime_limit = 60.0\ndt = 1e-300\n' \
+  > fuzz/corpus/maps_and_scenarios/hostile-tiny-dt.toml
+{ for ((i = 0; i < 2000; i++)); do printf '0.5,0.25\n'; done; } > fuzz/corpus/cnp_bids_csv/hostile-long-thin.csv
 echo "seeded: $(for d in fuzz/corpus/*; do printf '%s (%s) ' "$(basename "$d")" "$(ls "$d" | wc -l)"; done)"
