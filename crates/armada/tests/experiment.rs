@@ -43,12 +43,16 @@ fn the_runtime_and_lesioned_runs_are_written_and_repeat_for_a_seed() {
     assert_eq!(v["experiment"], "runtime-vs-lesioned");
     let designs: Vec<&str> =
         v["conditions"].as_array().unwrap().iter().map(|c| c["design"].as_str().unwrap()).collect();
-    assert_eq!(designs, ["runtime", "lesioned"]);
+    // The fault rate's two designs, then the leader-lost condition's.
+    assert_eq!(designs, ["runtime", "lesioned", "runtime", "lesioned"]);
+    let scenarios: Vec<&str> =
+        v["conditions"].as_array().unwrap().iter().map(|c| c["scenario"].as_str().unwrap()).collect();
+    assert_eq!(scenarios, ["intercept", "intercept", "intercept-leader-lost", "intercept-leader-lost"]);
     for f in ["table.md", "runs.csv", "summary.json", "success-intercept.svg"] {
         assert!(a.join(f).exists(), "{f} is written");
     }
     let runs = std::fs::read_to_string(a.join("runs.csv")).unwrap();
-    assert_eq!(runs.lines().count(), 1 + 8, "a header and 2 designs x 4 trials");
+    assert_eq!(runs.lines().count(), 1 + 16, "a header and 2 conditions x 2 designs x 4 trials");
     small_run(&b);
     assert_eq!(runs, std::fs::read_to_string(b.join("runs.csv")).unwrap(), "same seed, same runs");
 }
