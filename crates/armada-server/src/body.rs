@@ -1,8 +1,11 @@
 //! Reading request bodies: a JSON body (and nothing else: a `Content-Type` other than
 //! `application/json` is a 415, which also keeps a cross-site form from posting to the API),
-//! parsed so that an error names the field at fault and the line and column.
+//! parsed so that an error names the field at fault and the line and column. The body is read
+//! within the server's body timeout (a 408 past it); a large one is parsed off the async
+//! threads. serde_json's recursion limit (128 levels) stays on: a deeper body is a 400.
 
 use crate::error::ApiError;
+use crate::state::{AppState, blocking, seconds};
 use axum::body::Bytes;
 use axum::extract::{FromRequest, Request};
 use axum::http::StatusCode;
@@ -18,10 +21,13 @@ pub fn is_json(content_type: &str) -> bool {
     mime.eq_ignore_ascii_case("application/json")
 }
 
-impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for JsonBody<T> {
+/// Bodies larger than this (in bytes) are parsed on a blocking thread.
+pub const PARSE_OFF_THREAD: usize = 64 * 1024;
+
+impl<T: DeserializeOwned + Send + 'static> FromRequest<AppState> for JsonBody<T> {
     type Rejection = ApiError;
 
-    async fn from_request(req: Request, state: &S) -> Result<Self, ApiError> {
+    async fn from_request(req: Request, state: &AppState) -> Result<Self, ApiError> {
         let content_type = req.headers().get(CONTENT_TYPE).and_then(|v| v.to_str().ok()).unwrap_or("");
         if !is_json(content_type) {
             return Err(ApiError::new(
@@ -36,7 +42,17 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for JsonBody<T> {
                 ),
             ));
         }
-        let bytes = Bytes::from_request(req, state).await.map_err(|r| {
+        let timeout = state.body_timeout;
+        let read = tokio::time::timeout(timeout, Bytes::from_request(req, state)).await.map_err(|_| {
+            ApiError::new(
+                StatusCode::REQUEST_TIMEOUT,
+                format!(
+                    "the request body: expected all of it within {} (the server's body timeout), found it still arriving",
+                    seconds(timeout)
+                ),
+            )
+        })?;
+        let bytes = read.map_err(|r| {
             if r.status() == StatusCode::PAYLOAD_TOO_LARGE {
                 ApiError::new(
                     StatusCode::PAYLOAD_TOO_LARGE,
@@ -46,7 +62,11 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequest<S> for JsonBody<T> {
                 ApiError::bad_request(None, format!("the request body cannot be read: {}", r.body_text()))
             }
         })?;
-        parse(&bytes).map(JsonBody)
+        if bytes.len() > PARSE_OFF_THREAD {
+            blocking(move || parse(&bytes)).await.map(JsonBody)
+        } else {
+            parse(&bytes).map(JsonBody)
+        }
     }
 }
 

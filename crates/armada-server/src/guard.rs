@@ -1,8 +1,12 @@
-//! What every request passes before a handler sees it: the token (when the server has one,
+//! What every request passes before a handler sees it, in this order: a single `Host` header
+//! (two are a 400, as RFC 9112 asks: two names for one request is how a request is smuggled
+//! past a check of one of them), the token (when the server has one,
 //! every request must carry it: `Authorization: Bearer T`, the `armada_token` cookie the page
 //! gets, or `?token=T`), the `Host` (without a token the server answers only to loopback names,
 //! so a web page elsewhere cannot reach it through DNS rebinding), and the declared body size.
-//! Also the exposure rule: a non-loopback address needs a token.
+//! None of them reads the body: a request refused here is answered before its body is read
+//! (hyper then closes the connection rather than read the rest). Also the exposure rule: a
+//! non-loopback address needs a token.
 
 use crate::error::ApiError;
 use crate::state::AppState;
@@ -152,8 +156,18 @@ pub fn html_escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
-/// The guard: token, host and size, in that order.
+/// The guard: one `Host`, the token, the loopback `Host`, the size, in that order.
 pub async fn guard(State(state): State<AppState>, req: Request, next: Next) -> Response {
+    let hosts = req.headers().get_all(HOST).iter().count();
+    if hosts > 1 {
+        return refuse(
+            &req,
+            ApiError::new(
+                StatusCode::BAD_REQUEST,
+                format!("the Host header: expected one, found {hosts}: a request names one host"),
+            ),
+        );
+    }
     let mut set_cookie = None;
     match &state.token {
         Some(token) => match carried(&req) {

@@ -11,7 +11,23 @@
 //!
 //! After mini-redis, [`run`] takes its listener and its shutdown signal from the caller, so
 //! tests bind port 0 and talk to the real server. The case store is blocking (SQLite): it is
-//! used on blocking threads only, one request at a time ([`state::AppState::with_store`]).
+//! used on blocking threads only, one request at a time ([`state::AppState::with_store`]), and
+//! its lock is never held while a request plans: planning reads a copy ([`library`]).
+//!
+//! The limits, their defaults, and what a client meets past each (docs/api.md says the same):
+//!
+//! | limit | default | past it |
+//! |---|---|---|
+//! | [`Config::header_timeout`]: a request's head, counted from the connection's opening or its last answer (so also the keep-alive idle time) | 10 s | the connection is closed |
+//! | [`Config::body_timeout`]: the whole body, from when the handler reads it | 30 s | 408, closed |
+//! | [`Config::max_connections`]: connections served at once (lowered to the open-files limit less 64) | 4,096 | 503 at once, closed |
+//! | [`Config::budget`]: one heavy request's work (validate, import, export, team, plan, assemble, simulate, repair, a case saved from a plan), queueing included | 60 s | 503, the work stopped or abandoned |
+//! | [`Config::heavy_jobs`]: heavy jobs at once | the machine's cores | the next waits, within its budget |
+//! | [`Config::body_limit`] | 4 MiB | 413 before the body is read |
+//!
+//! Each request passes, in order: the duplicate-`Host` check, the token (so a client without
+//! it is answered 401 before its body is read), the loopback `Host` rule, the declared size;
+//! then the handler reads the body.
 //!
 //! It must not hold logic a library should own, and no core crate may depend on it.
 
@@ -20,6 +36,8 @@ pub mod body;
 pub mod error;
 pub mod guard;
 pub mod inputs;
+pub mod library;
+pub mod listen;
 pub mod page;
 pub mod state;
 
@@ -73,7 +91,11 @@ pub async fn run(
     config: Config,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
-    axum::serve(listener, app(config)).with_graceful_shutdown(shutdown).await
+    let limits = listen::Limits {
+        header_timeout: config.header_timeout,
+        max_connections: listen::effective_cap(config.max_connections, listen::open_files_limit()),
+    };
+    listen::serve(listener, app(config), limits, shutdown).await
 }
 
 /// Serves on `addr` from the calling thread until Ctrl-C: builds the runtime, binds the
@@ -95,5 +117,9 @@ pub fn serve_until_ctrl_c(
             }
         };
         run(listener, config, shutdown).await
-    })
+    })?;
+    // Heavy work given up past its budget may still be running on a blocking thread: the
+    // process does not wait for it to end.
+    runtime.shutdown_timeout(std::time::Duration::from_secs(1));
+    Ok(())
 }

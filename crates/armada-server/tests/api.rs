@@ -1,8 +1,8 @@
 //! The JSON API on a real listener (port 0), as a client sees it: every endpoint's good path,
 //! and bad, oversized and hostile input answered with a JSON 4xx that names the field; the
 //! token and the loopback rule; the case store under concurrent writes; repair, with its
-//! complaints (a zone among them), and a repair that does not keep the case store locked while
-//! it rehearses.
+//! complaints (a zone among them); a plan and a repair that answer while another request holds
+//! the case store's lock (they read the server's copy of the library).
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
 
@@ -740,40 +740,33 @@ fn a_zone_complaint_names_the_robots_that_entered_it_when_and_in_which_state() {
     }
 }
 
-/// What the case store saw: calls in order, and a planner's retrieval held inside the store
-/// (so inside the server's lock on it) until the test lets it go.
+/// A store call held inside the case store (so inside the server's lock on it) until the test
+/// lets it go.
 struct Gate {
-    /// Whether the next `best` (the planner's retrieval; repair's snapshot never calls it)
-    /// waits inside the store.
+    /// Whether the next `list` (a listing of the library) waits inside the store.
     armed: AtomicBool,
-    calls: Mutex<Sender<&'static str>>,
     held: Mutex<Sender<()>>,
     release: Mutex<Receiver<()>>,
 }
 
-/// A case store that tells a [`Gate`] of its calls.
+/// A case store whose `list` a [`Gate`] may hold.
 struct Gated {
     inner: Box<dyn CaseStore + Send>,
     gate: Arc<Gate>,
 }
 
-impl Gated {
-    fn saw(&self, call: &'static str) {
-        let _ = self.gate.calls.lock().unwrap().send(call);
-    }
-}
-
 impl CaseStore for Gated {
     fn index(&self) -> &CaseIndex {
-        self.saw("index");
         self.inner.index()
     }
     fn get(&self, id: &str) -> Result<Case, StoreError> {
-        self.saw("get");
         self.inner.get(id)
     }
     fn list(&self) -> Result<Vec<CaseSummary>, StoreError> {
-        self.saw("list");
+        if self.gate.armed.swap(false, Ordering::SeqCst) {
+            self.gate.held.lock().unwrap().send(()).unwrap();
+            self.gate.release.lock().unwrap().recv().unwrap();
+        }
         self.inner.list()
     }
     fn insert(&mut self, case: Case) -> Result<(), StoreError> {
@@ -789,27 +782,19 @@ impl CaseStore for Gated {
         self.inner.rate(id, verdict, now)
     }
     fn retrieve(&self, query: &Query, n: usize) -> Vec<Match> {
-        self.saw("retrieve");
         self.inner.retrieve(query, n)
     }
     fn best(&self, query: &Query) -> Result<Option<(Match, Case)>, StoreError> {
-        self.saw("best");
-        if self.gate.armed.swap(false, Ordering::SeqCst) {
-            self.gate.held.lock().unwrap().send(()).unwrap();
-            self.gate.release.lock().unwrap().recv().unwrap();
-        }
         self.inner.best(query)
     }
 }
 
 #[test]
-fn a_repair_answers_while_a_plan_request_holds_the_case_store() {
-    let (calls_tx, calls) = channel();
+fn a_plan_and_a_repair_answer_while_another_request_holds_the_case_store() {
     let (held_tx, held) = channel();
     let (release, release_rx) = channel();
     let gate = Arc::new(Gate {
         armed: AtomicBool::new(false),
-        calls: Mutex::new(calls_tx),
         held: Mutex::new(held_tx),
         release: Mutex::new(release_rx),
     });
@@ -821,76 +806,53 @@ fn a_repair_answers_while_a_plan_request_holds_the_case_store() {
             c
         }
     });
-    let mut plan = s.post("/api/plan", &json!({ "request": shore_patrol() })).json();
-    plan["globals"]["MaxVelocity"] = json!(1.0);
-    plan["globals"]["MissionTime"] = json!(300.0);
-    let body = serde_json::to_vec(&json!({ "plan": plan })).unwrap();
-    let expected = s.post("/api/repair", &json!({ "plan": plan })).json();
+    // With nothing else running: the plan, and the repair of a slowed copy of it.
+    let plan = s.post("/api/plan", &json!({ "request": shore_patrol() })).json();
+    let mut slow = plan.clone();
+    slow["globals"]["MaxVelocity"] = json!(1.0);
+    slow["globals"]["MissionTime"] = json!(300.0);
+    let expected = s.post("/api/repair", &json!({ "plan": slow })).json();
     assert!(
         expected["repairs"].as_array().unwrap().iter().any(|r| r["edit"] == "use_case"),
         "the repair reads the library: {expected:#}"
     );
+
+    // A listing takes the store's lock and keeps it, held inside the store. The order of
+    // events, not their timing, is the evidence: the plan and the repair answer before the
+    // listing is let go, so neither waited for the lock. A deadlock is turned into a failure
+    // after a bound no passing run comes near.
+    gate.armed.store(true, Ordering::SeqCst);
     let addr = s.addr;
-    let post = move |path: &'static str, body: Vec<u8>| {
+    let listing = std::thread::spawn(move || request(addr, "GET", "/api/cases", &[], None));
+    held.recv().unwrap();
+    let (answered_tx, answered) = channel();
+    let post = |path: &'static str, body: Value| {
+        let answered_tx = answered_tx.clone();
         std::thread::spawn(move || {
-            request(addr, "POST", path, &[("Content-Type", "application/json")], Some(&body))
+            let body = serde_json::to_vec(&body).unwrap();
+            let r = request(addr, "POST", path, &[("Content-Type", "application/json")], Some(&body));
+            answered_tx.send(path).unwrap();
+            r
         })
     };
-
-    // The order of events, not their timing, is the evidence: the repair's snapshot of the
-    // library is taken first; then a plan request takes the store's lock and keeps it, held
-    // inside the store; then the repair answers. Were the rehearsals run under the lock, the
-    // repair could answer only after the plan request let the lock go. A scheduler that gets
-    // the plan request to the lock only after the repair is done shows nothing either way, so
-    // the experiment is tried again (rarely needed: the lock is free within a moment of the
-    // snapshot, and the repair's rehearsals take far longer).
-    let plan_body = serde_json::to_vec(&json!({ "request": shore_patrol() })).unwrap();
-    let mut shown = false;
-    for _attempt in 0..5 {
-        while calls.try_recv().is_ok() {}
-        let (answered_tx, answered) = channel();
-        let repair = {
-            let body = body.clone();
-            std::thread::spawn(move || {
-                let r = request(
-                    addr,
-                    "POST",
-                    "/api/repair",
-                    &[("Content-Type", "application/json")],
-                    Some(&body),
-                );
-                answered_tx.send(()).unwrap();
-                r
-            })
-        };
-        // The repair is in the store, taking its snapshot.
-        calls.recv().unwrap();
-        gate.armed.store(true, Ordering::SeqCst);
-        let planning = post("/api/plan", plan_body.clone());
-        held.recv().unwrap();
-        // The plan request holds the lock. A repair still at work must answer now; a deadlock
-        // is turned into a failure after a bound no passing run comes near.
-        let answered_while_held = match answered.try_recv() {
-            Ok(()) => false,
-            Err(_) => {
-                let r = answered.recv_timeout(std::time::Duration::from_secs(600));
-                if r.is_err() {
-                    release.send(()).unwrap();
-                    panic!("the repair waited for the case store held by a plan request");
-                }
-                true
-            }
-        };
-        release.send(()).unwrap();
-        let repaired = repair.join().unwrap();
-        assert_eq!(repaired.status, 200, "{}", repaired.text());
-        assert_eq!(repaired.json(), expected, "the same report as with nothing else running");
-        let planned = planning.join().unwrap();
-        assert_eq!(planned.status, 200, "{}", planned.text());
-        if answered_while_held {
-            shown = true;
-            break;
+    let planning = post("/api/plan", json!({ "request": shore_patrol() }));
+    let repairing = post("/api/repair", json!({ "plan": slow }));
+    for _ in 0..2 {
+        if answered.recv_timeout(std::time::Duration::from_secs(600)).is_err() {
+            release.send(()).unwrap();
+            panic!("a plan or repair request waited for the case store held by a listing");
         }
     }
-    assert!(shown, "the repair never answered while a plan request held the case store");
+    release.send(()).unwrap();
+    assert_eq!(listing.join().unwrap().status, 200);
+    let planned = planning.join().unwrap();
+    assert_eq!(planned.status, 200, "{}", planned.text());
+    assert_eq!(
+        planned.json()["assignments"],
+        plan["assignments"],
+        "the same plan as with nothing else running"
+    );
+    let repaired = repairing.join().unwrap();
+    assert_eq!(repaired.status, 200, "{}", repaired.text());
+    assert_eq!(repaired.json(), expected, "the same report as with nothing else running");
 }

@@ -3,15 +3,18 @@
 //! robot FSA as a new case), `POST /api/cases/{id}/rate` (good or bad), `POST
 //! /api/cases/query` (retrieval by features, as the planner retrieves).
 //!
-//! Every call runs on a blocking thread under the store's one lock, so two requests never
-//! interleave inside the library, and every write is one SQLite transaction.
+//! Every store call runs on a blocking thread under the store's one lock, so two requests never
+//! interleave inside the library, and every write is one SQLite transaction. A case saved from
+//! a plan is made as heavy work from the server's copy of the library, outside the lock; only
+//! its insertion takes the lock.
 
 use crate::body::JsonBody;
 use crate::error::ApiError;
 use crate::inputs;
 use armada_cbr::store::sqlite::system_now;
-use armada_cbr::{Case, CaseKind, CaseSummary, Query, SaveAs, Verdict, case_from_plan_in, features};
-use armada_mission::plan::Plan;
+use armada_cbr::{
+    Case, CaseKind, CaseStore, CaseSummary, Query, SaveAs, Verdict, case_from_plan_in, features,
+};
 use armada_mission::suggest::did_you_mean;
 use armada_mission::value::Value;
 use axum::Json;
@@ -68,7 +71,7 @@ pub async fn list(
     let kind = params.kind.as_deref().filter(|k| !k.is_empty()).map(|k| kind_of("kind", k)).transpose()?;
     let words: Vec<String> =
         params.q.as_deref().unwrap_or("").split_whitespace().map(str::to_lowercase).collect();
-    let list = state.with_store(|store| Ok(store.list()?)).await?;
+    let list = state.read_store(|store| Ok(store.list()?)).await?;
     let cases: Vec<Listed> = list
         .into_iter()
         .filter(|s| kind.is_none_or(|k| s.kind == k) && matches_words(s, &words))
@@ -82,7 +85,7 @@ pub async fn get(
     State(state): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<Json<serde_json::Value>, ApiError> {
-    let case = state.with_store(move |store| Ok(store.get(&id)?)).await?;
+    let case = state.read_store(move |store| Ok(store.get(&id)?)).await?;
     Ok(Json(json!({
         "case": case.to_json_value(),
         "toml": case.to_toml(),
@@ -122,44 +125,28 @@ fn required<'a>(v: &'a Option<String>, field: &str, what: &str) -> Result<&'a st
     }
 }
 
-/// `POST /api/cases`.
-pub async fn add(
-    State(state): State<AppState>,
-    JsonBody(body): JsonBody<AddBody>,
-) -> Result<(StatusCode, Json<serde_json::Value>), ApiError> {
-    enum Source {
-        Doc(Box<Case>),
-        Plan { plan: Box<Plan>, robot: String, id: String, name: String, notes: String },
-    }
-    let source = match (&body.case, &body.plan) {
-        (Some(_), Some(_)) => {
-            return Err(ApiError::invalid(
-                "case",
-                "case: expected a case document or a plan to save from, found both",
-            ));
-        }
-        (None, None) => {
-            return Err(ApiError::invalid(
-                "case",
-                "case: expected a case document (\"case\") or a plan with a robot, an id and a name (\"plan\"), found neither",
-            ));
-        }
+/// The case a body of `POST /api/cases` adds: its document read, or the plan's robot FSA saved
+/// as a case (reading `library` for the slots' cases).
+pub fn case_of(body: &AddBody, library: &dyn CaseStore) -> Result<Case, ApiError> {
+    match (&body.case, &body.plan) {
+        (Some(_), Some(_)) => Err(ApiError::invalid(
+            "case",
+            "case: expected a case document or a plan to save from, found both",
+        )),
+        (None, None) => Err(ApiError::invalid(
+            "case",
+            "case: expected a case document (\"case\") or a plan with a robot, an id and a name (\"plan\"), found neither",
+        )),
         (Some(doc), None) => {
             let now = system_now();
-            let case = match doc {
+            match doc {
                 serde_json::Value::String(text) => {
-                    Case::from_toml(text, now).map_err(|e| ApiError::parse("case", &e))?
+                    Case::from_toml(text, now).map_err(|e| ApiError::parse("case", &e))
                 }
                 serde_json::Value::Object(_) => Case::from_json(&doc.to_string(), now)
-                    .map_err(|e| ApiError::invalid("case", format!("case: {}", e.message)))?,
-                _ => {
-                    return Err(ApiError::invalid(
-                        "case",
-                        "case: expected a case's TOML text or its JSON object",
-                    ));
-                }
-            };
-            Source::Doc(Box::new(case))
+                    .map_err(|e| ApiError::invalid("case", format!("case: {}", e.message))),
+                _ => Err(ApiError::invalid("case", "case: expected a case's TOML text or its JSON object")),
+            }
         }
         (None, Some(p)) => {
             let plan = inputs::plan("plan", p)?;
@@ -168,25 +155,23 @@ pub async fn add(
             armada_cbr::case::check_id(&id).map_err(|m| ApiError::invalid("id", format!("id: {m}")))?;
             let name = required(&body.name, "name", "a name for the new case (what it does, in a line)")?
                 .to_string();
-            Source::Plan {
-                plan: Box::new(plan),
-                robot,
-                id,
-                name,
-                notes: body.notes.clone().unwrap_or_default(),
-            }
+            let notes = body.notes.clone().unwrap_or_default();
+            let save = SaveAs { id, name, notes, saved_by: "armada serve".into(), now: system_now() };
+            case_from_plan_in(library, &plan, &robot, &save)
+                .map_err(|e| ApiError::invalid("robot", format!("robot: {e}")))
         }
-    };
+    }
+}
+
+/// `POST /api/cases`.
+pub async fn add(
+    State(state): State<AppState>,
+    JsonBody(body): JsonBody<AddBody>,
+) -> Result<(StatusCode, Json<serde_json::Value>), ApiError> {
+    let library = state.library().await?;
+    let case = state.heavy(move |_| case_of(&body, &*library)).await?;
     let case = state
         .with_store(move |store| {
-            let case = match source {
-                Source::Doc(c) => *c,
-                Source::Plan { plan, robot, id, name, notes } => {
-                    let save = SaveAs { id, name, notes, saved_by: "armada serve".into(), now: system_now() };
-                    case_from_plan_in(&*store, &plan, &robot, &save)
-                        .map_err(|e| ApiError::invalid("robot", format!("robot: {e}")))?
-                }
-            };
             store.insert(case.clone())?;
             Ok(case)
         })
@@ -265,7 +250,7 @@ pub async fn query(
     let q = Query::from_pairs(kind, pairs.iter().map(String::as_str))
         .map_err(|m| ApiError::invalid("features", format!("features: {m}")))?;
     let found = state
-        .with_store(move |store| {
+        .read_store(move |store| {
             let mut known: Vec<String> = features::known_features().into_iter().map(str::to_string).collect();
             known.extend(store.index().feature_names().map(str::to_string));
             for name in q.features.keys() {

@@ -3,22 +3,25 @@
 //! /api/export` (a plan, mission, request or team as TOML, JSON, DOT, SCXML or `.feature.data`),
 //! `POST /api/import` (a file's text: a `.feature.data` request, a plan, a MissionLab CDL
 //! mission, a team), and `POST /api/team` (a team file read and checked). The reading,
-//! checking and writing are armada-mission's.
+//! checking and writing are armada-mission's; they run as heavy work
+//! ([`crate::state::AppState::heavy`]): a 10,000-state document takes seconds to check.
 
 use crate::body::JsonBody;
 use crate::error::ApiError;
 use crate::inputs;
+use crate::state::AppState;
 use armada_mission::document::{self, Document, Format};
 use armada_mission::export::{dot, scxml};
 use armada_mission::request::{feature_data, toml_form};
 use armada_mission::validate::{Severity, has_errors};
 use axum::Json;
+use axum::extract::State;
 use serde::Deserialize;
 use serde_json::{Value, json};
 
 /// A document given in a body: its JSON object, or its text with an optional file name that
 /// tells the format (`.feature.data`, `.cdl`, `.toml`, `.json`; else the text tells).
-fn read(field: &str, v: &Value, name: Option<&str>) -> Result<(Document, Format), ApiError> {
+pub fn read(field: &str, v: &Value, name: Option<&str>) -> Result<(Document, Format), ApiError> {
     let (format, text) = match v {
         Value::Object(_) => (Format::Json, v.to_string()),
         Value::String(t) => (document::detect_format(name.unwrap_or(""), t), t.clone()),
@@ -69,29 +72,45 @@ pub struct DocumentBody {
 }
 
 /// `POST /api/validate`.
-pub async fn validate(JsonBody(body): JsonBody<DocumentBody>) -> Result<Json<Value>, ApiError> {
+pub async fn validate(
+    State(state): State<AppState>,
+    JsonBody(body): JsonBody<DocumentBody>,
+) -> Result<Json<Value>, ApiError> {
+    state.heavy(move |_| validated(&body)).await.map(Json)
+}
+
+/// The answer of `POST /api/validate`.
+pub fn validated(body: &DocumentBody) -> Result<Value, ApiError> {
     let (doc, format) = read("document", &body.document, body.name.as_deref())?;
     let diagnostics = armada_planner::check_document(&doc);
     let errors = diagnostics.iter().filter(|d| d.severity == Severity::Error).count();
-    Ok(Json(json!({
+    Ok(json!({
         "kind": kind_name(&doc),
         "summary": document::summary(&doc, format),
         "errors": errors,
         "warnings": diagnostics.len() - errors,
         "diagnostics": diagnostics,
-    })))
+    }))
 }
 
 /// `POST /api/import`: the document, read, as JSON, with what it is and its diagnostics.
-pub async fn import(JsonBody(body): JsonBody<DocumentBody>) -> Result<Json<Value>, ApiError> {
+pub async fn import(
+    State(state): State<AppState>,
+    JsonBody(body): JsonBody<DocumentBody>,
+) -> Result<Json<Value>, ApiError> {
+    state.heavy(move |_| imported(&body)).await.map(Json)
+}
+
+/// The answer of `POST /api/import`.
+pub fn imported(body: &DocumentBody) -> Result<Value, ApiError> {
     let (doc, format) = read("document", &body.document, body.name.as_deref())?;
-    Ok(Json(json!({
+    Ok(json!({
         "kind": kind_name(&doc),
         "format": format.describe(),
         "summary": document::summary(&doc, format),
         "diagnostics": armada_planner::check_document(&doc),
         "document": to_json(&doc),
-    })))
+    }))
 }
 
 /// The body of `POST /api/export`.
@@ -116,7 +135,15 @@ fn file_stem(name: &str) -> String {
 }
 
 /// `POST /api/export`.
-pub async fn export(JsonBody(body): JsonBody<ExportBody>) -> Result<Json<Value>, ApiError> {
+pub async fn export(
+    State(state): State<AppState>,
+    JsonBody(body): JsonBody<ExportBody>,
+) -> Result<Json<Value>, ApiError> {
+    state.heavy(move |_| exported(&body)).await.map(Json)
+}
+
+/// The answer of `POST /api/export`.
+pub fn exported(body: &ExportBody) -> Result<Value, ApiError> {
     let (doc, _) = read("document", &body.document, body.name.as_deref())?;
     let diagnostics = doc.validate();
     if has_errors(&diagnostics) {
@@ -167,9 +194,9 @@ pub async fn export(JsonBody(body): JsonBody<ExportBody>) -> Result<Json<Value>,
         Document::Request(r) => file_stem(r.overlay.as_deref().unwrap_or("request")),
         Document::Team(_) => "team".to_string(),
     };
-    Ok(Json(
+    Ok(
         json!({ "format": body.format, "filename": format!("{stem}.{ext}"), "media_type": media, "text": text }),
-    ))
+    )
 }
 
 /// The body of `POST /api/team`.
@@ -181,9 +208,17 @@ pub struct TeamBody {
 }
 
 /// `POST /api/team`: the team read and checked, as JSON and as its TOML file.
-pub async fn team(JsonBody(body): JsonBody<TeamBody>) -> Result<Json<Value>, ApiError> {
+pub async fn team(
+    State(state): State<AppState>,
+    JsonBody(body): JsonBody<TeamBody>,
+) -> Result<Json<Value>, ApiError> {
+    state.heavy(move |_| team_read(&body)).await.map(Json)
+}
+
+/// The answer of `POST /api/team`.
+pub fn team_read(body: &TeamBody) -> Result<Value, ApiError> {
     let team = inputs::team("team", &body.team)?;
-    Ok(Json(json!({ "team": team, "toml": team.to_toml() })))
+    Ok(json!({ "team": team, "toml": team.to_toml() }))
 }
 
 #[cfg(test)]

@@ -1,6 +1,7 @@
 //! `POST /api/plan` (the pre-mission and hybrid designs) and `POST /api/assemble` (the
 //! runtime design): the body's documents are read, checked against the limits, and handed to
-//! armada-planner with the case library; the answer is the plan document itself, the one
+//! armada-planner with a copy of the case library (the store's lock is not held while it
+//! plans), as heavy work ([`AppState::heavy`]); the answer is the plan document itself, the one
 //! `armada plan -o` writes. A plan whose tasks could not all be allocated is an answer, not an
 //! error: `status` is `"failed"` and `failures` says, per task, why and what would fix it.
 
@@ -82,11 +83,11 @@ pub fn check_point(field: &str, p: &Point) -> Result<(), ApiError> {
     }
 }
 
-/// The team of a body, or the example team.
-pub fn team_or_example(state: &AppState, team: Option<&serde_json::Value>) -> Result<Team, ApiError> {
+/// The team of a body, or `example`, checked against the limits.
+pub fn team_or(example: &Team, team: Option<&serde_json::Value>) -> Result<Team, ApiError> {
     let team = match team {
         Some(v) => inputs::team("team", v)?,
-        None => (*state.example_team).clone(),
+        None => example.clone(),
     };
     for (i, r) in team.robots.iter().enumerate() {
         check_point(&format!("team.robot[{i}].position"), &r.position)?;
@@ -135,14 +136,23 @@ pub fn plan_error(e: PlanError) -> ApiError {
     }
 }
 
-/// `POST /api/plan`.
-pub async fn plan(
-    State(state): State<AppState>,
-    JsonBody(body): JsonBody<PlanBody>,
-) -> Result<Json<Plan>, ApiError> {
+/// What `POST /api/plan` plans, read from its body.
+pub struct PlanInput {
+    /// The request.
+    pub request: Request,
+    /// The team, the example team if the body gave none.
+    pub team: Team,
+    /// The allocator.
+    pub options: Options,
+    /// Whether the plan is of the hybrid design.
+    pub hybrid: bool,
+}
+
+/// Reads and checks the body of `POST /api/plan` (`example`: the team if it gives none).
+pub fn plan_input(example: &Team, body: &PlanBody) -> Result<PlanInput, ApiError> {
     let request = inputs::request("request", &body.request)?;
     check_request_size(&request)?;
-    let team = team_or_example(&state, body.team.as_ref())?;
+    let team = team_or(example, body.team.as_ref())?;
     let options = Options {
         allocator: match body.allocator {
             AllocatorName::Cnp => Allocator::Cnp,
@@ -150,12 +160,23 @@ pub async fn plan(
         },
     };
     let hybrid = body.hybrid || request.cnp == Some(CnpMode::Hybrid);
+    Ok(PlanInput { request, team, options, hybrid })
+}
+
+/// `POST /api/plan`.
+pub async fn plan(
+    State(state): State<AppState>,
+    JsonBody(body): JsonBody<PlanBody>,
+) -> Result<Json<Plan>, ApiError> {
+    let library = state.library().await?;
+    let example = state.example_team.clone();
     let plan = state
-        .with_store(move |store| {
-            let made = if hybrid {
-                plan_hybrid(&request, &team, &*store, &options)
+        .heavy(move |_| {
+            let input = plan_input(&example, &body)?;
+            let made = if input.hybrid {
+                plan_hybrid(&input.request, &input.team, &*library, &input.options)
             } else {
-                plan_premission(&request, &team, &*store, &options)
+                plan_premission(&input.request, &input.team, &*library, &input.options)
             };
             made.map_err(plan_error)
         })
@@ -185,19 +206,29 @@ pub fn check_globals(globals: &BTreeMap<String, Value>) -> Result<Params, ApiErr
     Ok(out)
 }
 
+/// Reads and checks the body of `POST /api/assemble` (`example`: the team if it gives none).
+pub fn assemble_input(example: &Team, body: AssembleBody) -> Result<(RuntimeRequest, Team), ApiError> {
+    let team = team_or(example, body.team.as_ref())?;
+    let globals = check_globals(&body.globals)?;
+    for (robot, p) in &body.deploy {
+        check_point(&format!("deploy.{robot}"), p)?;
+    }
+    Ok((RuntimeRequest { mission_type: body.mission_type, deploy: body.deploy, globals }, team))
+}
+
 /// `POST /api/assemble`.
 pub async fn assemble(
     State(state): State<AppState>,
     JsonBody(body): JsonBody<AssembleBody>,
 ) -> Result<Json<Plan>, ApiError> {
-    let team = team_or_example(&state, body.team.as_ref())?;
-    let globals = check_globals(&body.globals)?;
-    for (robot, p) in &body.deploy {
-        check_point(&format!("deploy.{robot}"), p)?;
-    }
-    let request = RuntimeRequest { mission_type: body.mission_type, deploy: body.deploy, globals };
-    let plan =
-        state.with_store(move |store| assemble_runtime(&request, &team, &*store).map_err(plan_error)).await?;
+    let library = state.library().await?;
+    let example = state.example_team.clone();
+    let plan = state
+        .heavy(move |_| {
+            let (request, team) = assemble_input(&example, body)?;
+            assemble_runtime(&request, &team, &*library).map_err(plan_error)
+        })
+        .await?;
     Ok(Json(plan))
 }
 

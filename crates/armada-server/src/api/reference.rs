@@ -17,7 +17,7 @@ use serde_json::{Value, json};
 
 /// `GET /api/info`.
 pub async fn info(State(state): State<AppState>) -> Result<Json<Value>, ApiError> {
-    let cases = state.with_store(|store| Ok(store.len())).await?;
+    let cases = state.read_store(|store| Ok(store.len())).await?;
     Ok(Json(json!({
         "name": "armada",
         "version": env!("CARGO_PKG_VERSION"),

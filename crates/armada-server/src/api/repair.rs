@@ -7,22 +7,18 @@
 //! rehearsal before and after it.
 //!
 //! The finding, proposing, rehearsing and ranking are armada-repair's; this module reads the
-//! body, checks it, and runs the repair on a blocking thread with a rehearsal permit. The case
-//! library (which repair reads for "retrieve a different case") is not held while the
-//! rehearsals run: a [`CaseSnapshot`] of what repair reads is taken under the library's lock,
-//! which is then released, and the diagnosis runs on the snapshot. Should the snapshot lack a
-//! case the diagnosis asks for, the diagnosis runs again on the library under its lock, so the
-//! answer is always the one the library gives.
+//! body, checks it, and runs the repair as heavy work with a rehearsal permit
+//! ([`AppState::rehearsal`]). The case library (which repair reads for "retrieve a different
+//! case") is not held while the rehearsals run: repair reads the server's copy of it
+//! ([`Library`]), taken under the store's lock, which is then released.
 
 use crate::api::simulate::{check_fault_robots, check_faults, scenario_for};
 use crate::body::JsonBody;
 use crate::error::ApiError;
 use crate::inputs;
-use crate::state::{AppState, MAX_SIM_TIME, blocking};
-use armada_cbr::case::{Case, Rating, Verdict};
-use armada_cbr::store::{CaseSummary, StoreError, not_found};
-use armada_cbr::time::Timestamp;
-use armada_cbr::{CaseIndex, CaseStore, Query};
+use crate::library::Library;
+use crate::state::{AppState, MAX_SIM_TIME};
+use armada_cbr::CaseStore;
 use armada_mission::plan::{Design, Plan};
 use armada_mission::value::Value as MissionValue;
 use armada_repair::complaint::Complaint;
@@ -32,8 +28,6 @@ use axum::Json;
 use axum::extract::State;
 use serde::Deserialize;
 use serde_json::{Value, json};
-use std::cell::Cell;
-use std::collections::BTreeMap;
 
 /// The most complaints one request may make (each adds rehearsals of its candidate repairs).
 pub const MAX_COMPLAINTS: usize = 20;
@@ -66,11 +60,18 @@ fn one() -> u64 {
     1
 }
 
-/// `POST /api/repair`.
-pub async fn repair(
-    State(state): State<AppState>,
-    JsonBody(body): JsonBody<RepairBody>,
-) -> Result<Json<Value>, ApiError> {
+/// What `POST /api/repair` repairs, read from its body.
+pub struct RepairInput {
+    /// The plan.
+    pub plan: Plan,
+    /// The rehearsals' seed, faults, time limit, and the complaints.
+    pub opts: Options,
+    /// The number of the repair to make.
+    pub apply: Option<usize>,
+}
+
+/// Reads and checks the body of `POST /api/repair`.
+pub fn repair_input(body: RepairBody) -> Result<RepairInput, ApiError> {
     if let Some(t) = body.time_limit {
         if !(t > 0.0 && t <= MAX_SIM_TIME) {
             return Err(ApiError::invalid(
@@ -120,46 +121,22 @@ pub async fn repair(
         (natural > MAX_SIM_TIME).then_some(MAX_SIM_TIME)
     });
     let opts = Options { seed: body.seed, time_limit, faults: body.faults, complaints };
-    let apply = body.apply;
-    let seed = opts.seed;
-    let permit = state
-        .simulations
-        .clone()
-        .acquire_owned()
-        .await
-        .map_err(|_| ApiError::internal("the server is shutting down"))?;
-    // The cases repair may read, taken under the library's lock; the rehearsals run after it
-    // is released, so a plan or case request is not kept waiting by them.
-    let (plan, snapshot) = state
-        .with_store(move |store| {
-            let snapshot = CaseSnapshot::take(&*store, &plan);
-            Ok((plan, snapshot))
+    Ok(RepairInput { plan, opts, apply: body.apply })
+}
+
+/// `POST /api/repair`.
+pub async fn repair(
+    State(state): State<AppState>,
+    JsonBody(body): JsonBody<RepairBody>,
+) -> Result<Json<Value>, ApiError> {
+    let library = state.library().await?;
+    let answer = state
+        .rehearsal(move |_| {
+            let input = repair_input(body)?;
+            let report = diagnose_on(&input.plan, &library, &input.opts)?;
+            answer(&input.plan, &report, input.opts.seed, input.apply)
         })
         .await?;
-    let (plan, opts, report) = blocking(move || {
-        let report = diagnose_plan(&plan, &snapshot, &opts)?;
-        Ok((plan, opts, report))
-    })
-    .await?;
-    let (plan, report) = match report {
-        Some(report) => (plan, report),
-        // The snapshot lacked a case repair asked for (armada-repair read more of the library
-        // than the snapshot takes): the whole diagnosis again on the library itself, under its
-        // lock, so the answer is still the one the library gives.
-        None => {
-            state
-                .with_store(move |store| {
-                    let report = diagnose(&plan, Some(&*store), &opts).map_err(not_rehearsable)?;
-                    Ok((plan, report))
-                })
-                .await?
-        }
-    };
-    let answer = blocking(move || {
-        let _permit = permit;
-        answer(&plan, &report, seed, apply)
-    })
-    .await?;
     Ok(Json(answer))
 }
 
@@ -167,15 +144,10 @@ fn not_rehearsable(e: RepairError) -> ApiError {
     ApiError::invalid("plan", format!("plan: cannot be rehearsed: {e}"))
 }
 
-/// Diagnoses the plan on the snapshot; none if the snapshot turned out to lack a case the
-/// diagnosis asked for. It takes no lock: it is given no handle to the library.
-pub fn diagnose_plan(
-    plan: &Plan,
-    snapshot: &CaseSnapshot,
-    opts: &Options,
-) -> Result<Option<Report>, ApiError> {
-    let report = diagnose(plan, Some(snapshot as &dyn CaseStore), opts).map_err(not_rehearsable)?;
-    Ok(snapshot.was_enough().then_some(report))
+/// Diagnoses the plan on the copy of the case library. It takes no lock: it is given no
+/// handle to the store.
+pub fn diagnose_on(plan: &Plan, library: &Library, opts: &Options) -> Result<Report, ApiError> {
+    diagnose(plan, Some(library as &dyn CaseStore), opts).map_err(not_rehearsable)
 }
 
 /// The answer: the report, the seed and, with `apply`, the plan with that repair made.
@@ -206,107 +178,12 @@ fn answer(plan: &Plan, report: &Report, seed: u64, apply: Option<usize>) -> Resu
     Ok(out)
 }
 
-/// How many of the library's cases armada-repair weighs for a task ("the library's next case"
-/// comes from the best four); the snapshot holds at least these.
-const CASES_PER_TASK: usize = 4;
-
-/// What repair reads of the case library, copied out of it under its lock: the whole index
-/// (so any retrieval gives what the library gives) and the cases retrieval can name for the
-/// plan's tasks. It is read-only; a case it lacks is noted (see [`CaseSnapshot::was_enough`]).
-pub struct CaseSnapshot {
-    index: CaseIndex,
-    cases: BTreeMap<String, Case>,
-    /// Ids the library holds but could not be read: the library's own error for each.
-    unreadable: BTreeMap<String, StoreError>,
-    /// Whether a case was asked for that the snapshot did not take.
-    missed: Cell<bool>,
-}
-
-impl CaseSnapshot {
-    /// Takes the index and, for each task the plan gives a robot, the cases the library
-    /// retrieves for it.
-    pub fn take(store: &dyn CaseStore, plan: &Plan) -> CaseSnapshot {
-        let mut cases = BTreeMap::new();
-        let mut unreadable = BTreeMap::new();
-        if let Some(request) = &plan.request {
-            for a in &plan.assignments {
-                let Some(task) = request.task(a.task_id) else { continue };
-                for m in store.retrieve(&Query::for_task(task, 1), CASES_PER_TASK) {
-                    if cases.contains_key(&m.case_id) || unreadable.contains_key(&m.case_id) {
-                        continue;
-                    }
-                    match store.get(&m.case_id) {
-                        Ok(case) => {
-                            cases.insert(m.case_id, case);
-                        }
-                        Err(e) => {
-                            unreadable.insert(m.case_id, e);
-                        }
-                    }
-                }
-            }
-        }
-        CaseSnapshot { index: store.index().clone(), cases, unreadable, missed: Cell::new(false) }
-    }
-
-    /// Whether every case asked of it was one it took (else the diagnosis on it may differ
-    /// from the library's, and must be run on the library).
-    pub fn was_enough(&self) -> bool {
-        !self.missed.get()
-    }
-
-    fn read_only(&self) -> StoreError {
-        StoreError::Refused {
-            path: "<the repair's snapshot of the case library>".into(),
-            message: "the snapshot is read-only".into(),
-        }
-    }
-}
-
-impl CaseStore for CaseSnapshot {
-    fn index(&self) -> &CaseIndex {
-        &self.index
-    }
-
-    fn get(&self, id: &str) -> Result<Case, StoreError> {
-        if let Some(case) = self.cases.get(id) {
-            return Ok(case.clone());
-        }
-        if let Some(e) = self.unreadable.get(id) {
-            return Err(e.clone());
-        }
-        if self.index.contains(id) {
-            self.missed.set(true);
-        }
-        Err(not_found(&self.index, id))
-    }
-
-    fn list(&self) -> Result<Vec<CaseSummary>, StoreError> {
-        Ok(self.cases.values().map(CaseSummary::of).collect())
-    }
-
-    fn insert(&mut self, _: Case) -> Result<(), StoreError> {
-        Err(self.read_only())
-    }
-
-    fn insert_all(&mut self, _: Vec<Case>) -> Result<(), StoreError> {
-        Err(self.read_only())
-    }
-
-    fn remove(&mut self, _: &str) -> Result<Case, StoreError> {
-        Err(self.read_only())
-    }
-
-    fn rate(&mut self, _: &str, _: Verdict, _: Timestamp) -> Result<Rating, StoreError> {
-        Err(self.read_only())
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::state::{Config, EXAMPLE_TEAM};
     use armada_cbr::MemoryStore;
+    use armada_cbr::time::Timestamp;
     use armada_mission::team::Team;
     use armada_repair::edits::Edit;
 
@@ -324,7 +201,7 @@ mod tests {
     }
 
     #[test]
-    fn the_diagnosis_runs_on_a_snapshot_while_the_library_is_locked_and_gives_the_librarys_report() {
+    fn the_diagnosis_runs_on_the_library_copy_while_the_store_is_locked_and_gives_the_stores_report() {
         let store = MemoryStore::with_builtin(Timestamp(0)).unwrap();
         let plan = slow_shore_patrol(&store);
         let opts = Options { seed: 1, ..Options::default() };
@@ -337,11 +214,8 @@ mod tests {
 
         let state = AppState::new(Config::new(Box::new(store), "in memory"));
         let runtime = tokio::runtime::Builder::new_current_thread().build().unwrap();
-        let for_snapshot = plan.clone();
-        let snapshot = runtime
-            .block_on(state.with_store(move |store| Ok(CaseSnapshot::take(&*store, &for_snapshot))))
-            .unwrap();
-        // Another request holds the library's lock for the whole diagnosis.
+        let library = runtime.block_on(state.library()).unwrap();
+        // Another request holds the store's lock for the whole diagnosis.
         let (held, is_held) = std::sync::mpsc::channel();
         let (release, released) = std::sync::mpsc::channel::<()>();
         let holder = {
@@ -358,21 +232,9 @@ mod tests {
             })
         };
         is_held.recv().unwrap();
-        let on_snapshot = diagnose_plan(&plan, &snapshot, &opts).unwrap();
+        let on_copy = diagnose_on(&plan, &library, &opts).unwrap();
         release.send(()).unwrap();
         holder.join().unwrap();
-        assert_eq!(on_snapshot, Some(live));
-    }
-
-    #[test]
-    fn a_snapshot_without_a_case_the_diagnosis_asks_for_says_so() {
-        let store = MemoryStore::with_builtin(Timestamp(0)).unwrap();
-        let plan = slow_shore_patrol(&store);
-        let mut snapshot = CaseSnapshot::take(&store, &plan);
-        assert!(!snapshot.cases.is_empty());
-        snapshot.cases.clear();
-        let opts = Options { seed: 1, ..Options::default() };
-        assert_eq!(diagnose_plan(&plan, &snapshot, &opts).unwrap(), None);
-        assert!(snapshot.insert(store.get("intercept-surface").unwrap()).is_err(), "read-only");
+        assert_eq!(on_copy, live);
     }
 }

@@ -8,12 +8,13 @@
 //! `armada simulate PLAN.json` does: a pre-mission or hybrid plan in the world its tasks imply,
 //! a runtime plan in its mission type's world.
 //!
-//! Rehearsals run on blocking threads, at most `Config::simulations` at once.
+//! Rehearsals run as heavy work ([`AppState::heavy`]), at most `Config::simulations` at once;
+//! a rehearsal past the request's budget stops between two steps.
 
 use crate::body::JsonBody;
 use crate::error::ApiError;
 use crate::inputs;
-use crate::state::{AppState, MAX_SIM_TIME, blocking};
+use crate::state::{AppState, Budget, MAX_SIM_TIME};
 use armada_mission::plan::Plan;
 use armada_mission::validate::has_errors;
 use armada_mission::vocabulary::vocabulary;
@@ -158,6 +159,12 @@ pub fn scenario_for(plan: &Plan, time_limit: Option<f64>) -> Result<Scenario, Ap
     Ok(scenario)
 }
 
+/// Checks the body of `POST /api/simulate` and reads its plan.
+pub fn simulate_input(body: &SimulateBody) -> Result<Plan, ApiError> {
+    check_body(body)?;
+    inputs::plan("plan", &body.plan)
+}
+
 fn check_body(body: &SimulateBody) -> Result<(), ApiError> {
     if let Some(t) = body.time_limit {
         if !(t > 0.0 && t <= MAX_SIM_TIME) {
@@ -263,8 +270,14 @@ fn frame(world: &World, states: &mut States) -> Frame {
     }
 }
 
-/// Runs a rehearsal to its end (blocking: call it off the async threads).
-pub fn rehearse(scenario: Scenario, seed: u64, frame_every: f64) -> Result<Rehearsal, ApiError> {
+/// Runs a rehearsal to its end (blocking: call it off the async threads), or until `budget`
+/// is spent.
+pub fn rehearse(
+    scenario: Scenario,
+    seed: u64,
+    frame_every: f64,
+    budget: &Budget,
+) -> Result<Rehearsal, ApiError> {
     scenario.check().map_err(|m| ApiError::invalid("plan", format!("plan: cannot be rehearsed: {m}")))?;
     let name = scenario.name.clone();
     let map = scenario.map.clone();
@@ -307,6 +320,9 @@ pub fn rehearse(scenario: Scenario, seed: u64, frame_every: f64) -> Result<Rehea
     let mut step = 0usize;
     let mut trace = Vec::new();
     while !world.is_over() {
+        if budget.spent() {
+            return Err(budget.exceeded());
+        }
         trace.clear();
         world.step(&mut trace, false);
         for record in &trace {
@@ -352,22 +368,15 @@ pub async fn simulate(
     State(state): State<AppState>,
     JsonBody(body): JsonBody<SimulateBody>,
 ) -> Result<Json<Rehearsal>, ApiError> {
-    check_body(&body)?;
-    let plan = inputs::plan("plan", &body.plan)?;
-    let permit = state
-        .simulations
-        .clone()
-        .acquire_owned()
-        .await
-        .map_err(|_| ApiError::internal("the server is shutting down"))?;
-    let out = blocking(move || {
-        let _permit = permit;
-        let mut scenario = scenario_for(&plan, body.time_limit)?;
-        scenario.lesion |= body.lesion;
-        check_fault_robots(&body.faults, &scenario.team)?;
-        scenario.faults.extend(body.faults);
-        rehearse(scenario, body.seed, body.frame_every.unwrap_or(1.0))
-    })
-    .await?;
+    let out = state
+        .rehearsal(move |budget| {
+            let plan = simulate_input(&body)?;
+            let mut scenario = scenario_for(&plan, body.time_limit)?;
+            scenario.lesion |= body.lesion;
+            check_fault_robots(&body.faults, &scenario.team)?;
+            scenario.faults.extend(body.faults);
+            rehearse(scenario, body.seed, body.frame_every.unwrap_or(1.0), budget)
+        })
+        .await?;
     Ok(Json(out))
 }
