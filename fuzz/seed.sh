@@ -17,6 +17,20 @@ seed cdl_import "$ml"/*.cdl
 seed cbl_import "$ml"/*.cbl cases/*.toml
 seed maps_and_scenarios "$ml"/*.ovl "$ml"/mine_land.txt examples/scenarios/*.toml
 seed cnp_bids_csv examples/bids.csv crates/armada/tests/data/allocate/*
+seed server_bodies fuzz/seeds/server_bodies/*.json
+# The server's hostile bodies (issue 24), made here rather than kept in git: CDL nested 2,000
+# deep, a robot id of 70,000 characters, JSON nested 2,000 deep, malformed JSON. (The 3.9 MB
+# task name is in crates/armada-server/tests/limits.rs only: a seed that large would slow
+# every run.)
+{
+  printf '{"name": "deep.cdl", "document": "instBP $M from movement(\\n'
+  for i in $(seq 0 1999); do printf 'a%d = B%d:DRIVE_W_SPIN(\\n' "$i" "$i"; done
+  printf ')%.0s' $(seq 0 2000); printf ';\\n"}'
+} > fuzz/corpus/server_bodies/seed-deep-cdl.json
+printf '{"team": "[[robot]]\\nid = \\"%s\\"\\nvehicle = \\"USV\\"\\nposition = [1.0, 2.0]\\n"}' \
+  "$(head -c 70000 /dev/zero | tr '\0' u)" > fuzz/corpus/server_bodies/seed-long-id.json
+head -c 2000 /dev/zero | tr '\0' '[' > fuzz/corpus/server_bodies/seed-deep-json.json
+printf '{"request": [1, 2,, }' > fuzz/corpus/server_bodies/seed-malformed.json
 mkdir -p fuzz/corpus/cnp_decode fuzz/corpus/cnp_machines fuzz/corpus/net_wire
 # The hostile inputs of issue 24 (crates/armada/tests/limits.rs holds each as a test): made
 # here, not kept in git. repeat N TEXT prints TEXT N times.
