@@ -25,7 +25,7 @@ pub const TOKEN_COOKIE: &str = "armada_token";
 pub enum ExposureError {
     /// A non-loopback address without a token.
     #[error(
-        "--addr {addr}: expected a loopback address (127.0.0.1, ::1) or a --token, found a non-loopback address without one: every request must then carry the token"
+        "--addr {addr}: expected a loopback address (127.0.0.1, ::1) or a token (--token-file, $ARMADA_TOKEN or --token), found a non-loopback address without one: every request must then carry the token"
     )]
     NeedsToken {
         /// The address asked for with `--addr`.

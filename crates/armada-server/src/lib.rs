@@ -98,14 +98,17 @@ pub async fn run(
     listen::serve(listener, app(config), limits, shutdown).await
 }
 
-/// Serves on `addr` from the calling thread until Ctrl-C: builds the runtime, binds the
-/// address, calls `ready` with the address bound (port 0 is given one), and runs. For a caller
-/// without a runtime of its own, such as the command line.
+/// Serves on `addr` from the calling thread until Ctrl-C: raises the process's open-files
+/// limit to its hard limit ([`listen::raise_open_files_limit`]: a soft limit of 1,024 would
+/// cap the connections at 960), builds the runtime, binds the address, calls `ready` with the
+/// address bound (port 0 is given one), and runs. For a caller without a runtime of its own,
+/// such as the command line.
 pub fn serve_until_ctrl_c(
     addr: std::net::SocketAddr,
     config: Config,
     ready: impl FnOnce(std::net::SocketAddr),
 ) -> std::io::Result<()> {
+    listen::raise_open_files_limit();
     let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
     runtime.block_on(async move {
         let listener = TcpListener::bind(addr).await?;

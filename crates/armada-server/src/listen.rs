@@ -39,6 +39,26 @@ pub fn open_files_limit() -> Option<u64> {
     line.trim_start_matches("Max open files").split_whitespace().next()?.parse().ok()
 }
 
+/// Raises this process's soft limit on open files to its hard limit (at most 1,048,576), as
+/// a server that holds many connections should; returns the soft limit in force after. Unix
+/// only; elsewhere, or if the system refuses, the limit stays as it was.
+#[cfg(unix)]
+pub fn raise_open_files_limit() -> Option<u64> {
+    use rustix::process::{Resource, Rlimit, getrlimit, setrlimit};
+    let now = getrlimit(Resource::Nofile);
+    let want = now.maximum.map_or(1 << 20, |m| m.min(1 << 20));
+    if now.current.is_some_and(|c| c < want) {
+        let _ = setrlimit(Resource::Nofile, Rlimit { current: Some(want), maximum: now.maximum });
+    }
+    getrlimit(Resource::Nofile).current
+}
+
+/// Raises this process's soft limit on open files (on Unix only: here it stays as it is).
+#[cfg(not(unix))]
+pub fn raise_open_files_limit() -> Option<u64> {
+    None
+}
+
 /// The cap on connections that this process can keep: the one asked, lowered to
 /// [`RESERVED_FILES`] below the open-files limit (past it, accepting fails and new clients
 /// would wait in the kernel's queue instead of being answered), and within 1 to [`MAX_CAP`].

@@ -37,32 +37,6 @@ fn info_within_guard(addr: SocketAddr) -> (Response, Duration) {
     rx.recv_timeout(HANG_GUARD).unwrap_or_else(|_| panic!("GET /api/info: no answer within {HANG_GUARD:?}"))
 }
 
-/// Raises this process's soft limit on open files to at least `needed` (up to the hard
-/// limit); the reason it cannot, if it cannot.
-#[cfg(unix)]
-fn open_files_for(needed: u64) -> Result<(), String> {
-    use rustix::process::{Resource, Rlimit, getrlimit, setrlimit};
-    let now = getrlimit(Resource::Nofile);
-    if now.current.is_none_or(|c| c >= needed) {
-        return Ok(());
-    }
-    match now.maximum {
-        Some(max) if max < needed => {
-            Err(format!("the hard limit on open files is {max}, the test needs {needed}"))
-        }
-        max => {
-            let current = Some(max.map_or(needed, |m| m.min(needed.max(20_000))));
-            setrlimit(Resource::Nofile, Rlimit { current, maximum: max })
-                .map_err(|e| format!("raising the open-files limit to {needed}: {e}"))
-        }
-    }
-}
-
-#[cfg(not(unix))]
-fn open_files_for(_: u64) -> Result<(), String> {
-    Err("raising the open-files limit is written for Unix only".into())
-}
-
 /// A connection that sent part of a request's head and nothing more.
 fn half_head(addr: SocketAddr) -> TcpStream {
     let mut s = TcpStream::connect(addr).unwrap();
@@ -113,10 +87,15 @@ fn still_held(s: &TcpStream) -> bool {
 
 #[test]
 fn idle_connections_and_half_sent_requests_leave_the_server_answering_others() {
-    // Server and clients share this process: two descriptors a connection, and room to spare.
-    if let Err(why) = open_files_for(2_600) {
-        eprintln!("skipped: {why}");
-        return;
+    // Server and clients share this process: two descriptors a connection, and room to
+    // spare. The limit is raised as `armada serve` raises it.
+    let needed = 2_600;
+    match listen::raise_open_files_limit() {
+        Some(n) if n < needed => {
+            eprintln!("skipped: this process may open {n} files (its hard limit), the test needs {needed}");
+            return;
+        }
+        _ => {}
     }
     let cap = listen::effective_cap(DEFAULT_MAX_CONNECTIONS, listen::open_files_limit());
     assert!(cap > 1_201, "the default cap ({cap}) holds every connection this test opens and one more");

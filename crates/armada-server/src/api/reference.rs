@@ -29,6 +29,8 @@ pub async fn info(State(state): State<AppState>) -> Result<Json<Value>, ApiError
             "tasks": MAX_TASKS,
             "robots": MAX_ROBOTS,
             "simulated_seconds": MAX_SIM_TIME,
+            "body_timeout_seconds": state.body_timeout.as_secs_f64(),
+            "budget_seconds": state.budget.as_secs_f64(),
         },
     })))
 }

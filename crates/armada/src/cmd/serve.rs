@@ -135,9 +135,10 @@ pub fn run(args: Args) -> Result<(), Failure> {
     config.budget = Duration::from_secs_f64(args.budget);
     let asked = args.max_connections as usize;
     config.max_connections = asked;
-    let open_files = listen::open_files_limit();
-    let cap = listen::effective_cap(asked, open_files);
     armada_server::serve_until_ctrl_c(addr, config, move |bound| {
+        // Read here, after the server raised the limit it may.
+        let open_files = listen::open_files_limit();
+        let cap = listen::effective_cap(asked, open_files);
         // Written, not printed: a reader that goes away (`armada serve | head -1`) must not
         // bring the server down with it.
         let query = token.as_deref().map(|t| format!("?token={t}")).unwrap_or_default();
