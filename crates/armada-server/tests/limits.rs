@@ -144,12 +144,10 @@ fn a_connection_over_the_cap_is_answered_503_at_once() {
         c
     });
     let held: Vec<TcpStream> = (0..8).map(|_| TcpStream::connect(s.addr).unwrap()).collect();
-    // The eighth may still be in the accept queue: each held one is known taken once it is
-    // seen open, and the ninth is then over the cap.
+    // The server accepts in order: by the time it takes the ninth, the eight hold every slot.
     for h in &held {
         assert!(still_held(h));
     }
-    std::thread::sleep(Duration::from_millis(200));
     let (tx, rx) = channel();
     let addr = s.addr;
     std::thread::spawn(move || {
