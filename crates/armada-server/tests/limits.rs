@@ -452,3 +452,57 @@ fn hostile_inputs_get_their_documented_status_and_the_server_stays_up() {
     let bearer = [("Authorization", "Bearer a-long-test-token-0123")];
     assert_eq!(request(t.addr, "GET", "/api/info", &bearer, None).status, 200);
 }
+
+/// A mission whose robot runs sub-FSA `S0`, which runs `S1`, ... up to `S{n-1}`: the input
+/// whose cycle check once took the server's async threads for seconds.
+fn chained_sub_fsas(n: usize) -> String {
+    let mut m = String::from(
+        "kind = \"mission\"\nname = \"chain\"\n\n[[robot]]\nid = \"usv1\"\n\n[robot.fsa]\nstart = \"Start\"\n\n\
+[[robot.fsa.state]]\nid = \"Start\"\nbehavior = \"StartSubMission\"\nrun = \"S0\"\n\n\
+[[robot.fsa.transition]]\nfrom = \"Start\"\nto = \"Start\"\ntrigger = \"Never\"\n",
+    );
+    for i in 0..n {
+        let (behavior, run) = if i + 1 < n {
+            ("StartSubMission", format!("run = \"S{}\"\n", i + 1))
+        } else {
+            ("Stop", String::new())
+        };
+        m.push_str(&format!(
+            "\n[sub_fsa.S{i}]\nstart = \"A\"\n\n[[sub_fsa.S{i}.state]]\nid = \"A\"\nbehavior = \"{behavior}\"\n{run}\n\
+[[sub_fsa.S{i}.transition]]\nfrom = \"A\"\nto = \"A\"\ntrigger = \"Never\"\n"
+        ));
+    }
+    m
+}
+
+#[test]
+fn validations_of_long_sub_fsa_chains_leave_light_requests_answered() {
+    let s = Server::start();
+    let body =
+        serde_json::to_vec(&json!({ "document": chained_sub_fsas(3_000), "name": "chain.toml" })).unwrap();
+    let addr = s.addr;
+    let started = Instant::now();
+    let heavy: Vec<_> = (0..2)
+        .map(|_| {
+            let body = body.clone();
+            std::thread::spawn(move || (post_raw(addr, "/api/validate", &body), started.elapsed()))
+        })
+        .collect();
+    let mut light = Vec::new();
+    while heavy.iter().any(|h| !h.is_finished()) && started.elapsed() < HOLD_GUARD {
+        let (r, took) = info_within_guard(addr);
+        assert_eq!(r.status, 200, "{}", r.text());
+        light.push(took);
+    }
+    for h in heavy {
+        let (r, after) = h.join().unwrap();
+        assert_eq!(r.status, 200, "{}", &r.text()[..r.text().len().min(400)]);
+        assert_eq!(r.json()["errors"], 0, "{}", &r.text()[..r.text().len().min(400)]);
+        eprintln!("a validation of 3,000 chained sub-FSAs: answered after {after:?}");
+    }
+    eprintln!(
+        "meanwhile {} GET /api/info answered, the slowest in {:?}",
+        light.len(),
+        light.iter().max().copied().unwrap_or_default()
+    );
+}
