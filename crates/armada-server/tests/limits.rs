@@ -1,7 +1,8 @@
 //! The server's limits, as a hostile client meets them on a real listener (port 0): 1,100 idle
 //! connections and 100 half-sent requests leave it answering others; a connection over the
 //! cap is answered 503 at once; a client without the token is refused before it sends its
-//! body; a heavy request past its budget is given up (503) while light ones are answered; and
+//! body; a heavy request past its budget is given up (503) while light ones are answered, as
+//! they are while two validations of 3,000 chained sub-FSAs run; and
 //! every input issue 24 names (CDL nested 2,000 deep, a 70,000-character id, a 3.9 MB task
 //! name, malformed JSON, two `Host` headers, an oversized body, no token, path traversal) is
 //! answered with its documented status, the server still up after each.
