@@ -103,7 +103,9 @@ fn idle_connections_and_half_sent_requests_leave_the_server_answering_others() {
     let s = Server::start();
     let opened = Instant::now();
     let idle: Vec<TcpStream> = (0..1_100).map(|_| TcpStream::connect(s.addr).unwrap()).collect();
+    let heads_opened = Instant::now();
     let heads: Vec<TcpStream> = (0..50).map(|_| half_head(s.addr)).collect();
+    let bodies_opened = Instant::now();
     let bodies: Vec<TcpStream> = (0..50).map(|_| half_body(s.addr)).collect();
     let sent = opened.elapsed();
 
@@ -117,16 +119,16 @@ fn idle_connections_and_half_sent_requests_leave_the_server_answering_others() {
         assert!(still_held(s), "a connection within the cap is held open, not answered");
     }
 
-    // How long each kind is held: an idle or half-sent head until the header timeout, a
-    // half-sent body until the body timeout (then a 408).
+    // How long each kind is held, from its connection's opening: an idle or half-sent head
+    // until the header timeout, a half-sent body until the body timeout (then a 408).
     let mut heads = heads.into_iter();
     let mut bodies = bodies.into_iter();
     let head = heads.next().unwrap();
     let body = bodies.next().unwrap();
     let idle_one = idle.into_iter().next().unwrap();
-    let head = std::thread::spawn(move || read_until_closed(head, opened));
+    let head = std::thread::spawn(move || read_until_closed(head, heads_opened));
     let idle_one = std::thread::spawn(move || read_until_closed(idle_one, opened));
-    let (answer, held) = read_until_closed(body, opened);
+    let (answer, held) = read_until_closed(body, bodies_opened);
     let answer = String::from_utf8_lossy(&answer).into_owned();
     assert!(answer.starts_with("HTTP/1.1 408 "), "a half-sent body is answered 408: {answer:?}");
     eprintln!("a half-sent body: answered 408 and closed after {held:?}");
@@ -228,42 +230,50 @@ fn simulate(addr: SocketAddr, plan: &Value) -> Response {
 
 #[test]
 fn a_heavy_request_past_its_budget_is_given_up_while_light_ones_are_answered() {
-    // How long the rehearsal takes on this machine, with the default budget; then a server
-    // whose budget is a quarter of that. The quarter is the window in which light requests
-    // are shown answered: hundreds of times what one takes.
-    let whole = Server::start();
-    let plan = crawling_plan(&whole);
-    let started = Instant::now();
-    let r = simulate(whole.addr, &plan);
-    let took = started.elapsed();
-    assert_eq!(r.status, 200, "{}", &r.text()[..r.text().len().min(400)]);
-    drop(whole);
-    let budget = (took / 4).max(Duration::from_millis(1));
-    let s = Server::start_with(|mut c| {
-        c.budget = budget;
-        c.heavy_jobs = 1;
-        c
-    });
-    let addr = s.addr;
-    let started = Instant::now();
-    let heavy = std::thread::spawn(move || {
-        let r = simulate(addr, &plan);
-        (r, started.elapsed())
-    });
+    // A rehearsal of 160 crawling robots (over a second in a debug build, alone on two cores)
+    // on servers with ever smaller budgets, from half a second, until one gives it up: with
+    // 1 ms every rehearsal is past its budget. Each attempt's rehearsal is the window in which
+    // light requests are shown answered: hundreds of times what one takes.
+    let planner = Server::start();
+    let plan = crawling_plan(&planner);
+    drop(planner);
+    let mut budget = Duration::from_millis(500);
     let mut light = Vec::new();
-    while !heavy.is_finished() && started.elapsed() < HANG_GUARD {
-        let (r, took) = info_within_guard(addr);
-        assert_eq!(r.status, 200, "{}", r.text());
-        light.push(took);
-        std::thread::sleep(Duration::from_millis(10));
+    loop {
+        let s = Server::start_with(|mut c| {
+            c.budget = budget;
+            c.heavy_jobs = 1;
+            c
+        });
+        let addr = s.addr;
+        let started = Instant::now();
+        let heavy = {
+            let plan = plan.clone();
+            std::thread::spawn(move || (simulate(addr, &plan), started.elapsed()))
+        };
+        while !heavy.is_finished() && started.elapsed() < HANG_GUARD {
+            let (r, took) = info_within_guard(addr);
+            assert_eq!(r.status, 200, "{}", r.text());
+            light.push(took);
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        let (r, after) = heavy.join().unwrap();
+        if r.status == 200 && budget > Duration::from_millis(1) {
+            eprintln!(
+                "a rehearsal within a budget of {budget:?}: answered after {after:?}; a smaller budget"
+            );
+            budget = (budget / 4).max(Duration::from_millis(1));
+            continue;
+        }
+        assert_eq!(r.status, 503, "{}", &r.text()[..r.text().len().min(400)]);
+        let message = r.json()["message"].as_str().unwrap().to_string();
+        assert!(message.contains("budget of"), "{message}");
+        eprintln!("a rehearsal past its budget of {budget:?}: 503 after {after:?}");
+        break;
     }
-    let (r, after) = heavy.join().unwrap();
-    assert_eq!(r.status, 503, "{}", &r.text()[..r.text().len().min(400)]);
-    let message = r.json()["message"].as_str().unwrap().to_string();
-    assert!(message.contains("budget of"), "{message}");
-    assert!(!light.is_empty(), "light requests were answered while the heavy one ran");
+    assert!(!light.is_empty(), "light requests were answered while the heavy ones ran");
     eprintln!(
-        "a rehearsal of {took:?} given a budget of {budget:?}: 503 after {after:?}; meanwhile {} GET /api/info answered, the slowest in {:?}",
+        "meanwhile {} GET /api/info answered, the slowest in {:?}",
         light.len(),
         light.iter().max().unwrap()
     );
