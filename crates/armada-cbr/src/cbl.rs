@@ -39,9 +39,9 @@ use crate::case::{Case, CaseKind, IndexValue, Rating};
 use crate::features;
 use crate::time::Timestamp;
 use armada_mission::catalogue::{ParamType, PrimitiveKind, catalogue};
+use armada_mission::error::excerpt;
 use armada_mission::fsa::{Editor, Fsa, Mission, Params, RobotMission, State, Transition};
 use armada_mission::{ParseError, Value};
-use armada_mission::error::excerpt;
 use std::collections::{BTreeMap, BTreeSet};
 
 /// One parameter as the file writes it, with its line.

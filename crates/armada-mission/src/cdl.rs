@@ -601,7 +601,8 @@ impl Parser {
         let inner = self.word("the robot's name")?.text;
         if inner != name {
             return Err(at.error(format!(
-                "expected the robot's name `{name}` again inside DEFAULT_ROBOT(...), found `{}`", excerpt(&inner)
+                "expected the robot's name `{name}` again inside DEFAULT_ROBOT(...), found `{}`",
+                excerpt(&inner)
             )));
         }
         self.punct(':')?;
@@ -1072,7 +1073,9 @@ fn vehicle(args: Vec<Arg>, editor: Editor, line: usize) -> Result<Blueprint, Par
             }
             (_, ArgValue::Empty) => {}
             (n, _) => {
-                return Err(at.error(format!("expected only `bound_to` in a vehicle, found `{}`", excerpt(n))));
+                return Err(
+                    at.error(format!("expected only `bound_to` in a vehicle, found `{}`", excerpt(n)))
+                );
             }
         }
     }

@@ -288,7 +288,7 @@ impl Team {
                 payloads: &r.payloads,
             };
             if let Some((_, msg)) = fields.problem() {
-                return Err(format!("robot \"{}\": {msg}", r.id));
+                return Err(format!("robot \"{}\": {msg}", crate::error::excerpt(&r.id)));
             }
         }
         Ok(())
@@ -494,7 +494,7 @@ impl RawRobot {
                 Field::Available => self.available.as_ref().map_or(0..0, |s| s.span()),
                 Field::Payload(i) => self.payloads[i].span(),
             };
-            return Err(at(span, format!("robot \"{}\": {msg}", self.id.get_ref())));
+            return Err(at(span, format!("robot \"{}\": {msg}", crate::error::excerpt(self.id.get_ref()))));
         }
         if !ids.insert(self.id.get_ref().clone()) {
             return Err(at(

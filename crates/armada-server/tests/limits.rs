@@ -368,8 +368,8 @@ fn hostile_inputs_get_their_documented_status_and_the_server_stays_up() {
                 let team = long_team.clone();
                 move || post_raw(addr, "/api/team", &serde_json::to_vec(&json!({ "team": team })).unwrap())
             }),
-            status: 200,
-            says: "",
+            status: 422,
+            says: "expected a robot id of at most 255 bytes",
         },
         Hostile {
             what: "a robot id of 70,000 characters to /api/plan",
@@ -380,8 +380,8 @@ fn hostile_inputs_get_their_documented_status_and_the_server_stays_up() {
                     post_raw(addr, "/api/plan", &serde_json::to_vec(&b).unwrap())
                 }
             }),
-            status: 200,
-            says: "",
+            status: 422,
+            says: "expected a robot id of at most 255 bytes",
         },
         Hostile {
             what: "a 3.9 MB task name to /api/plan",

@@ -241,7 +241,8 @@ pub fn parse_overlay(name: &str, text: &str) -> Result<Map, ParseError> {
                     line,
                     *col,
                     format!(
-                        "expected an overlay line (SCENARIO, SITE, MISSION-AREA, ORIGIN, PP, OBJECT, LOAD-MAP, HEIGHTMAP), found `{}`", excerpt(other)
+                        "expected an overlay line (SCENARIO, SITE, MISSION-AREA, ORIGIN, PP, OBJECT, LOAD-MAP, HEIGHTMAP), found `{}`",
+                        excerpt(other)
                     ),
                 ));
             }

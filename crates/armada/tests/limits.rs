@@ -241,7 +241,9 @@ fn a_task_name_megabytes_long_is_planned_without_a_search_for_what_it_meant() {
     std::fs::write(dir.join("request.toml"), request).unwrap();
     let team = root.join("examples/team.toml").display().to_string();
     let started = std::time::Instant::now();
-    for command in [&["validate", "request.toml"][..], &["plan", "request.toml", "--team", &team, "-o", "plan.json"]] {
+    for command in
+        [&["validate", "request.toml"][..], &["plan", "request.toml", "--team", &team, "-o", "plan.json"]]
+    {
         let out = armada(&dir, command);
         let e = stderr(&out);
         assert!(out.status.success(), "{}", &e[..e.len().min(300)]);
@@ -259,10 +261,16 @@ fn json_and_toml_nested_deeply_are_refused_at_their_place() {
     let n = 100_000;
     let json = format!("{{\"kind\":\"mission\",\"x\":{}{}}}", "[".repeat(n), "]".repeat(n));
     std::fs::write(dir.join("deep.json"), json).unwrap();
-    std::fs::write(dir.join("deep.toml"), format!("kind = \"mission\"\nx = {}{}\n", "[".repeat(n), "]".repeat(n)))
-        .unwrap();
-    std::fs::write(dir.join("tables.toml"), format!("kind = \"mission\"\nx = {}1{}\n", "{a=".repeat(n), "}".repeat(n)))
-        .unwrap();
+    std::fs::write(
+        dir.join("deep.toml"),
+        format!("kind = \"mission\"\nx = {}{}\n", "[".repeat(n), "]".repeat(n)),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("tables.toml"),
+        format!("kind = \"mission\"\nx = {}1{}\n", "{a=".repeat(n), "}".repeat(n)),
+    )
+    .unwrap();
     for (file, expected) in [
         ("deep.json", "armada: deep.json:1:149: recursion limit exceeded\n"),
         ("deep.toml", "armada: deep.toml:2:85: cannot recurse further; max recursion depth met\n"),
@@ -286,6 +294,9 @@ fn a_line_of_a_hundred_thousand_characters_is_named_not_echoed() {
     std::fs::write(dir.join("bids.csv"), format!("0.5,{}\n", "9".repeat(200_000))).unwrap();
     assert_eq!(
         refused(&armada(&dir, &["allocate", "--bids", "bids.csv"])),
-        format!("armada: bids.csv:1:5: expected a bid from 0 to 1, found {}... (199940 more characters)\n", "9".repeat(60))
+        format!(
+            "armada: bids.csv:1:5: expected a bid from 0 to 1, found {}... (199940 more characters)\n",
+            "9".repeat(60)
+        )
     );
 }

@@ -175,7 +175,8 @@ impl<'a> Args<'a> {
     fn quoted(&mut self, what: &str) -> Result<&'a Tok, ParseError> {
         let t = self.take(what)?;
         if !t.quoted {
-            return Err(self.err_at(Some(t), format!("expected {what} in double quotes, found `{}`", excerpt(&t.text))));
+            return Err(self
+                .err_at(Some(t), format!("expected {what} in double quotes, found `{}`", excerpt(&t.text))));
         }
         Ok(t)
     }
@@ -188,7 +189,10 @@ impl<'a> Args<'a> {
         let tok = self.word(what)?;
         match tok.text.parse::<f64>() {
             Ok(value) if value.is_finite() => Ok(Read { value, tok }),
-            _ => Err(self.err_at(Some(tok), format!("expected {what} (a number), found `{}`", excerpt(&tok.text)))),
+            _ => {
+                Err(self
+                    .err_at(Some(tok), format!("expected {what} (a number), found `{}`", excerpt(&tok.text))))
+            }
         }
     }
 
@@ -196,9 +200,10 @@ impl<'a> Args<'a> {
         let tok = self.word(what)?;
         match tok.text.parse::<u32>() {
             Ok(value) => Ok(Read { value, tok }),
-            Err(_) => {
-                Err(self.err_at(Some(tok), format!("expected {what} (a whole number), found `{}`", excerpt(&tok.text))))
-            }
+            Err(_) => Err(self.err_at(
+                Some(tok),
+                format!("expected {what} (a whole number), found `{}`", excerpt(&tok.text)),
+            )),
         }
     }
 
@@ -244,7 +249,10 @@ impl<'a> Reader<'a> {
             return Err(ParseError::new(
                 head.line,
                 head.col,
-                format!("expected a line kind ({LINE_KINDS}), found the quoted string \"{}\"", excerpt(&head.text)),
+                format!(
+                    "expected a line kind ({LINE_KINDS}), found the quoted string \"{}\"",
+                    excerpt(&head.text)
+                ),
             ));
         }
         let mut args = Args::new(line);
@@ -474,7 +482,11 @@ impl<'a> Reader<'a> {
                 opener,
                 || format!("expected {count} `{kind}` lines in this block, found {n} before the end of file"),
                 |head| {
-                    format!("expected `{kind}` ({} of {count} in the block), found `{}`", n + 1, excerpt(&head.text))
+                    format!(
+                        "expected `{kind}` ({} of {count} in the block), found `{}`",
+                        n + 1,
+                        excerpt(&head.text)
+                    )
                 },
             )?;
             let head = &line.toks[0];
@@ -671,7 +683,8 @@ fn polygon(label: &str, tok: &Tok) -> Result<Vec<Point>, ParseError> {
                     tok.line,
                     tok.col,
                     format!(
-                        "expected a zone as corner coordinates \"x1 y1 x2 y2 x3 y3 ...\", found `{}` in it", excerpt(part)
+                        "expected a zone as corner coordinates \"x1 y1 x2 y2 x3 y3 ...\", found `{}` in it",
+                        excerpt(part)
                     ),
                 ));
             }
