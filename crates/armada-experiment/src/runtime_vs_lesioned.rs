@@ -139,6 +139,14 @@ pub struct Config {
     pub seed: u64,
 }
 
+impl Config {
+    /// How many runs the experiment makes: per scenario, each fault rate's conditions and the
+    /// leader-lost condition, under each design, `runs` trials each.
+    pub fn total_runs(&self) -> usize {
+        self.scenarios.len() * (self.fault_rates.len() + 1) * Design::ALL.len() * self.runs
+    }
+}
+
 impl Default for Config {
     fn default() -> Self {
         Config {

@@ -37,6 +37,7 @@ fn runtime_vs_lesioned_gives_the_same_csv_on_one_thread_and_two() {
     assert_eq!(one.to_markdown(), two.to_markdown());
     // 3 scenarios x (2 fault rates + the leader lost) x 2 designs x 12 trials.
     assert_eq!(csv.lines().count(), 1 + 3 * 3 * 2 * 12);
+    assert_eq!(config.total_runs(), 3 * 3 * 2 * 12, "what the progress bar and the wall-time line count");
     // Another seed, other runs.
     let (_, other) =
         pool(2).install(|| rvl::run(&rvl::Config { seed: 43, ..config.clone() }, &|| {})).unwrap();

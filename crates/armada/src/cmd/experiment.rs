@@ -116,8 +116,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
                 },
                 seed: args.seed,
             };
-            let total =
-                config.scenarios.len() * config.fault_rates.len() * rvl::Design::ALL.len() * config.runs;
+            let total = config.total_runs();
             let bar = progress_bar(total as u64, name);
             let tick = || {
                 if let Some(b) = &bar {
