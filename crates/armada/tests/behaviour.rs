@@ -5,7 +5,7 @@
 //!
 //! A change meant to alter behaviour re-blesses the file and says why in its commit:
 //! `ARMADA_BLESS=1 cargo test -p armada --test behaviour` (add `--release -- --include-ignored`
-//! for the full 4,500-run experiment, which the plain test leaves to a release build).
+//! for the full 6,000-run experiment, which the plain test leaves to a release build).
 //! `ARMADA_BIN=PATH` runs another build of armada against the same file (an older commit's,
 //! to bless the digests it gave).
 
@@ -246,9 +246,9 @@ fn fifty_runs_a_condition_of_runtime_vs_lesioned_are_as_before() {
     experiment("50", "experiment 50");
 }
 
-/// The whole experiment, 4,500 runs: minutes in a debug build, seconds in release.
+/// The whole experiment, 6,000 runs: minutes in a debug build, seconds in release.
 #[test]
-#[ignore = "4,500 runs: run with --release -- --include-ignored"]
+#[ignore = "6,000 runs: run with --release -- --include-ignored"]
 fn the_full_runtime_vs_lesioned_experiment_is_as_before() {
     experiment("250", "experiment 250");
 }
