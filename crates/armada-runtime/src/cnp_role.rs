@@ -855,8 +855,9 @@ pub enum Role {
     /// It bids on tasks and does those it wins. (Boxed: the participant machine is large, and
     /// a role lives in every robot's executor.)
     Bidder(Box<BidderRole>),
-    /// It injects tasks and watches them.
-    Leader(LeaderRole),
+    /// It injects tasks and watches them. (Boxed too: a leader that took over carries its
+    /// adoptions, and every bidder's role would otherwise be as large.)
+    Leader(Box<LeaderRole>),
 }
 
 impl Role {
@@ -891,7 +892,7 @@ impl Role {
     pub fn leader(setup: &CnpSetup, me: &str) -> Option<Role> {
         let agent = *setup.agents.get(me)?;
         let participants = setup.agents.values().copied().filter(|a| *a != agent).collect();
-        Some(Role::Leader(LeaderRole {
+        Some(Role::Leader(Box::new(LeaderRole {
             me: agent,
             participants,
             config: setup.initiator,
@@ -902,7 +903,7 @@ impl Role {
             saved: None,
             adoptions: Vec::new(),
             took_over: None,
-        }))
+        })))
     }
 
     /// The failover, for a robot that learns the leader `lost` is gone and who succeeds it:
