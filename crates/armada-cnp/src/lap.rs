@@ -376,15 +376,19 @@ mod tests {
         assert_eq!(total(3, &costs, &x), 5.0);
     }
 
-    #[test]
-    fn random_small_matrices_match_brute_force() {
-        let mut seed: u64 = 0x9e3779b97f4a7c15;
-        let mut next = || {
+    /// A xorshift generator: the tests' matrices, the same on every run.
+    fn xorshift(mut seed: u64) -> impl FnMut() -> u64 {
+        move || {
             seed ^= seed << 13;
             seed ^= seed >> 7;
             seed ^= seed << 17;
             seed
-        };
+        }
+    }
+
+    #[test]
+    fn random_small_matrices_match_brute_force() {
+        let mut next = xorshift(0x9e3779b97f4a7c15);
         for round in 0..3000 {
             let n = 1 + (next() % 7) as usize;
             // Few distinct values make ties, the hard case.
@@ -425,13 +429,7 @@ mod tests {
 
     #[test]
     fn random_rectangular_matrices_match_brute_force() {
-        let mut seed: u64 = 0x2545f4914f6cdd1d;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = xorshift(0x2545f4914f6cdd1d);
         for round in 0..3000 {
             let rows = 1 + (next() % 5) as usize;
             let cols = rows + (next() % 4) as usize;

@@ -583,6 +583,13 @@ struct Injected {
     adopted: Option<bool>,
 }
 
+impl Injected {
+    /// A task taken over from a lost leader, not yet claimed by this leader's FSA.
+    fn adopted(init: Initiator, name: &str) -> Injected {
+        Injected { init, name: name.to_string(), outcome: None, failure_seen: false, adopted: Some(false) }
+    }
+}
+
 /// How close (map units) a task injected by a leader that took over must be to a task it
 /// adopted, of the same type and at rest, to be that task rather than a new one.
 const SAME_PLACE: f64 = 1.0;
@@ -642,14 +649,7 @@ impl LeaderRole {
         });
         self.next_id = self.next_id.max(task.id.0.saturating_add(1));
         // In front: the FSA's triggers watch the latest task it injected, not these.
-        let t = Injected {
-            init,
-            name: task.name.clone(),
-            outcome: None,
-            failure_seen: false,
-            adopted: Some(false),
-        };
-        self.tasks.insert(0, t);
+        self.tasks.insert(0, Injected::adopted(init, &task.name));
     }
 
     /// Auctions again, as this leader's, a task of the lost leader that no contractor goes on
@@ -658,14 +658,7 @@ impl LeaderRole {
         let mut init = Initiator::new(self.me, task.clone(), self.participants.iter().copied(), self.config);
         init.start(now);
         self.adoptions.push(Adoption { task: task.id.0, name: task.name.clone(), contractor: None });
-        let t = Injected {
-            init,
-            name: task.name.clone(),
-            outcome: None,
-            failure_seen: false,
-            adopted: Some(false),
-        };
-        self.tasks.insert(0, t);
+        self.tasks.insert(0, Injected::adopted(init, &task.name));
     }
 
     /// The adopted task a CNP_InjectTask of `name` at `at` is, if one is: the first not yet

@@ -16,22 +16,30 @@ pub(super) struct Auction {
     pub ended: bool,
 }
 
+impl Auction {
+    /// An auction the world starts following at `now`: injected, or adopted by a leader that
+    /// took over (then its place is not told).
+    fn opened(task: u32, name: &str, at: Option<[f64; 2]>, now: f64) -> Auction {
+        let outcome = AuctionOutcome {
+            task,
+            name: name.to_string(),
+            at,
+            injected: now,
+            contractors: Vec::new(),
+            reallocated: Vec::new(),
+            done: false,
+            detail: String::new(),
+        };
+        Auction { outcome, ended: false }
+    }
+}
+
 impl World {
     /// Follows an auction from what its leader and contractors tell.
     pub(super) fn follow_auction(&mut self, now: f64, e: &CnpEvent) {
         match e {
             CnpEvent::Injected { task, name, at } => {
-                let outcome = AuctionOutcome {
-                    task: *task,
-                    name: name.clone(),
-                    at: *at,
-                    injected: now,
-                    contractors: Vec::new(),
-                    reallocated: Vec::new(),
-                    done: false,
-                    detail: String::new(),
-                };
-                self.auctions.insert(*task, Auction { outcome, ended: false });
+                self.auctions.insert(*task, Auction::opened(*task, name, *at, now));
             }
             CnpEvent::Awarded { task, robot, .. } => {
                 if let Some(a) = self.auctions.get_mut(task) {
@@ -55,17 +63,7 @@ impl World {
                 // A task of the lost leader is followed on; one the world never saw injected
                 // starts here.
                 if !self.auctions.contains_key(task) {
-                    let outcome = AuctionOutcome {
-                        task: *task,
-                        name: name.clone(),
-                        at: None,
-                        injected: now,
-                        contractors: Vec::new(),
-                        reallocated: Vec::new(),
-                        done: false,
-                        detail: String::new(),
-                    };
-                    self.auctions.insert(*task, Auction { outcome, ended: false });
+                    self.auctions.insert(*task, Auction::opened(*task, name, None, now));
                 }
             }
             CnpEvent::Won { .. }
