@@ -85,6 +85,20 @@ const FEATURE_DATA_WORDS: [&str; 10] = [
     "robot-constraints",
 ];
 
+/// The `kind` a TOML or JSON document says it is (`"plan"`, `"scenario"` ...), if it reads as
+/// a table with a string `kind`; what the CLI asks before choosing a reader.
+pub fn declared_kind(format: Format, text: &str) -> Option<String> {
+    match format {
+        Format::Json => serde_json::from_str::<serde_json::Value>(text)
+            .ok()
+            .and_then(|v| v.get("kind").and_then(|k| k.as_str()).map(String::from)),
+        Format::Toml => toml::from_str::<toml::Table>(text)
+            .ok()
+            .and_then(|t| t.get("kind").and_then(|k| k.as_str()).map(String::from)),
+        _ => None,
+    }
+}
+
 /// Tells the format of a document from its file name, or from its text where the name says
 /// nothing (stdin, an unknown extension).
 pub fn detect_format(file_name: &str, text: &str) -> Format {
@@ -377,6 +391,15 @@ fn summarise_mission(out: &mut String, m: &Mission, format: Format) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_declared_kind_is_read_from_toml_and_json_alone() {
+        assert_eq!(declared_kind(Format::Toml, "kind = \"scenario\"\n").as_deref(), Some("scenario"));
+        assert_eq!(declared_kind(Format::Json, "{\"kind\": \"plan\"}").as_deref(), Some("plan"));
+        assert_eq!(declared_kind(Format::Toml, "kind = 3\n"), None);
+        assert_eq!(declared_kind(Format::Json, "[1]"), None);
+        assert_eq!(declared_kind(Format::Cdl, "kind = \"plan\""), None);
+    }
 
     #[test]
     fn formats_are_told_by_name_then_by_content() {

@@ -6,12 +6,12 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
 
 use armada_runtime::{CnpEvent, Event};
+use armada_sim::run;
 use armada_sim::scenario::{FaultSpec, Scenario};
-use armada_sim::world::{TraceRecord, World};
-use armada_sim::{Metrics, run};
+use armada_sim::world::TraceRecord;
 
 mod support;
-use support::load;
+use support::{load, run_checked};
 
 /// The runtime nmc mission with its leader killed at `at` seconds.
 fn leader_killed(at: f64) -> Scenario {
@@ -98,20 +98,6 @@ fn a_failover_run_is_the_same_for_the_same_seed() {
     let b = run(leader_killed(230.0), 3, true, None).unwrap();
     assert_eq!(a.0, b.0);
     assert_eq!(a.1, b.1);
-}
-
-/// Runs a scenario step by step, checking at every step that no task has two contractors.
-fn run_checked(s: Scenario, seed: u64) -> Metrics {
-    let mut world = World::new(s, seed).unwrap();
-    let mut trace = Vec::new();
-    while !world.is_over() {
-        world.step(&mut trace, false);
-        trace.clear();
-        for (task, holders) in world.contractors() {
-            assert!(holders.len() <= 1, "seed {seed}, t = {}: task {task} held by {holders:?}", world.time);
-        }
-    }
-    world.finish()
 }
 
 #[test]

@@ -6,12 +6,11 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests fail loudly by design
 
 use armada_runtime::{CnpEvent, Event};
-use armada_sim::scenario::Scenario;
-use armada_sim::world::{TraceRecord, World};
+use armada_sim::world::TraceRecord;
 use armada_sim::{Metrics, run};
 
 mod support;
-use support::load;
+use support::{load, run_checked};
 
 /// Each auction in a line: what a person checks first.
 fn auctions(m: &Metrics) -> String {
@@ -135,20 +134,6 @@ fn with_thirty_percent_message_loss_every_auction_still_ends_with_a_reason() {
             }
         }
     }
-}
-
-/// Runs a scenario step by step, checking at every step that no task has two contractors.
-fn run_checked(s: Scenario, seed: u64) -> Metrics {
-    let mut world = World::new(s, seed).unwrap();
-    let mut trace = Vec::new();
-    while !world.is_over() {
-        world.step(&mut trace, false);
-        trace.clear();
-        for (task, holders) in world.contractors() {
-            assert!(holders.len() <= 1, "seed {seed}, t = {}: task {task} held by {holders:?}", world.time);
-        }
-    }
-    world.finish()
 }
 
 #[test]

@@ -86,6 +86,14 @@ fn validate_summarises_the_example_team() {
 }
 
 #[test]
+fn validate_reads_a_scenario_as_simulate_does() {
+    assert_eq!(
+        ok(&["validate", "examples/scenarios/runtime-nmc.toml"], ""),
+        "examples/scenarios/runtime-nmc.toml: a scenario (TOML): runtime-nmc\n  map: 900 x 750 m\n  5 robots, 9 tasks, 0 vessels, 9 mines\n  time limit 3600 s, step 0.5 s\nexamples/scenarios/runtime-nmc.toml: valid\n"
+    );
+}
+
+#[test]
 fn the_imported_bidder_draws_five_states_and_seven_transitions() {
     let mission = ok(&["import", BIDDER], "");
     let dot = ok(&["export", "-", "--format", "dot"], &mission);

@@ -492,6 +492,20 @@ fn a_robot_process_runs_on_its_own_drivers_frames_without_a_world() {
     assert!(agent.wait_exit(Duration::from_secs(20)).success(), "{:#?}", agent.seen());
 }
 
+/// The pid of the process of `mission` whose command line holds `needle`.
+fn pid_of(mission: &str, needle: &str, what: &str) -> String {
+    std::fs::read_dir("/proc")
+        .unwrap()
+        .flatten()
+        .find_map(|e| {
+            let line =
+                String::from_utf8_lossy(&std::fs::read(e.path().join("cmdline")).ok()?).replace('\0', " ");
+            (line.contains(mission) && line.contains(needle))
+                .then(|| e.file_name().to_string_lossy().into_owned())
+        })
+        .unwrap_or_else(|| panic!("{what} of mission {mission}"))
+}
+
 #[test]
 fn armada_run_goes_on_when_a_contractor_is_killed_and_its_task_is_done_by_another() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
@@ -505,17 +519,7 @@ fn armada_run_goes_on_when_a_contractor_is_killed_and_its_task_is_done_by_anothe
     );
     let award = run.wait_line(Duration::from_secs(60), |l| l.contains("task 1 awarded to"));
     let holder = award.split("awarded to ").nth(1).unwrap().split(' ').next().unwrap().to_string();
-    let needle = format!("--robot {holder} ");
-    let pid = std::fs::read_dir("/proc")
-        .unwrap()
-        .flatten()
-        .find_map(|e| {
-            let line =
-                String::from_utf8_lossy(&std::fs::read(e.path().join("cmdline")).ok()?).replace('\0', " ");
-            (line.contains(&mission) && line.contains(&needle))
-                .then(|| e.file_name().to_string_lossy().into_owned())
-        })
-        .expect("the contractor's process");
+    let pid = pid_of(&mission, &format!("--robot {holder} "), "the contractor's process");
     assert!(Command::new("kill").args(["-KILL", &pid]).status().unwrap().success());
     let status = run.wait_exit(Duration::from_secs(150));
     assert!(status.success(), "armada run: {status}; {:#?}", run.seen());
@@ -550,16 +554,7 @@ fn armada_run_goes_on_when_the_leader_is_killed_and_a_successor_finishes_the_mis
         None,
     );
     run.wait_line(Duration::from_secs(60), |l| l.contains("task 2 awarded to"));
-    let pid = std::fs::read_dir("/proc")
-        .unwrap()
-        .flatten()
-        .find_map(|e| {
-            let line =
-                String::from_utf8_lossy(&std::fs::read(e.path().join("cmdline")).ok()?).replace('\0', " ");
-            (line.contains(&mission) && line.contains(" lead "))
-                .then(|| e.file_name().to_string_lossy().into_owned())
-        })
-        .expect("the leader's process");
+    let pid = pid_of(&mission, " lead ", "the leader's process");
     assert!(Command::new("kill").args(["-KILL", &pid]).status().unwrap().success());
     let status = run.wait_exit(Duration::from_secs(180));
     assert!(status.success(), "armada run: {status}; {:#?}", run.seen());

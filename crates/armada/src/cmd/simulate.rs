@@ -116,12 +116,7 @@ pub fn load(path: &str, until: Option<f64>) -> Result<armada_sim::Scenario, Fail
 
 /// Whether a document of this format is a plan (its `kind` says so).
 pub(crate) fn is_plan(format: Format, text: &str) -> bool {
-    match format {
-        Format::Json => serde_json::from_str::<serde_json::Value>(text).is_ok_and(|v| v["kind"] == "plan"),
-        Format::Toml => toml::from_str::<toml::Table>(text)
-            .is_ok_and(|t| t.get("kind").and_then(|k| k.as_str()) == Some("plan")),
-        _ => false,
-    }
+    document::declared_kind(format, text).as_deref() == Some("plan")
 }
 
 /// [`load`] of a document already read.

@@ -56,9 +56,7 @@ pub fn diagnostic_lines(name: &str, diagnostics: &[Diagnostic]) -> String {
 
 /// Whether a document is a scenario (a TOML file whose `kind` says so).
 fn is_scenario(format: Format, text: &str) -> bool {
-    format == Format::Toml
-        && toml::from_str::<toml::Table>(text)
-            .is_ok_and(|t| t.get("kind").and_then(|k| k.as_str()) == Some("scenario"))
+    format == Format::Toml && document::declared_kind(format, text).as_deref() == Some("scenario")
 }
 
 /// `validate` of a scenario: what `simulate` refuses, refused here with the same message.
